@@ -1,0 +1,1 @@
+"""Task graphs, scenario parameters, bag recording and replay, and the assist command."""

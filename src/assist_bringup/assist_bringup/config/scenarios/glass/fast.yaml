@@ -1,0 +1,2 @@
+# §2.2.5 (2): smooth 0 -> 2 m in 2.5 s (quintic; peaks at 1.5 m/s, above the 0.5 m/s limit).
+reference: {kind: smooth, x_final_m: 2.0, duration_s: 2.5}

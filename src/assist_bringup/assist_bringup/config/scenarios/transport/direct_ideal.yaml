@@ -1,0 +1,1 @@
+# §2.1.3: direct imitation, no noise, no dropout.

@@ -1,0 +1,36 @@
+# Dressing (thesis §1.4). Every key is here; scenario files override some.
+dt: 0.1
+time_limit_s: 40.0
+seed: 0
+arm:
+  tip: [0.0, 0.0, 0.0]          # A at t = 0 (thesis: origin)
+  elbow_angle_deg: 0.0          # alpha
+  shoulder_rate: 0.0            # a in xi(t) = xi_max sin(a t), rad/s
+  shoulder_amplitude_deg: 15.0  # xi_max
+  forearm_length: 0.3
+  upper_arm_length: 0.3
+  elbow_arc_radius: 0.05        # not given by the thesis (thesis-notes)
+  radius: 0.05
+ring:
+  radius: 0.08
+  start_offset: [0.0, 0.029, 0.0]   # X0 = A + offset (static cases)
+planner:
+  gamma_min: 0.01
+  gamma_max: 0.1
+  s_a: 0.05
+  s_c: 0.4
+  s_d: 0.05
+  beta_profile: parabola        # beta_2 (eq. 1.29); sigmoid = beta_1 (eq. 1.28)
+  beta_max: 0.2
+  theta_beta: 220.0
+  rate_hz: 100.0
+  input_timeout_s: 0.5
+measurement: {rate_hz: 30.0, noise_std_m: 0.0, dropouts: []}
+robot:
+  model: ur5
+  base_xyz: [0.3, 0.5, -0.2]
+  base_rpy: [0.0, 0.0, 0.0]
+  tcp_xyz: [0.0, 0.0, 0.1]
+  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  min_clearance_m: 0.02
+  control_rate_hz: 500.0

@@ -1,0 +1,43 @@
+# Feeding (thesis §1.3). Every key is here; scenario files override some.
+# Frame `world`: origin at the person's seat, +y in front of the person, +z up.
+dt: 0.1                  # s, Euler step of the planner in `assist sim` (thesis Δt)
+time_limit_s: 40.0       # s, give up after this
+seed: 0
+human:
+  head: {center: [0.0, 0.0, 0.6], radius: 0.1}          # Table 1.1
+  torso: {base_center: [0.0, 0.0, 0.0], radius: 0.1, length: 0.5}
+  right_hand:            # resting beside the torso, far from A-B (§1.3.5)
+    center: [0.35, 0.0, 0.2]
+    radius: 0.075
+    motion: {kind: static, amplitude_m: 0.0, frequency: 0.0}
+  left_hand:
+    center: [-0.35, 0.0, 0.2]
+    radius: 0.075
+    motion: {kind: static, amplitude_m: 0.0, frequency: 0.0}
+  measurement: {rate_hz: 30.0, noise_std_m: 0.0, dropouts: []}
+path:
+  start: [0.0, 0.7, 0.3]   # A, food on the table
+  goal: [0.0, 0.18, 0.6]   # B, 8 cm in front of the mouth
+  tolerance_m: 0.004       # b
+planner:
+  gamma_min: 0.02          # m/s (text; Table 1.3 says 0.01, see thesis-notes)
+  gamma_max: 0.1           # m/s
+  s_a: 0.25
+  s_c: 0.5
+  beta_max: 0.2            # m/s
+  theta_beta: 44.0         # 1/m
+  w_eps: 200000.0          # 1/(m^2 s)... eps(x) = 1/|W x^3| in m/s with x in m
+  escape_k: 10
+  escape_r: 0.3
+  escape_gain: 0.5         # escape speed = escape_gain * gamma_max
+  rate_hz: 100.0
+  input_timeout_s: 0.5
+  use_tracker: false
+robot:
+  model: ur5
+  base_xyz: [0.3, 0.44, 0.3]
+  base_rpy: [0.0, 0.0, 0.0]
+  tcp_xyz: [0.0, 0.0, 0.1]
+  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  min_clearance_m: 0.02
+  control_rate_hz: 500.0

@@ -1,0 +1,42 @@
+# Glass of water (thesis §2.2). Every key is here; scenario files override some.
+dt: 0.1                      # s, MPC sample time (not given by the thesis; see report)
+time_limit_s: 15.0
+seed: 0
+glass:
+  water_mass: 0.5            # m (eq. 2.26, with the D^2/2 typo read as (D/2)^2)
+  glass_mass: 0.25           # M
+  pendulum_length: 0.13      # l, water column
+  height: 0.15               # h_g
+  diameter: 0.07             # D_g
+  zeta: 0.005
+  damping_c: null            # null: c = 2 zeta m sqrt(g l) = 0.00565; thesis prints 0.57
+  start: [0.0, 0.4, 0.3]     # glass position at x = 0 (world)
+reference:
+  kind: step
+  x_final_m: 1.0
+  duration_s: 2.5
+  rate_hz: 10.0
+  hold_s: 5.0
+mpc:
+  horizon: 5                 # N
+  control_horizon: 1         # M
+  q_x: 20.0
+  q_theta: 1.0
+  r: 0.0
+  s: 0.0
+  v_max: 0.5
+  theta_max: null            # null: atan((h - l)/(D/2)) = 0.5191 rad
+  u_max: null
+  du_max: null
+  slack_weight: 1000000.0
+  reference_mode: hold
+  input_timeout_s: 0.5
+plant_substeps: 20
+robot:
+  model: ur10
+  base_xyz: [1.0, 0.0, 0.0]
+  base_rpy: [0.0, 0.0, 0.0]
+  tcp_xyz: [0.0, 0.0, 0.1]
+  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  min_clearance_m: 0.02
+  control_rate_hz: 500.0

@@ -1,0 +1,35 @@
+# Box co-transport (thesis §2.1). Every key is here; scenario files override some.
+dt: 0.1
+time_limit_s: 30.0
+seed: 0
+hand:
+  start: [0.0, 0.0, 0.0]                   # eq. 2.5
+  legs: [[0.0, 0.0, 0.7], [0.5, 0.0, 0.0], [0.0, 0.0, -0.1]]   # §2.1.1
+  speed: 0.1
+  sample_rate_hz: 10.0                     # one sample per thesis Δt
+  noise_std_m: 0.0                         # tremor sigma (eq. 2.21), m and m/s
+  dropout_start_s: 9.0                     # on the horizontal leg (7 s .. 12 s)
+  dropout_samples: 0
+  size: 0.1                                # l_h
+box:
+  size: 0.2                                # l_b
+  offset: [0.0, 0.25, 0.0]                 # o = l_b + 0.5 l_h across the box (thesis-notes)
+kf:
+  q: 0.0
+  r: 0.0
+  p0: 1.0
+  measure: position_velocity               # H = I as in the thesis
+  gate_sigma: 5.0
+  lost_after_s: 2.0
+imitation:
+  mode: direct
+  rate_hz: 100.0
+  input_timeout_s: 0.5
+robot:
+  model: ur10
+  base_xyz: [0.25, 0.55, 0.0]
+  base_rpy: [0.0, 0.0, 0.0]
+  tcp_xyz: [0.0, 0.0, 0.1]
+  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  min_clearance_m: 0.02
+  control_rate_hz: 500.0

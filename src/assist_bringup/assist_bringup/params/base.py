@@ -1,0 +1,67 @@
+"""Building blocks shared by the task parameter models.
+
+All models forbid unknown keys, reject NaN and infinity, and are strict about
+types (a string is never silently turned into a number). Units are SI: metres,
+seconds, radians unless a key's name says otherwise (``_deg``, ``_hz``).
+"""
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+NonNegFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+
+
+class Strict(BaseModel):
+    """Base for every parameter block: strict types, no extra keys, no NaN."""
+
+    model_config = ConfigDict(extra='forbid', strict=True, allow_inf_nan=False,
+                              validate_assignment=True)
+
+
+class Sphere(Strict):
+    """A sphere in the world frame."""
+
+    center: Vec3
+    radius: PositiveFloat
+
+
+class Measurement(Strict):
+    """How a stream is 'measured': rate, white noise and dropout windows.
+
+    ``dropouts`` is a list of ``[start_s, duration_s]`` windows (task time) in
+    which no measurement is published.
+    """
+
+    rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
+    noise_std_m: NonNegFloat
+    dropouts: list[Annotated[list[NonNegFloat], Field(min_length=2, max_length=2)]] = []
+
+
+class RobotPlacement(Strict):
+    """Which arm model runs the task and where its base sits.
+
+    ``base_xyz`` and ``base_rpy`` place ``base_link`` in ``world`` (fixed joint);
+    ``tcp_xyz`` is the tool point below ``tool0`` (spoon tip, ring centre, ...).
+    ``initial_joints`` seeds the IK for the start pose (UR joint order).
+    """
+
+    model: Annotated[str, Field(pattern=r'^(ur3|ur5|ur5e|ur10|thesis_feeding|thesis_transport)$')]
+    base_xyz: Vec3
+    base_rpy: Vec3
+    tcp_xyz: Vec3
+    initial_joints: Annotated[list[Finite], Field(min_length=6, max_length=6)]
+    min_clearance_m: NonNegFloat
+    control_rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
+
+
+class TaskCommon(Strict):
+    """Keys every task has."""
+
+    dt: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)]
+    time_limit_s: PositiveFloat
+    seed: Annotated[int, Field(ge=0)]

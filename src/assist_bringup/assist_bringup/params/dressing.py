@@ -1,0 +1,70 @@
+"""Dressing (thesis §1.4): pull a sleeve ring along a bent, moving arm."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from .base import NonNegFloat, PositiveFloat, RobotPlacement, Strict, TaskCommon, Vec3, Measurement
+
+
+class Arm(Strict):
+    """Arm axis ABCD: forearm A->B, elbow arc B->C, upper arm C->D (shoulder D).
+
+    ``tip`` is A at t = 0; the arm lies in the x-z plane, forearm along +x, the
+    upper arm bent up by ``elbow_angle_deg`` (alpha). The whole arm rotates about
+    the shoulder D, around +y, by xi(t) = shoulder_amplitude_deg * sin(shoulder_rate * t)
+    (eq. 1.38; shoulder_rate is the thesis's a, rad/s).
+    """
+
+    tip: Vec3
+    elbow_angle_deg: Annotated[float, Field(ge=0.0, lt=180.0, allow_inf_nan=False)]
+    shoulder_rate: NonNegFloat
+    shoulder_amplitude_deg: Annotated[float, Field(ge=0.0, le=90.0, allow_inf_nan=False)]
+    forearm_length: PositiveFloat
+    upper_arm_length: PositiveFloat
+    elbow_arc_radius: PositiveFloat
+    radius: PositiveFloat
+
+
+class Ring(Strict):
+    radius: PositiveFloat
+    start_offset: Vec3
+
+
+class DressingPlanner(Strict):
+    """Double smoothed trapezoid gamma (eqs. 1.25-1.27) and beta towards the axis."""
+
+    gamma_min: PositiveFloat
+    gamma_max: PositiveFloat
+    s_a: Annotated[float, Field(gt=0.0, lt=0.5, allow_inf_nan=False)]
+    s_c: Annotated[float, Field(ge=0.0, lt=0.5, allow_inf_nan=False)]
+    s_d: Annotated[float, Field(gt=0.0, lt=0.5, allow_inf_nan=False)]
+    beta_profile: Literal['parabola', 'sigmoid']
+    beta_max: PositiveFloat
+    theta_beta: PositiveFloat
+    rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
+    input_timeout_s: PositiveFloat
+
+    @model_validator(mode='after')
+    def _design_rules(self) -> 'DressingPlanner':
+        if self.gamma_min >= self.gamma_max:
+            raise ValueError(f'gamma_min ({self.gamma_min}) must be below gamma_max ({self.gamma_max})')
+        total = self.s_a + self.s_c + self.s_d
+        if abs(total - 0.5) > 1e-9:
+            raise ValueError(f's_a + s_c + s_d must be 0.5 (one trapezoid per half), got {total}')
+        return self
+
+
+class DressingParams(TaskCommon):
+    arm: Arm
+    ring: Ring
+    planner: DressingPlanner
+    measurement: Measurement
+    robot: RobotPlacement
+
+    @model_validator(mode='after')
+    def _ring_fits(self) -> 'DressingParams':
+        if self.ring.radius <= self.arm.radius:
+            raise ValueError(f'ring.radius ({self.ring.radius}) must exceed arm.radius ({self.arm.radius})')
+        return self

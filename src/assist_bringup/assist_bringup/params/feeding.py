@@ -1,0 +1,100 @@
+"""Feeding (thesis §1.3): bring food from A on the table to B in front of the mouth."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from .base import (Finite, Measurement, NonNegFloat, PositiveFloat, RobotPlacement,
+                   Sphere, Strict, TaskCommon, Vec3)
+
+
+class HandMotion(Strict):
+    """Hand motion, eq. 1.23: C(t) = center + [0, 0, amplitude*sin(frequency*t)].
+
+    ``kind: static`` ignores amplitude and frequency. ``frequency`` is the
+    thesis's f in rad/s.
+    """
+
+    kind: Literal['static', 'sine_z']
+    amplitude_m: NonNegFloat
+    frequency: NonNegFloat
+
+
+class Hand(Strict):
+    center: Vec3
+    radius: PositiveFloat
+    motion: HandMotion
+
+
+class Torso(Strict):
+    """Vertical cylinder: axis through ``base_center`` along +z."""
+
+    base_center: Vec3
+    radius: PositiveFloat
+    length: PositiveFloat
+
+
+class FeedingHuman(Strict):
+    head: Sphere
+    torso: Torso
+    right_hand: Hand
+    left_hand: Hand
+    measurement: Measurement
+
+
+class FeedingPath(Strict):
+    """A: start (food on the table); B: goal 8 cm in front of the mouth."""
+
+    start: Vec3
+    goal: Vec3
+    tolerance_m: PositiveFloat
+
+
+class FeedingPlanner(Strict):
+    """Field parameters (§1.3.2) and the escape loop (eqs. 1.9-1.10)."""
+
+    gamma_min: PositiveFloat
+    gamma_max: PositiveFloat
+    s_a: Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False)]
+    s_c: Annotated[float, Field(ge=0.0, lt=1.0, allow_inf_nan=False)]
+    beta_max: PositiveFloat
+    theta_beta: PositiveFloat
+    w_eps: PositiveFloat
+    escape_k: Annotated[int, Field(ge=1, le=1000)]
+    escape_r: PositiveFloat
+    escape_gain: PositiveFloat
+    rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
+    input_timeout_s: PositiveFloat
+    use_tracker: bool
+
+    @model_validator(mode='after')
+    def _design_rules(self) -> 'FeedingPlanner':
+        if self.gamma_min >= self.gamma_max:
+            raise ValueError(f'gamma_min ({self.gamma_min}) must be below gamma_max ({self.gamma_max})')
+        if self.s_a + self.s_c >= 1.0:
+            raise ValueError(f's_a + s_c ({self.s_a + self.s_c}) must be below 1 (s_d > 0)')
+        return self
+
+
+class FeedingParams(TaskCommon):
+    human: FeedingHuman
+    path: FeedingPath
+    planner: FeedingPlanner
+    robot: RobotPlacement
+
+    @model_validator(mode='after')
+    def _eps_at_goal(self) -> 'FeedingParams':
+        # Design rule of §1.2.2: eps at B must stay below gamma_min, or B is unreachable.
+        head = self.human.head
+        d = sum((g - c) ** 2 for g, c in zip(self.path.goal, head.center)) ** 0.5 - head.radius
+        if d <= 0:
+            raise ValueError(f'path.goal lies inside the head (surface distance {d:.4f} m)')
+        eps_b = 1.0 / abs(self.planner.w_eps * d ** 3)
+        if eps_b >= self.planner.gamma_min:
+            raise ValueError(f'planner.w_eps: eps at B = {eps_b:.4f} m/s must be below '
+                             f'planner.gamma_min = {self.planner.gamma_min} m/s (design rule §1.2.2)')
+        return self
+
+
+__all__ = ['FeedingParams', 'Finite']

@@ -1,0 +1,71 @@
+"""Glass of water (thesis §2.2): follow the user's hand without spilling."""
+from __future__ import annotations
+
+from typing import Annotated, Literal, Optional
+
+from pydantic import Field, model_validator
+
+from .base import NonNegFloat, PositiveFloat, RobotPlacement, Strict, TaskCommon, Vec3
+
+
+class Glass(Strict):
+    """Cart-pendulum model of the glass (eqs. 2.23-2.28). ``damping_c: null``
+    means the formula c = 2*zeta*m*sqrt(g*l) (thesis-notes)."""
+
+    water_mass: PositiveFloat
+    glass_mass: PositiveFloat
+    pendulum_length: PositiveFloat
+    height: PositiveFloat
+    diameter: PositiveFloat
+    zeta: NonNegFloat
+    damping_c: Optional[NonNegFloat]
+    start: Vec3
+
+    @model_validator(mode='after')
+    def _water_below_rim(self) -> 'Glass':
+        if self.pendulum_length >= self.height:
+            raise ValueError('glass.pendulum_length (water column) must be below glass.height')
+        return self
+
+
+class Reference(Strict):
+    """The user's hand reference along x: a step, or a smooth move of ``duration_s``."""
+
+    kind: Literal['step', 'smooth']
+    x_final_m: Annotated[float, Field(ge=-5.0, le=5.0, allow_inf_nan=False)]
+    duration_s: PositiveFloat
+    rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
+    hold_s: NonNegFloat
+
+
+class Mpc(Strict):
+    """Tracking MPC (eqs. 2.55-2.62). ``theta_max: null`` = atan((h - l)/(D/2))."""
+
+    horizon: Annotated[int, Field(ge=1, le=500)]
+    control_horizon: Annotated[int, Field(ge=1, le=500)]
+    q_x: NonNegFloat
+    q_theta: NonNegFloat
+    r: NonNegFloat
+    s: NonNegFloat
+    v_max: PositiveFloat
+    theta_max: Optional[PositiveFloat]
+    u_max: Optional[PositiveFloat]
+    du_max: Optional[PositiveFloat]
+    slack_weight: PositiveFloat
+    reference_mode: Literal['hold', 'predicted']
+    input_timeout_s: PositiveFloat
+
+    @model_validator(mode='after')
+    def _horizons(self) -> 'Mpc':
+        if self.control_horizon > self.horizon:
+            raise ValueError(f'mpc.control_horizon ({self.control_horizon}) must not exceed '
+                             f'mpc.horizon ({self.horizon})')
+        return self
+
+
+class GlassParams(TaskCommon):
+    glass: Glass
+    reference: Reference
+    mpc: Mpc
+    plant_substeps: Annotated[int, Field(ge=1, le=1000)]
+    robot: RobotPlacement

@@ -1,0 +1,67 @@
+"""Box co-transport (thesis §2.1): the arm imitates the user's hand across a box."""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from .base import NonNegFloat, PositiveFloat, RobotPlacement, Strict, TaskCommon, Vec3
+
+
+class HandPath(Strict):
+    """Hand path of §2.1.1: straight legs at constant speed, from ``start``.
+
+    ``legs`` are displacement vectors (m) travelled one after the other at
+    ``speed`` (m/s). Measured samples come every 1/``sample_rate_hz`` s with white
+    noise ``noise_std_m`` on position and (m/s) on velocity (eq. 2.22); no sample
+    is published during the dropout (``dropout_samples`` samples from ``dropout_start_s``).
+    """
+
+    start: Vec3
+    legs: Annotated[list[Vec3], Field(min_length=1)]
+    speed: PositiveFloat
+    sample_rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
+    noise_std_m: NonNegFloat
+    dropout_start_s: NonNegFloat
+    dropout_samples: Annotated[int, Field(ge=0)]
+    size: PositiveFloat
+
+
+class Box(Strict):
+    size: PositiveFloat
+    offset: Vec3
+
+
+class KalmanParams(Strict):
+    """Constant-velocity Kalman filter: Q = q*I, R = r*I, P0 = p0*I."""
+
+    q: NonNegFloat
+    r: NonNegFloat
+    p0: NonNegFloat
+    measure: Literal['position_velocity', 'position']
+    gate_sigma: PositiveFloat
+    lost_after_s: PositiveFloat
+
+
+class Imitation(Strict):
+    mode: Literal['direct', 'kalman']
+    rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
+    input_timeout_s: PositiveFloat
+
+
+class TransportParams(TaskCommon):
+    hand: HandPath
+    box: Box
+    kf: KalmanParams
+    imitation: Imitation
+    robot: RobotPlacement
+
+    @model_validator(mode='after')
+    def _dropout_inside_path(self) -> 'TransportParams':
+        length = sum(sum(c * c for c in leg) ** 0.5 for leg in self.hand.legs)
+        duration = length / self.hand.speed
+        end = self.hand.dropout_start_s + self.hand.dropout_samples / self.hand.sample_rate_hz
+        if self.hand.dropout_samples and end > duration:
+            raise ValueError(f'hand.dropout_samples: the dropout ends at {end:.2f} s, after the '
+                             f'path ends at {duration:.2f} s')
+        return self

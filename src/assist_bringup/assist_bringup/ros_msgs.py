@@ -1,0 +1,123 @@
+"""Conversions between numpy arrays and standard ROS messages, and input checks.
+
+Every node converts through these, so a NaN, a non-unit quaternion or a wrong
+frame is caught the same way everywhere (:func:`check_pose`).
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, TwistStamped, Vector3
+from std_msgs.msg import Header
+
+WORLD = 'world'
+
+
+def to_time(seconds: float) -> Time:
+    sec = math.floor(seconds)
+    return Time(sec=int(sec), nanosec=int(round((seconds - sec) * 1e9)) % 1_000_000_000)
+
+
+def to_seconds(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def header(stamp_s: float, frame: str = WORLD) -> Header:
+    return Header(stamp=to_time(stamp_s), frame_id=frame)
+
+
+def point(v: Sequence[float]) -> Point:
+    return Point(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def vector3(v: Sequence[float]) -> Vector3:
+    return Vector3(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def quaternion(q: Sequence[float]) -> Quaternion:
+    """From (x, y, z, w)."""
+    return Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
+
+
+def pose(p: Sequence[float], q: Sequence[float] = (0.0, 0.0, 0.0, 1.0)) -> Pose:
+    return Pose(position=point(p), orientation=quaternion(q))
+
+
+def pose_stamped(stamp_s: float, p, q=(0.0, 0.0, 0.0, 1.0), frame: str = WORLD) -> PoseStamped:
+    return PoseStamped(header=header(stamp_s, frame), pose=pose(p, q))
+
+
+def twist_stamped(stamp_s: float, linear, angular=(0.0, 0.0, 0.0), frame: str = WORLD) -> TwistStamped:
+    msg = TwistStamped(header=header(stamp_s, frame))
+    msg.twist.linear = vector3(linear)
+    msg.twist.angular = vector3(angular)
+    return msg
+
+
+def xyz(msg) -> np.ndarray:
+    """Point / Vector3 -> array."""
+    return np.array([msg.x, msg.y, msg.z], float)
+
+
+def xyzw(msg: Quaternion) -> np.ndarray:
+    return np.array([msg.x, msg.y, msg.z, msg.w], float)
+
+
+class InputError(ValueError):
+    """An input message that must not be acted on; the text says why."""
+
+
+def check_pose(msg: PoseStamped, frame: str = WORLD, check_orientation: bool = True
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """(position, quaternion) of a PoseStamped, or :class:`InputError`."""
+    if msg.header.frame_id != frame:
+        raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{frame}'")
+    p, q = xyz(msg.pose.position), xyzw(msg.pose.orientation)
+    if not np.all(np.isfinite(p)):
+        raise InputError(f'position is not finite: {p.tolist()}')
+    if check_orientation:
+        if not np.all(np.isfinite(q)):
+            raise InputError(f'orientation is not finite: {q.tolist()}')
+        n = float(np.linalg.norm(q))
+        if abs(n - 1.0) > 1e-3:
+            raise InputError(f'orientation quaternion has norm {n:.4f}, expected 1')
+    return p, q
+
+
+def check_twist(msg: TwistStamped, frame: str = WORLD) -> tuple[np.ndarray, np.ndarray]:
+    if msg.header.frame_id != frame:
+        raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{frame}'")
+    v, w = xyz(msg.twist.linear), xyz(msg.twist.angular)
+    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+        raise InputError(f'twist is not finite: {v.tolist()} {w.tolist()}')
+    return v, w
+
+
+class StampGuard:
+    """Rejects stamps that go backwards, lie in the future, or are too old.
+
+    ``check(stamp_s, now_s)`` raises :class:`InputError`; ``rejected`` counts.
+    """
+
+    def __init__(self, timeout_s: float, future_tolerance_s: float = 0.05):
+        self.timeout_s, self.future_tol = timeout_s, future_tolerance_s
+        self.last: float | None = None
+        self.rejected = 0
+
+    def check(self, stamp_s: float, now_s: float) -> None:
+        try:
+            if not math.isfinite(stamp_s):
+                raise InputError('stamp is not finite')
+            if stamp_s > now_s + self.future_tol:
+                raise InputError(f'stamp is {stamp_s - now_s:.3f} s in the future')
+            if now_s - stamp_s > self.timeout_s:
+                raise InputError(f'stamp is {now_s - stamp_s:.3f} s old (timeout {self.timeout_s} s)')
+            if self.last is not None and stamp_s < self.last:
+                raise InputError(f'stamp goes back by {self.last - stamp_s:.3f} s (out of order)')
+        except InputError:
+            self.rejected += 1
+            raise
+        self.last = stamp_s

@@ -1,0 +1,191 @@
+"""Helpers for tests that run real nodes as separate processes over Fast DDS.
+
+- :func:`isolated_domain` picks a ROS_DOMAIN_ID no other test run on this
+  machine holds (a lock file per id) and sets localhost-only discovery.
+- :class:`NodeProcess` starts ``assist node PACKAGE EXE --ros-args ...`` in its
+  own process (as ``ros2 run`` would), with its log kept for failure messages.
+- :class:`Listener` is an rclpy node in the test process that records every
+  message of the topics it is given, with receive times.
+"""
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator
+
+_LOCKS: list = []
+
+
+def allocate_domain_id(lo: int = 20, hi: int = 100) -> int:
+    """A domain id in [lo, hi) locked for this process's lifetime."""
+    lock_dir = Path(tempfile.gettempdir()) / 'assist-domains'
+    lock_dir.mkdir(exist_ok=True)
+    start = os.getpid() % (hi - lo)
+    for i in range(hi - lo):
+        did = lo + (start + i) % (hi - lo)
+        f = open(lock_dir / f'{did}.lock', 'w')
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _LOCKS.append(f)
+        return did
+    raise RuntimeError('no free ROS domain id')
+
+
+def ros_env(domain_id: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+@contextmanager
+def isolated_domain() -> Iterator[int]:
+    """Sets ROS_DOMAIN_ID / localhost discovery in this process for the block."""
+    did = allocate_domain_id()
+    old = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
+    os.environ['ROS_DOMAIN_ID'] = str(did)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    try:
+        yield did
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _param_arg(key: str, value: Any) -> str:
+    if isinstance(value, bool):
+        value = 'true' if value else 'false'
+    elif isinstance(value, (list, tuple)):
+        value = '[' + ','.join(repr(float(v)) for v in value) + ']'
+    return f'{key}:={value}'
+
+
+class NodeProcess:
+    """One node in its own process: ``assist node PACKAGE EXE --ros-args -p k:=v``."""
+
+    def __init__(self, package: str, executable: str, params: dict[str, Any] | None = None,
+                 domain_id: int | None = None, extra_args: list[str] | None = None,
+                 log_dir: Path | None = None):
+        self.name = f'{package}/{executable}'
+        args = [sys.executable, '-m', 'assist_bringup.cli', 'node', package, executable, '--ros-args']
+        for k, v in (params or {}).items():
+            args += ['-p', _param_arg(k, v)]
+        args += extra_args or []
+        env = ros_env(domain_id if domain_id is not None else int(os.environ.get('ROS_DOMAIN_ID', '0')))
+        log_dir = Path(log_dir or tempfile.mkdtemp(prefix='assist-node-'))
+        self.log_path = log_dir / f'{package}.{executable}.log'
+        self._log = open(self.log_path, 'w')
+        self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+                                     start_new_session=True)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def log_tail(self, n: int = 30) -> str:
+        self._log.flush()
+        lines = self.log_path.read_text(errors='replace').splitlines()
+        return '\n'.join(lines[-n:])
+
+    def stop(self, timeout: float = 5.0) -> int:
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGINT)
+                self.proc.wait(timeout)
+            except (subprocess.TimeoutExpired, ProcessLookupError):
+                try:
+                    os.killpg(self.proc.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                self.proc.wait()
+        self._log.close()
+        return self.proc.returncode
+
+    def __enter__(self) -> 'NodeProcess':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+class Listener:
+    """Records messages of ``{topic: type}`` in a background executor.
+
+    ``messages[topic]`` is a list of ``(receive_time_s, msg)``. QoS defaults to
+    best effort (matches sensor-data and reliable publishers alike); pass
+    ``latched`` topics to subscribe transient-local reliable.
+    """
+
+    def __init__(self, topics: dict[str, type], latched: tuple[str, ...] = (), name: str = 'test_listener'):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import qos_profile_sensor_data
+
+        from assist_bringup.qos import LATCHED
+
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.messages: dict[str, list] = {t: [] for t in topics}
+        self._lock = threading.Lock()
+        for topic, kind in topics.items():
+            q = LATCHED if topic in latched else qos_profile_sensor_data
+            self.node.create_subscription(kind, topic, self._cb(topic), q)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._running = True
+        self._thread.start()
+
+    def _cb(self, topic):
+        def cb(msg):
+            with self._lock:
+                self.messages[topic].append((time.monotonic(), msg))
+        return cb
+
+    def _spin(self):
+        while self._running and self.context.ok():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def count(self, topic: str) -> int:
+        with self._lock:
+            return len(self.messages[topic])
+
+    def wait_for(self, topic: str, n: int = 1, timeout: float = 20.0) -> bool:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if self.count(topic) >= n:
+                return True
+            time.sleep(0.05)
+        return False
+
+    def publisher(self, kind, topic: str, qos=None):
+        from assist_bringup.qos import COMMAND
+        return self.node.create_publisher(kind, topic, qos or COMMAND)
+
+    def close(self) -> None:
+        self._running = False
+        self._thread.join(2.0)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.context.try_shutdown()
+
+    def __enter__(self) -> 'Listener':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

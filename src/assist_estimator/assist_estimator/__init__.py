@@ -1,0 +1,1 @@
+"""Kalman hand tracker with dropout handling, and box co-transport by imitation."""

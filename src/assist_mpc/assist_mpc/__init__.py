@@ -1,0 +1,1 @@
+"""Sloshing-aware model predictive control for carrying a glass of water."""

@@ -1,0 +1,1 @@
+"""Potential-field planners for robotic feeding and dressing."""

@@ -1,0 +1,1 @@
+"""UR arm models, Pinocchio inverse kinematics and a mock UR driver."""
