@@ -1,0 +1,8 @@
+# human_sim -> dressing_planner -> ik_node -> ur_mock
+task: dressing
+controller: dressing_planner
+nodes:
+  - {package: human_sim, executable: human_sim}
+  - {package: assist_planner, executable: dressing_planner}
+  - {package: assist_robot, executable: ik_node}
+  - {package: assist_robot, executable: ur_mock}

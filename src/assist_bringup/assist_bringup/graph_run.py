@@ -1,0 +1,183 @@
+"""``assist run``: a task's ROS 2 node graph, run to its end and measured.
+
+Each node of ``config/graphs/<task>.yaml`` runs as its own process (``assist node
+PACKAGE EXE``, as ``ros2 run`` would). The caller's ``ROS_DOMAIN_ID`` and
+``ROS_AUTOMATIC_DISCOVERY_RANGE`` are used when set; otherwise a free domain id
+is taken (lock file) and discovery stays on localhost, so two runs on one
+machine never hear each other. Order: recorder (with ``--bag``), then the robot
+and controllers, then human_sim last, whose ``/assist/start`` stamp is task time 0.
+The run ends when the controller's ``/diagnostics`` state is ``done`` or
+``failed``, or at the scenario's time limit. Metrics are computed from the
+graph's own topics (:mod:`assist_bringup.graph_metrics`): the end-effector by
+forward kinematics of ``/joint_states``, the person from human_sim's truth topics.
+Exit: 0 success, 1 ran but failed, 2 error (a node crashed: its log tail is printed).
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from .graph import load_graph
+from .params.registry import Scenario, flatten, scenario_tree, _walk
+from .results import finalize
+from .testing import NodeProcess, allocate_domain_id
+
+START_DELAY_S = 1.5      # human_sim: from its start to task time 0
+UP_TIMEOUT_S = 90.0      # every node discovered within this
+STOP_MARGIN_S = 5.0      # past the scenario's time limit
+
+
+class GraphError(RuntimeError):
+    pass
+
+
+def _overrides(scen: Scenario) -> dict:
+    """The --set overrides: where the validated params differ from the scenario file."""
+    base = dict(_walk(scenario_tree(scen.task, scen.name)))
+    return {k: v for k, v in flatten(scen.params).items() if base.get(k) != v}
+
+
+def _params_file(scen: Scenario, folder: Path) -> Path:
+    """A ROS 2 parameters file (``/**: ros__parameters``) with scenario and overrides.
+    Values that are not plain ROS types (nested lists, null) go as YAML strings,
+    as :func:`assist_bringup.ros_params.declare_scenario` declares them."""
+    from .ros_params import _ros_value
+    params: dict = {'scenario': scen.name}
+    for key, value in _overrides(scen).items():
+        params[key] = _ros_value(value)[0]
+    path = folder / 'params.yaml'
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': params}}))
+    return path
+
+
+def _log(msg: str) -> None:
+    print(f'[assist run] {msg}', file=sys.stderr, flush=True)
+
+
+def _controller_state(listener, controller: str):
+    """(state, values) of the controller's latest DiagnosticStatus, or (None, {})."""
+    for _, msg in reversed(listener.snapshot('/diagnostics')):
+        for st in msg.status:
+            if st.name == controller or st.name.endswith('/' + controller) or st.name.startswith(controller):
+                values = {kv.key: kv.value for kv in st.values}
+                if 'state' in values:
+                    return values['state'], values
+    return None, {}
+
+
+def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
+    from . import graph_metrics
+    from .topic_listener import TopicListener
+
+    graph = load_graph(scen.task)
+    nodes = graph.active_nodes(scen.params)
+    from .executables import resolve
+    for n in nodes:
+        try:
+            resolve(n.package, n.executable)
+        except LookupError as exc:
+            print(f'assist: {exc}', file=sys.stderr)
+            return 2
+    if 'ROS_DOMAIN_ID' in os.environ:
+        did = int(os.environ['ROS_DOMAIN_ID'])
+    else:
+        did = allocate_domain_id()
+        os.environ['ROS_DOMAIN_ID'] = str(did)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    work = Path(tempfile.mkdtemp(prefix=f'assist-run-{scen.task}-'))
+    params_file = _params_file(scen, work)
+    extra = ['--params-file', str(params_file)]
+    procs: list[NodeProcess] = []
+    recorder = None
+    ok = False
+    topics = graph_metrics.topics(scen.task)
+    listener = TopicListener(topics, latched=graph_metrics.LATCHED_TOPICS, name='assist_run')
+    try:
+        _log(f'{scen.task}/{scen.name} on ROS_DOMAIN_ID={did} '
+             f'({os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]} discovery); logs in {work}')
+        if bag:
+            bag_dir = Path(bag)
+            if bag_dir.exists():
+                raise GraphError(f'--bag {bag}: folder exists (rosbag2 refuses to overwrite too)')
+            recorder = NodeProcess('assist_bringup', 'recorder', {'bag_dir': str(bag_dir.resolve())},
+                                   domain_id=did, log_dir=work)
+        human = [n for n in nodes if n.package == 'human_sim']
+        others = [n for n in nodes if n.package != 'human_sim']
+
+        def start(n, params=None):
+            p = NodeProcess(n.package, n.executable, {**n.params, **(params or {})}, domain_id=did,
+                            extra_args=extra + [a for k, v in n.remappings.items() for a in ('-r', f'{k}:={v}')],
+                            log_dir=work)
+            procs.append(p)
+            return p
+
+        for n in others:
+            start(n)
+        _wait_up(listener, [n.node_name for n in others] + (['recorder'] if recorder else []),
+                 procs + ([recorder] if recorder else []))
+        for n in human:
+            start(n, {'start_delay_s': START_DELAY_S})
+        _wait_up(listener, [n.node_name for n in human], procs)
+        if not listener.wait_for('/assist/start', 1, 30):
+            raise GraphError('no /assist/start from human_sim')
+        t_limit = scen.params.time_limit_s + START_DELAY_S + STOP_MARGIN_S
+        t0 = time.monotonic()
+        state, values = None, {}
+        while time.monotonic() - t0 < t_limit:
+            for p in procs + ([recorder] if recorder else []):
+                if not p.alive():
+                    raise GraphError(f'node {p.name} exited with code {p.proc.returncode}:\n{p.log_tail()}')
+            state, values = _controller_state(listener, graph.controller)
+            if state in ('done', 'failed'):
+                break
+            time.sleep(0.05)
+        time.sleep(0.3)  # last messages in flight
+        _log(f'controller state: {state} after {time.monotonic() - t0:.1f} s')
+        metrics = graph_metrics.compute(scen, listener, state, values)
+        metrics = finalize(scen.task, scen.name, scen.params.dt, metrics)
+        metrics['domain_id'] = did
+        ok = True
+    except GraphError as exc:
+        print(f'assist: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        for p in reversed(procs):
+            p.stop()
+        if recorder is not None:
+            rc = recorder.stop(timeout=15)
+            if rc not in (0, -2, 130) and ok:
+                print(f'assist: recorder exited with {rc}:\n{recorder.log_tail()}', file=sys.stderr)
+        listener.close()
+        if ok:
+            shutil.rmtree(work, ignore_errors=True)
+    if bag:
+        metrics['bag'] = str(Path(bag).resolve())
+        (Path(bag) / 'metrics.json').write_text(json.dumps(metrics, indent=2))
+    if as_json:
+        print(json.dumps(metrics))
+    else:
+        for k, v in metrics.items():
+            print(f'{k:<24} {v}')
+    return 0 if metrics['success'] else 1
+
+
+def _wait_up(listener, names: list[str], procs: list[NodeProcess]) -> None:
+    end = time.monotonic() + UP_TIMEOUT_S
+    missing = set(names)
+    while time.monotonic() < end:
+        for p in procs:
+            if not p.alive():
+                raise GraphError(f'node {p.name} exited with code {p.proc.returncode} during start-up:\n'
+                                 f'{p.log_tail()}')
+        missing = set(names) - set(listener.node_names())
+        if not missing:
+            return
+        time.sleep(0.1)
+    raise GraphError(f'nodes not up after {UP_TIMEOUT_S:.0f} s: {sorted(missing)}')
