@@ -64,6 +64,13 @@ class FeedingPlanner(Strict):
     escape_k: Annotated[int, Field(ge=1, le=1000)]
     escape_r: PositiveFloat
     escape_gain: PositiveFloat
+    escape_ref_dt: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False,
+                                          description='s; the k iterations last k*escape_ref_dt at any dt')]
+    escape_max_s: PositiveFloat
+    eps_cap: Annotated[float, Field(gt=0.0, le=100.0, allow_inf_nan=False,
+                                    description='m/s; epsilon is capped here (must exceed gamma_max + 2 beta_max)')]
+    head_step_fraction: Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False,
+                                               description='one step moves at most this fraction of the head clearance')]
     rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
     input_timeout_s: PositiveFloat
     use_tracker: bool
@@ -74,6 +81,11 @@ class FeedingPlanner(Strict):
             raise ValueError(f'gamma_min ({self.gamma_min}) must be below gamma_max ({self.gamma_max})')
         if self.s_a + self.s_c >= 1.0:
             raise ValueError(f's_a + s_c ({self.s_a + self.s_c}) must be below 1 (s_d > 0)')
+        if self.eps_cap <= self.gamma_max + 2.0 * self.beta_max:
+            raise ValueError(f'eps_cap ({self.eps_cap}) must exceed gamma_max + 2 beta_max '
+                             f'({self.gamma_max + 2.0 * self.beta_max}), or both hands could push X into the head')
+        if self.escape_gain * self.gamma_max <= self.escape_r * self.gamma_min:
+            raise ValueError('escape speed escape_gain*gamma_max must exceed the stall speed escape_r*gamma_min')
         return self
 
 

@@ -33,7 +33,14 @@ class Box(Strict):
 
 
 class KalmanParams(Strict):
-    """Constant-velocity Kalman filter: Q = q*I, R = r*I, P0 = p0*I."""
+    """Constant-velocity Kalman filter: Q = q*I per ``q_ref_dt_s`` of time, R = r*I, P0 = p0*I.
+
+    ``measure``: ``position_velocity`` (H = I, eq. 2.17) or ``position`` (H = [I 0]).
+    A sample whose Mahalanobis distance exceeds ``gate_sigma`` is rejected (no gate when
+    r = 0: the measurement is then declared exact); after ``max_consecutive_rejections``
+    gated samples in a row the track restarts from the measurement. With no accepted
+    sample for ``lost_after_s`` the track is lost.
+    """
 
     q: NonNegFloat
     r: NonNegFloat
@@ -41,12 +48,23 @@ class KalmanParams(Strict):
     measure: Literal['position_velocity', 'position']
     gate_sigma: PositiveFloat
     lost_after_s: PositiveFloat
+    q_ref_dt_s: PositiveFloat
+    max_consecutive_rejections: Annotated[int, Field(ge=1, le=1000)]
 
 
 class Imitation(Strict):
+    """End-effector = hand (+ offset) by direct imitation (eqs. 2.1-2.4) or the filter
+    (eqs. 2.15-2.16), at ``rate_hz``; holds when its input is older than
+    ``input_timeout_s``. Scoring: the box is placed when the end-effector's mean over
+    ``settle_s`` is within ``tolerance_final_m`` of the final hand + offset; the run fails
+    if the error ever exceeds ``tolerance_max_m`` (half the box side by default)."""
+
     mode: Literal['direct', 'kalman']
     rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
     input_timeout_s: PositiveFloat
+    settle_s: PositiveFloat
+    tolerance_final_m: PositiveFloat
+    tolerance_max_m: PositiveFloat
 
 
 class TransportParams(TaskCommon):

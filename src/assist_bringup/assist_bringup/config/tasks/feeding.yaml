@@ -30,6 +30,10 @@ planner:
   escape_k: 10
   escape_r: 0.3
   escape_gain: 0.5         # escape speed = escape_gain * gamma_max
+  escape_ref_dt: 0.1       # s: "k iterations" = k * escape_ref_dt at any dt (thesis dt)
+  escape_max_s: 2.0        # s: one escape lasts at most this (ends earlier once fields move X at gamma_min)
+  eps_cap: 1.0             # m/s: epsilon capped (> gamma_max + 2 beta_max)
+  head_step_fraction: 0.5  # one Euler step covers at most half the clearance from the head
   rate_hz: 100.0
   input_timeout_s: 0.5
   use_tracker: false

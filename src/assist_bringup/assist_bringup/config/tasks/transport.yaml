@@ -20,11 +20,16 @@ kf:
   p0: 1.0
   measure: position_velocity               # H = I as in the thesis
   gate_sigma: 5.0
-  lost_after_s: 2.0
+  lost_after_s: 2.0                        # no accepted sample for this long -> track lost
+  q_ref_dt_s: 0.1                          # Q = q*I per 0.1 s (the thesis step); scales with dt
+  max_consecutive_rejections: 5            # gated samples in a row -> restart the track
 imitation:
   mode: direct
   rate_hz: 100.0
   input_timeout_s: 0.5
+  settle_s: 0.5                            # window for "placed" (mean end-effector position)
+  tolerance_final_m: 0.02
+  tolerance_max_m: 0.1                     # half the box side
 robot:
   model: ur10
   base_xyz: [0.25, 0.55, 0.0]

@@ -1,0 +1,121 @@
+"""Contract metrics of a graph run, computed from the graph's own topics.
+
+The end-effector is where the robot really is: forward kinematics of the tcp
+frame from ``/joint_states`` (the mock UR's or a real driver's), not the
+planner's belief. The person comes from human_sim's truth topics. Task time
+is a stamp minus the ``/assist/start`` stamp. Each task's metric function
+lives in its own package's core and is the same one ``assist sim`` uses.
+"""
+from __future__ import annotations
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from nav_msgs.msg import Path
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header, String
+
+from .ros_msgs import to_seconds, xyz
+
+UR_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint',
+             'wrist_2_joint', 'wrist_3_joint')
+LATCHED_TOPICS = ('/assist/start', '/robot_description')
+
+_COMMON = {'/assist/start': Header, '/robot_description': String, '/diagnostics': DiagnosticArray,
+           '/joint_states': JointState, '/assist/ee_target': PoseStamped}
+_TASK = {
+    'feeding': {'/human/truth/right_hand/pose': PoseStamped, '/human/truth/left_hand/pose': PoseStamped,
+                '/human/truth/head/pose': PoseStamped},
+    'dressing': {'/human/truth/arm_axis/path': Path},
+    'transport': {'/human/truth/right_hand/pose': PoseStamped},
+    'glass': {'/human/truth/right_hand/pose': PoseStamped, '/glass/joint_states': JointState,
+              '/glass/force_command': WrenchStamped},
+}
+
+
+def topics(task: str) -> dict[str, type]:
+    return {**_COMMON, **_TASK[task]}
+
+
+def task_start(listener) -> float:
+    return to_seconds(listener.snapshot('/assist/start')[0][1].stamp)
+
+
+def pose_series(listener, topic: str, t0: float) -> tuple[np.ndarray, np.ndarray]:
+    """(t, xyz) of a PoseStamped topic, task time, sorted, t >= 0."""
+    rows = sorted((to_seconds(m.header.stamp) - t0, *xyz(m.pose.position)) for _, m in listener.snapshot(topic))
+    a = np.array([r for r in rows if r[0] >= -1e-9]).reshape(-1, 4)
+    return a[:, 0], a[:, 1:]
+
+
+def joint_series(listener, t0: float, names=UR_JOINTS, topic: str = '/joint_states'):
+    """(t, q) with q's columns in ``names`` order."""
+    ts, qs = [], []
+    for _, m in listener.snapshot(topic):
+        try:
+            idx = [list(m.name).index(n) for n in names]
+        except ValueError:
+            continue
+        ts.append(to_seconds(m.header.stamp) - t0)
+        qs.append([m.position[i] for i in idx])
+    order = np.argsort(ts)
+    return np.asarray(ts)[order], np.asarray(qs).reshape(-1, len(names))[order]
+
+
+def ee_series(scen, listener, t0: float) -> tuple[np.ndarray, np.ndarray]:
+    """(t, tcp xyz) by forward kinematics of /joint_states, task time >= 0."""
+    from assist_robot.kinematics import RobotModel
+    t, q = joint_series(listener, t0)
+    model = RobotModel.for_task(scen.task, scen.params)
+    keep = t >= 0
+    t, q = t[keep], q[keep]
+    return t, np.array([model.tcp_position(qi) for qi in q]).reshape(-1, 3)
+
+
+def _resample(t_src, x_src, t):
+    return np.column_stack([np.interp(t, t_src, x_src[:, i]) for i in range(x_src.shape[1])])
+
+
+def compute(scen, listener, state: str | None, values: dict) -> dict:
+    """Contract metrics of the run (``state``/``values``: the controller's last status)."""
+    t0 = task_start(listener)
+    fn = {'feeding': _feeding, 'dressing': _dressing, 'transport': _transport, 'glass': _glass}[scen.task]
+    m = fn(scen, listener, t0)
+    m['controller_state'] = state
+    m['samples'] = {k: len(v) for k, v in listener.messages.items()}
+    return m
+
+
+def _feeding(scen, listener, t0):
+    from assist_planner import feeding_metrics
+    t, ee = ee_series(scen, listener, t0)
+    tr, right = pose_series(listener, '/human/truth/right_hand/pose', t0)
+    tl, left = pose_series(listener, '/human/truth/left_hand/pose', t0)
+    return feeding_metrics.compute(t, ee, _resample(tr, right, t), _resample(tl, left, t), scen.params)
+
+
+def _dressing(scen, listener, t0):
+    from assist_planner import dressing_metrics
+    t, ee = ee_series(scen, listener, t0)
+    rows = sorted((to_seconds(m.header.stamp) - t0, [xyz(p.pose.position) for p in m.poses])
+                  for _, m in listener.snapshot('/human/truth/arm_axis/path'))
+    ta = np.array([r[0] for r in rows])
+    pts = np.array([r[1] for r in rows])  # (n, 4, 3)
+    axis = np.stack([_resample(ta, pts[:, i, :], t) for i in range(4)], axis=1)
+    return dressing_metrics.compute(t, ee, axis, scen.params)
+
+
+def _transport(scen, listener, t0):
+    from assist_estimator import transport_metrics
+    t, ee = ee_series(scen, listener, t0)
+    th, hand = pose_series(listener, '/human/truth/right_hand/pose', t0)
+    return transport_metrics.compute(t, ee, _resample(th, hand, t), scen.params)
+
+
+def _glass(scen, listener, t0):
+    from assist_mpc import glass_metrics
+    t, q = joint_series(listener, t0, names=('glass_x', 'slosh_theta'), topic='/glass/joint_states')
+    keep = t >= 0
+    th, hand = pose_series(listener, '/human/truth/right_hand/pose', t0)
+    ref = np.interp(t[keep], th, hand[:, 0] - scen.params.glass.start[0])
+    return glass_metrics.compute(t[keep], q[keep, 0], q[keep, 1], ref, scen.params)
