@@ -43,19 +43,26 @@ class Measurement(Strict):
 
 
 class RobotPlacement(Strict):
-    """Which arm model runs the task and where its base sits.
+    """Which arm model runs the task and where its base sits (owner: assist_robot).
 
-    ``base_xyz`` and ``base_rpy`` place ``base_link`` in ``world`` (fixed joint);
-    ``tcp_xyz`` is the tool point below ``tool0`` (spoon tip, ring centre, ...).
-    ``initial_joints`` seeds the IK for the start pose (UR joint order).
+    ``base_xyz`` [m] and ``base_rpy`` [rad] place ``base_link`` in ``world`` (fixed
+    joint); ``tcp_xyz`` [m] and ``tcp_rpy`` [rad] place the tool point (spoon tip,
+    ring centre, gripper centre, glass) in ``tool0``. ``initial_joints`` [rad, UR
+    joint order] seeds the IK for the start pose. ``ik_mode``: ``position`` (3-D
+    target, orientation free) or ``pose`` (6-D). Below ``min_clearance_m`` between
+    the arm and the person the robot holds. ``tool_radius_m``: capsule of the tool
+    (tool0 -> tcp) for that clearance.
     """
 
     model: Annotated[str, Field(pattern=r'^(ur3|ur5|ur5e|ur10|thesis_feeding|thesis_transport)$')]
     base_xyz: Vec3
     base_rpy: Vec3
     tcp_xyz: Vec3
+    tcp_rpy: Vec3
+    ik_mode: Annotated[str, Field(pattern=r'^(position|pose)$')]
     initial_joints: Annotated[list[Finite], Field(min_length=6, max_length=6)]
     min_clearance_m: NonNegFloat
+    tool_radius_m: Annotated[float, Field(ge=0.0, le=0.2, allow_inf_nan=False)]
     control_rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
 
 

@@ -1,6 +1,7 @@
 """Glass of water (thesis §2.2): follow the user's hand without spilling."""
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal, Optional
 
 from pydantic import Field, model_validator
@@ -69,3 +70,20 @@ class GlassParams(TaskCommon):
     mpc: Mpc
     plant_substeps: Annotated[int, Field(ge=1, le=1000)]
     robot: RobotPlacement
+
+    @model_validator(mode='after')
+    def _sample_time_resolves_slosh(self) -> 'GlassParams':
+        # Slosh mode of eq. 2.54: lambda^2 + a lambda + b = 0, b = (M+m) g/(M l),
+        # a = c (M+m)/(M m l^2). At dt >= pi/omega_d the sampled mode aliases and the ZOH
+        # model loses controllability: the MPC cannot see or damp the slosh.
+        g = self.glass
+        m, M, l = g.water_mass, g.glass_mass, g.pendulum_length
+        c = g.damping_c if g.damping_c is not None else 2 * g.zeta * m * math.sqrt(9.81 * l)
+        b = (M + m) * 9.81 / (M * l)
+        a = c * (M + m) / (M * m * l * l)
+        wd2 = b - a * a / 4
+        if wd2 > 0 and self.dt >= math.pi / math.sqrt(wd2) * 0.999:
+            raise ValueError(f'dt = {self.dt} s is not below pi/omega_d = '
+                             f'{math.pi / math.sqrt(wd2):.4f} s (slosh period '
+                             f'{2 * math.pi / math.sqrt(wd2):.3f} s): the sampled model aliases')
+        return self

@@ -30,7 +30,10 @@ robot:
   model: ur5
   base_xyz: [0.3, 0.5, -0.2]
   base_rpy: [0.0, 0.0, 0.0]
-  tcp_xyz: [0.0, 0.0, 0.1]
+  tcp_xyz: [0.0, 0.0, 0.15]
+  tcp_rpy: [3.141593, 0.0, 0.0]
+  ik_mode: pose
   initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
   min_clearance_m: 0.02
+  tool_radius_m: 0.02
   control_rate_hz: 500.0

@@ -42,6 +42,9 @@ robot:
   base_xyz: [0.3, 0.44, 0.3]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.1]
+  tcp_rpy: [0.0, 0.0, 0.0]
+  ik_mode: position
   initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
   min_clearance_m: 0.02
+  tool_radius_m: 0.01
   control_rate_hz: 500.0

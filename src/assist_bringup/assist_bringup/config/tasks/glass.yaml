@@ -1,5 +1,6 @@
 # Glass of water (thesis §2.2). Every key is here; scenario files override some.
-dt: 0.1                      # s, MPC sample time (not given by the thesis; see report)
+dt: 0.01                     # s, MPC sample time (not given by the thesis; 0.01 s reproduces its step
+                             # response, see the Δt sweep in the report and docs/assist_mpc.md)
 time_limit_s: 15.0
 seed: 0
 glass:
@@ -29,14 +30,18 @@ mpc:
   u_max: null
   du_max: null
   slack_weight: 1000000.0
-  reference_mode: hold
+  reference_mode: predicted  # hold: r_m held over the horizon (thesis); predicted: z + v·τ from the
+                             # measured hand velocity (bridges the 10 Hz samples; report compares both)
   input_timeout_s: 0.5
-plant_substeps: 20
+plant_substeps: 2            # RK4 steps of the nonlinear plant per MPC step (5 ms at dt = 0.01)
 robot:
   model: ur10
   base_xyz: [1.0, 0.0, 0.0]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.1]
+  tcp_rpy: [3.141593, 0.0, 0.0]
+  ik_mode: pose
   initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
   min_clearance_m: 0.02
+  tool_radius_m: 0.04
   control_rate_hz: 500.0

@@ -35,6 +35,9 @@ robot:
   base_xyz: [0.25, 0.55, 0.0]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.1]
+  tcp_rpy: [-1.570796, 0.0, 0.0]
+  ik_mode: pose
   initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
   min_clearance_m: 0.02
+  tool_radius_m: 0.03
   control_rate_hz: 500.0

@@ -1,0 +1,67 @@
+"""Feeding controller (eqs. 1.21–1.22): directions, design limits, safety properties."""
+import math
+
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from assist_bringup.params.registry import load_scenario
+from assist_planner import vec3
+from assist_planner.feeding_controller import FeedingConfig, FeedingController, Sphere
+
+P = load_scenario('feeding', 'no_obstacles').params
+HEAD = Sphere((0.0, 0.0, 0.6), 0.1)
+FAR = [Sphere((0.35, 0.0, 0.2), 0.075), Sphere((-0.35, 0.0, 0.2), 0.075)]
+
+
+def test_free_motion_is_gamma_along_v():
+    ctrl = FeedingController(FeedingConfig.from_params(P))
+    x = (0.0, 0.7, 0.3)
+    u, info = ctrl.fields(x, FAR, HEAD)
+    v = vec3.unit(vec3.sub((0.0, 0.18, 0.6), x))
+    assert info.s == 0.0 and info.gamma == pytest.approx(0.02)
+    assert vec3.dot(vec3.unit(u), v) > 0.999
+    assert vec3.norm(u) == pytest.approx(0.02, abs=1e-3)
+
+
+def test_hand_repels_along_w():
+    ctrl = FeedingController(FeedingConfig.from_params(P))
+    x = (0.0, 0.5, 0.4)
+    hand = Sphere((0.0, 0.5, 0.4 - 0.075 - 0.01), 0.075)     # 1 cm below X
+    u0, _ = ctrl.fields(x, [FAR[1]], HEAD)
+    u1, info = ctrl.fields(x, [hand, FAR[1]], HEAD)
+    du = vec3.sub(u1, u0)
+    assert du[2] > 0 and abs(du[0]) < 1e-12 and abs(du[1]) < 1e-9
+    assert vec3.norm(du) == pytest.approx(info.betas[0])
+
+
+def test_head_field_wins_at_the_surface():
+    ctrl = FeedingController(FeedingConfig.from_params(P))
+    x = (0.0, 0.1005, 0.6)
+    u, info = ctrl.fields(x, FAR, HEAD)
+    assert info.eps == P.planner.eps_cap and u[1] > 0
+
+
+def test_step_never_jumps_into_head():
+    ctrl = FeedingController(FeedingConfig.from_params(P))
+    x = (0.0, 0.13, 0.6)
+    hand = Sphere((0.0, 0.13 + 0.076, 0.6), 0.075)             # pushes X towards the head
+    for _ in range(50):
+        x, u, info = ctrl.step(x, [hand, hand], HEAD, 1.0)      # absurdly large dt
+        assert vec3.norm(vec3.sub(x, HEAD.center)) > HEAD.radius
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.floats(-0.25, 0.25), st.floats(0.15, 0.75), st.floats(0.25, 0.8),
+       st.floats(-0.25, 0.25), st.floats(0.15, 0.75), st.floats(0.25, 0.8),
+       st.sampled_from([0.1, 0.02]))
+def test_random_static_hands_never_into_head_and_speed_bounded(rx, ry, rz, lx, ly, lz, dt):
+    ctrl = FeedingController(FeedingConfig.from_params(P))
+    hands = [Sphere((rx, ry, rz), 0.075), Sphere((lx, ly, lz), 0.075)]
+    bound = ctrl.cfg.speed_bound(2)
+    x = (0.0, 0.7, 0.3)
+    for _ in range(int(20 / dt)):
+        if ctrl.reached(x):
+            break
+        x, u, _ = ctrl.step(x, hands, HEAD, dt)
+        assert vec3.norm(u) <= bound + 1e-12
+        assert vec3.norm(vec3.sub(x, HEAD.center)) - HEAD.radius > 0.0

@@ -1,0 +1,57 @@
+"""The simulations: contract keys, determinism, escape loop, Δt convergence."""
+import math
+
+import pytest
+
+from assist_bringup.params.registry import SCENARIOS, load_scenario
+from assist_bringup.results import finalize
+from assist_planner import dressing_sim, feeding_sim
+
+
+@pytest.mark.parametrize('task,mod', [('feeding', feeding_sim), ('dressing', dressing_sim)])
+def test_every_scenario_has_contract_keys(task, mod):
+    for name in SCENARIOS[task]:
+        p = load_scenario(task, name).params
+        out = finalize(task, name, p.dt, mod.simulate(p).metrics)
+        assert (out['completion_time_s'] is None) == (not out['success'])
+
+
+def test_deterministic():
+    p = load_scenario('feeding', 'moving_hand_f2').params
+    assert feeding_sim.simulate(p).metrics == feeding_sim.simulate(p).metrics
+
+
+def test_escape_loop_fires_in_aligned_case_only():
+    on = feeding_sim.simulate(load_scenario('feeding', 'hand_on_AB').params).metrics
+    free = feeding_sim.simulate(load_scenario('feeding', 'no_obstacles').params).metrics
+    assert on['success'] and on['escape_activations'] >= 1 and not on['collision']
+    assert free['success'] and free['escape_activations'] == 0
+
+
+def test_aligned_case_stalls_without_escape():
+    p = load_scenario('feeding', 'hand_on_AB', {'planner.escape_k': 1000, 'time_limit_s': 20.0}).params
+    m = feeding_sim.simulate(p).metrics
+    assert not m['success'] and m['final_distance_m'] > 0.1
+
+
+def test_critical_hand_fails_safely():
+    m = feeding_sim.simulate(load_scenario('feeding', 'hand_critical').params).metrics
+    assert not m['success'] and not m['collision'] and m['final_distance_m'] > 0.004
+
+
+@pytest.mark.parametrize('task,name', [('feeding', 'no_obstacles'), ('feeding', 'hand_near_A'),
+                                       ('dressing', 'static_45')])
+def test_completion_time_converges_with_dt(task, name):
+    mod = feeding_sim if task == 'feeding' else dressing_sim
+    times = [mod.simulate(load_scenario(task, name, {'dt': dt}).params).metrics['completion_time_s']
+             for dt in (0.1, 0.01, 0.002)]
+    assert all(t is not None for t in times)
+    assert abs(times[1] - times[2]) < abs(times[0] - times[2]) + 0.02
+    assert abs(times[1] - times[2]) < 0.1
+
+
+def test_moving_arm_ring_follows_axis():
+    m = dressing_sim.simulate(load_scenario('dressing', 'dynamic_a1').params).metrics
+    assert m['success'] and m['max_axis_distance_m'] < 0.03
+    fast = dressing_sim.simulate(load_scenario('dressing', 'dynamic_a1', {'arm.shoulder_rate': 3.0}).params).metrics
+    assert fast['max_axis_distance_m'] > m['max_axis_distance_m']

@@ -1,0 +1,103 @@
+"""Whole-arm clearance: smallest distance between the arm's link capsules and the person.
+
+Every link is a capsule (segment between consecutive chain points of
+:meth:`RobotModel.capsule_points` — base_link, the six joint origins, tool0 —
+radius ``link_radius``) plus the tool (tool0 -> tcp, radius ``tool_radius``).
+Every part of the person is a capsule too (a sphere is a capsule of length 0;
+the torso cylinder is bounded by the capsule on its axis, a conservative cover):
+
+    clearance = min_{i, k} ( dist(S_i, O_k) - r_i - r_k )     [m, negative = overlap]
+
+with dist the closest distance between two segments (clamped closed form,
+vectorised over all pairs). Parts flagged ``tool=False`` are not checked against
+the tool: the dressing ring must be around the arm, the transport box is held
+between gripper and hand.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+_EPS = 1e-12
+
+
+def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """(n, m) closest distances [m] between segments p0[i]-p1[i] (n, 3) and q0[k]-q1[k] (m, 3)."""
+    d1 = (p1 - p0)[:, None, :]                     # (n,1,3)
+    d2 = (q1 - q0)[None, :, :]                     # (1,m,3)
+    r = p0[:, None, :] - q0[None, :, :]            # (n,m,3)
+    a = np.sum(d1 * d1, axis=-1)                   # (n,1)
+    e = np.sum(d2 * d2, axis=-1)                   # (1,m)
+    f = np.sum(d2 * r, axis=-1)                    # (n,m)
+    c = np.sum(d1 * r, axis=-1)
+    b = np.sum(d1 * d2, axis=-1)
+    denom = a * e - b * b
+    # s on the first segment (clamped), then t on the second, then s again (Ericson 5.1.9).
+    s = np.where(denom > _EPS, np.clip((b * f - c * e) / np.maximum(denom, _EPS), 0.0, 1.0), 0.0)
+    t = np.where(e > _EPS, (b * s + f) / np.maximum(e, _EPS), 0.0)
+    t_c = np.clip(t, 0.0, 1.0)
+    s_point = np.where(a > _EPS, np.clip(-c / np.maximum(a, _EPS), 0.0, 1.0), 0.0)  # second is a point
+    s = np.where(e > _EPS, s, s_point)
+    s = np.where(t != t_c, np.where(a > _EPS, np.clip((b * t_c - c) / np.maximum(a, _EPS), 0.0, 1.0), 0.0), s)
+    diff = (p0[:, None, :] + d1 * s[..., None]) - (q0[None, :, :] + d2 * t_c[..., None])
+    return np.sqrt(np.sum(diff * diff, axis=-1))
+
+
+@dataclass
+class Person:
+    """The person as capsules: names, end points a, b (k, 3), radii (k,), tool flags."""
+
+    names: list[str] = field(default_factory=list)
+    a: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    b: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tool: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+
+    def set(self, name: str, a, b=None, radius: float | None = None, tool: bool = True) -> None:
+        """Add or move a part (``b`` None: a sphere at ``a``)."""
+        a = np.asarray(a, float)
+        b = a if b is None else np.asarray(b, float)
+        if name in self.names:
+            i = self.names.index(name)
+            self.a[i], self.b[i] = a, b
+            if radius is not None:
+                self.radius[i] = radius
+            return
+        self.names.append(name)
+        self.a = np.vstack([self.a, a])
+        self.b = np.vstack([self.b, b])
+        self.radius = np.append(self.radius, float(radius if radius is not None else 0.0))
+        self.tool = np.append(self.tool, bool(tool))
+
+    def set_polyline(self, name: str, points, radius: float, tool: bool = True) -> None:
+        """A polyline (e.g. the arm axis A, B, C, D) as parts ``name/0``, ``name/1``, ..."""
+        pts = np.asarray(points, float)
+        for i in range(len(pts) - 1):
+            self.set(f'{name}/{i}', pts[i], pts[i + 1], radius, tool)
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+
+@dataclass
+class ClearanceResult:
+    distance: float          # m, from the surfaces; +inf when there is no person
+    link: int                # index of the closest arm segment (last = tool), -1 if none
+    part: str                # name of the closest person part
+
+
+def arm_clearance(points: np.ndarray, link_radius: float, tool_radius: float,
+                  person: Person) -> ClearanceResult:
+    """Clearance between the arm given by its chain points (base_link ... tool0, tcp;
+    see module doc) and ``person``."""
+    if len(person) == 0:
+        return ClearanceResult(float('inf'), -1, '')
+    p0, p1 = points[:-1], points[1:]
+    d = segment_distances(p0, p1, person.a, person.b)
+    radii = np.full(len(p0), link_radius)
+    radii[-1] = tool_radius
+    d = d - radii[:, None] - person.radius[None, :]
+    d[-1, ~person.tool] = np.inf
+    i, k = np.unravel_index(int(np.argmin(d)), d.shape)
+    return ClearanceResult(float(d[i, k]), int(i), person.names[k])

@@ -1,0 +1,138 @@
+"""Differential inverse kinematics: damped least squares with singularity-robust damping.
+
+One step, from joint positions q [rad] towards a tcp target (p*, R*) with the
+planner's feed-forward twist (v*, w*), over dt [s]:
+
+    e   = [p* - p ; log3(R* R^T)]                       (m, rad; world axes)
+    xd  = [v*; w*] + sat(K e)                           (m/s, rad/s; sat caps |K e|)
+    qd  = J^T (J J^T + lambda^2 I)^-1 xd                (rad/s)
+    lambda^2 = lambda_max^2 (1 - (sigma_min / eps)^2)   if sigma_min < eps, else 0
+
+(Nakamura/Chiaverini: no damping - exact tracking - away from singularities,
+damping that grows smoothly as the smallest singular value of J goes to 0.)
+Position-only mode uses the three linear rows. Then qd is scaled uniformly so
+every |qd_i| <= v_max_i (the direction in task space is kept), and a joint that
+would cross a position limit is frozen and the step solved again without it.
+q_next = q + qd dt.
+
+Why DLS and not a QP (OSQP / pin-pink): the only inequality constraints here are
+box bounds on q and qd, which the scaling and freezing above handle exactly for
+one step; a 6x6 DLS solve costs a few microseconds, so the IK step fits the 500 Hz
+loop with room for the clearance check, without a solver's warm-start and
+iteration-count variance.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .kinematics import RobotModel
+
+
+@dataclass
+class IKSettings:
+    gain: float = 20.0              # K, 1/s
+    max_lin_speed: float = 0.5      # cap of |K e_p|, m/s
+    max_ang_speed: float = 2.0      # cap of |K e_R|, rad/s
+    eps: float = 0.04               # sigma_min below which damping starts
+    lambda_max: float = 0.04        # damping at sigma_min = 0
+    position_only: bool = False
+
+
+@dataclass
+class IKStep:
+    q: np.ndarray            # next joint positions, rad
+    qd: np.ndarray           # joint velocities used, rad/s
+    pos_error: float         # |p* - p| before the step, m
+    rot_error: float         # |log3(R* R^T)| before the step, rad
+    manipulability: float    # sqrt(det(J J^T)) of the rows used
+    sigma_min: float         # smallest singular value of the rows used
+    damping: float           # lambda used
+    limited: bool            # a velocity or position limit was active
+
+
+def pose_error(p_target, r_target, p, r) -> tuple[np.ndarray, np.ndarray]:
+    """(e_p, e_R): position error [m] and rotation error log3(R* R^T) [rad], world axes."""
+    return np.asarray(p_target, float) - p, pin.log3(np.asarray(r_target, float) @ r.T)
+
+
+def _sat(v: np.ndarray, cap: float) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v * (cap / n) if n > cap else v
+
+
+class DiffIK:
+    def __init__(self, robot: RobotModel, settings: IKSettings | None = None):
+        self.robot = robot
+        self.s = settings or IKSettings()
+        self.lower = np.asarray(robot.limits.lower, float)
+        self.upper = np.asarray(robot.limits.upper, float)
+        self.vmax = np.asarray(robot.limits.velocity, float)
+
+    def step(self, q, p_target, r_target=None, dt: float = 0.002, v_ff=None, w_ff=None,
+             gain: float | None = None, limit_velocity: bool = True) -> IKStep:
+        s = self.s
+        q = np.asarray(q, float)
+        jac = self.robot.jacobian(q)
+        m = self.robot.data.oMf[self.robot.tcp_id]
+        p, r = m.translation, m.rotation
+        k = s.gain if gain is None else gain
+        e_p = np.asarray(p_target, float) - p
+        xd_p = _sat(k * e_p, s.max_lin_speed)
+        if v_ff is not None:
+            xd_p = xd_p + np.asarray(v_ff, float)
+        position_only = s.position_only or r_target is None
+        if position_only:
+            e_r = np.zeros(3)
+            j, xd = jac[:3], xd_p
+        else:
+            e_r = pin.log3(np.asarray(r_target, float) @ r.T)
+            xd_r = _sat(k * e_r, s.max_ang_speed)
+            if w_ff is not None:
+                xd_r = xd_r + np.asarray(w_ff, float)
+            j, xd = jac, np.concatenate([xd_p, xd_r])
+        sv = np.linalg.svd(j, compute_uv=False)
+        sigma_min = float(sv[-1])
+        lam2 = s.lambda_max ** 2 * (1.0 - (sigma_min / s.eps) ** 2) if sigma_min < s.eps else 0.0
+        free = np.ones(6, bool)
+        limited = False
+        qd = np.zeros(6)
+        for _ in range(3):
+            jf = j[:, free]
+            a = jf @ jf.T + max(lam2, 1e-10) * np.eye(j.shape[0])   # floor: frozen joints can drop rank
+            qd = np.zeros(6)
+            qd[free] = jf.T @ np.linalg.solve(a, xd)
+            if limit_velocity:
+                ratio = float(np.max(np.abs(qd) / self.vmax))
+                if ratio > 1.0:
+                    qd /= ratio
+                    limited = True
+            q_next = q + qd * dt
+            out = free & ((q_next < self.lower) | (q_next > self.upper))
+            if not out.any():
+                break
+            free &= ~out
+            limited = True
+        q_next = np.clip(q + qd * dt, self.lower, self.upper)
+        return IKStep(q_next, qd, float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r)),
+                      float(np.prod(sv)), sigma_min, float(np.sqrt(lam2)), limited)
+
+    def solve(self, q0, p_target, r_target=None, tol_p: float = 1e-5, tol_r: float = 1e-4,
+              max_iter: int = 500) -> tuple[np.ndarray, bool, IKStep]:
+        """Iterate :meth:`step` (dt = 1 s, gain 1: Gauss-Newton with damping, no speed
+        limit) until |e_p| < tol_p [m] and |e_R| < tol_r [rad]. Returns (q, converged, last)."""
+        q = np.asarray(q0, float).copy()
+        saved = self.s.max_lin_speed, self.s.max_ang_speed
+        self.s.max_lin_speed, self.s.max_ang_speed = 0.2, 0.5   # trust region per iteration
+        try:
+            last = None
+            for _ in range(max_iter):
+                last = self.step(q, p_target, r_target, dt=1.0, gain=1.0, limit_velocity=False)
+                if last.pos_error < tol_p and last.rot_error < tol_r:
+                    return q, True, last
+                q = last.q
+            return q, False, last
+        finally:
+            self.s.max_lin_speed, self.s.max_ang_speed = saved
