@@ -108,11 +108,13 @@ def test_target_stream_drives_mock_ur_and_clearance_stop():
                 streamer.stop()
             # A NaN target is rejected, the robot keeps holding (target then goes stale).
             pub = lis.publisher(PoseStamped, '/assist/ee_target')
-            now = to_seconds(lis.node.get_clock().now().to_msg())
-            pub.publish(pose_stamped(now, [float('nan'), 0.0, 0.0]))
             bad = lis.publisher(Float64MultiArray, '/forward_position_controller/commands')
-            bad.publish(Float64MultiArray(data=[0.0] * 5))
-            time.sleep(1.5)
+            for _ in range(20):        # new publishers: repeat until discovery has matched them
+                now = to_seconds(lis.node.get_clock().now().to_msg())
+                pub.publish(pose_stamped(now, [float('nan'), 0.0, 0.0]))
+                bad.publish(Float64MultiArray(data=[0.0] * 5))
+                time.sleep(0.1)
+            time.sleep(1.0)
             state, _ = _ik_state(lis)
             assert int(state.get('rejected_inputs', '0')) >= 1
             assert state.get('state') == 'holding'

@@ -80,21 +80,22 @@ def compute(scen, listener, state: str | None, values: dict) -> dict:
     """Contract metrics of the run (``state``/``values``: the controller's last status)."""
     t0 = task_start(listener)
     fn = {'feeding': _feeding, 'dressing': _dressing, 'transport': _transport, 'glass': _glass}[scen.task]
-    m = fn(scen, listener, t0)
+    m = fn(scen, listener, t0, values)
     m['controller_state'] = state
     m['samples'] = {k: len(v) for k, v in listener.messages.items()}
     return m
 
 
-def _feeding(scen, listener, t0):
+def _feeding(scen, listener, t0, values):
     from assist_planner import feeding_metrics
     t, ee = ee_series(scen, listener, t0)
     tr, right = pose_series(listener, '/human/truth/right_hand/pose', t0)
     tl, left = pose_series(listener, '/human/truth/left_hand/pose', t0)
-    return feeding_metrics.compute(t, ee, _resample(tr, right, t), _resample(tl, left, t), scen.params)
+    return feeding_metrics.compute(t, ee, _resample(tr, right, t), _resample(tl, left, t), scen.params,
+                                   escape_activations=int(float(values.get('escape_activations', 0))))
 
 
-def _dressing(scen, listener, t0):
+def _dressing(scen, listener, t0, values):
     from assist_planner import dressing_metrics
     t, ee = ee_series(scen, listener, t0)
     rows = sorted((to_seconds(m.header.stamp) - t0, [xyz(p.pose.position) for p in m.poses])
@@ -105,14 +106,14 @@ def _dressing(scen, listener, t0):
     return dressing_metrics.compute(t, ee, axis, scen.params)
 
 
-def _transport(scen, listener, t0):
+def _transport(scen, listener, t0, values):
     from assist_estimator import transport_metrics
     t, ee = ee_series(scen, listener, t0)
     th, hand = pose_series(listener, '/human/truth/right_hand/pose', t0)
     return transport_metrics.compute(t, ee, _resample(th, hand, t), scen.params)
 
 
-def _glass(scen, listener, t0):
+def _glass(scen, listener, t0, values):
     from assist_mpc import glass_metrics
     t, q = joint_series(listener, t0, names=('glass_x', 'slosh_theta'), topic='/glass/joint_states')
     keep = t >= 0

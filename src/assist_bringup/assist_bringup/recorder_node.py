@@ -13,6 +13,8 @@ Parameters (``NodeProcess('assist_bringup', 'recorder', {...})`` or ``-p k:=v``)
 - ``flush_interval_s`` (default 1.0): longest time a message waits in memory
   before its chunk is written (bounds what a SIGKILL loses).
 - ``qos_depth`` (default 1000): subscription history depth.
+- ``drain_max`` (default 1000): messages taken directly per callback beyond the
+  one the executor delivered (0 = plain executor; bounds the time one topic holds the loop).
 
 Subscriptions are raw (CDR bytes, no deserialization) with QoS adapted to the
 offered QoS of the topic's publishers (reliable only if all are reliable,
@@ -95,6 +97,7 @@ class Recorder(Node):
         period = self.declare_parameter('discovery_period_s', 0.5, frange(0.05, 60.0)).value
         flush = self.declare_parameter('flush_interval_s', 1.0, frange(0.0, 3600.0)).value
         self.depth = self.declare_parameter('qos_depth', 1000, irange(1, 100000)).value
+        self.drain_max = self.declare_parameter('drain_max', 1000, irange(0, 1000000)).value
         if not bag_dir:
             raise ValueError("parameter 'bag_dir' is required (the output folder)")
         try:
@@ -155,13 +158,27 @@ class Recorder(Node):
         writer, lock, clock = self.writer, self._lock, self.get_clock()
         sim = self.use_sim_time
 
-        def cb(data: bytes, info) -> None:
+        def write(data: bytes, info) -> None:
             recv = clock.now().nanoseconds if sim else (info['received_timestamp'] or time.time_ns())
             try:
-                with lock:
-                    writer.write(topic, data, recv, info['source_timestamp'] or recv)
+                writer.write(topic, data, recv, info['source_timestamp'] or recv)
             except BagWriteError as exc:
                 self._report(exc)
+
+        def cb(data: bytes, info) -> None:
+            # The executor hands over one message per wake-up (~100 us of rclpy overhead);
+            # drain what else is queued on this subscription directly (same take call).
+            sub = self.subs.get(topic)
+            with lock:
+                write(data, info)
+                if sub is None:
+                    return
+                for _ in range(self.drain_max):
+                    with sub.handle:
+                        got = sub.handle.take_message(sub.msg_type, True)
+                    if got is None:
+                        break
+                    write(*got)
         return cb
 
     def _report(self, exc: Exception) -> None:

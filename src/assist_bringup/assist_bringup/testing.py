@@ -97,7 +97,8 @@ class NodeProcess:
         return self.proc.poll() is None
 
     def log_tail(self, n: int = 30) -> str:
-        self._log.flush()
+        if not self._log.closed:
+            self._log.flush()
         lines = self.log_path.read_text(errors='replace').splitlines()
         return '\n'.join(lines[-n:])
 

@@ -1,5 +1,6 @@
 """Box co-transport metrics (contract keys), from arrays — the sim's or a graph recording's.
 
+    compute(t, ee, hand_true, params) -> dict      # what `assist run` calls; the rest from params
     transport_metrics(t, ee, hand_true, offset, dropout=None, *, grid_dt=0.1,
                       path_end_s=None, settle_s=0.5, tolerance_final_m=0.02,
                       tolerance_max_m=0.1) -> dict
@@ -111,3 +112,24 @@ def transport_metrics(t, ee, hand_true, offset, dropout=None, *, grid_dt: float 
         'completion_time_s': completion,
         'success': bool(completion is not None and max_err <= tolerance_max_m),
     }
+
+
+def compute(t, ee, hand_true, params) -> dict:
+    """:func:`transport_metrics` with offset, dropout window, grid step, path end and
+    tolerances taken from :class:`~assist_bringup.params.transport.TransportParams`
+    (what ``assist run`` calls on arrays recorded from the graph). Samples before
+    task time 0 are dropped."""
+    from human_sim.transport_path import PiecewiseLinearPath
+    p = params
+    t = np.asarray(t, float).ravel()
+    keep = t >= 0
+    h = p.hand
+    dropout = ((h.dropout_start_s, h.dropout_start_s + h.dropout_samples / h.sample_rate_hz)
+               if h.dropout_samples else None)
+    path_end = PiecewiseLinearPath(np.array(h.start, float), np.array(h.legs, float), h.speed).duration
+    m = transport_metrics(t[keep], np.asarray(ee, float)[keep], np.asarray(hand_true, float)[keep],
+                          p.box.offset, dropout, grid_dt=p.dt, path_end_s=path_end,
+                          settle_s=p.imitation.settle_s, tolerance_final_m=p.imitation.tolerance_final_m,
+                          tolerance_max_m=p.imitation.tolerance_max_m)
+    m['mode'] = p.imitation.mode
+    return m

@@ -75,3 +75,20 @@ def test_bad_arrays_raise(bad):
         h = h[:-1]
     with pytest.raises(ValueError):
         transport_metrics(t, ee, h, O)
+
+
+def test_compute_from_params_matches_the_sim():
+    from assist_bringup.params.registry import load_scenario
+    from assist_estimator.transport_metrics import compute
+    from assist_estimator.transport_sim import simulate
+    p = load_scenario('transport', 'tremor_q0.1_r10').params
+    r = simulate(p)
+    tr = r.trace
+    # a 'recording' at 500 Hz with samples before task time 0, as the graph gives it
+    tf = np.arange(-0.5, tr['t'][-1] + 1e-9, 0.002)
+    ee = np.column_stack([np.interp(tf, tr['t'], tr['ee'][:, i]) for i in range(3)])
+    hand = np.column_stack([np.interp(tf, tr['t'], tr['hand_true'][:, i]) for i in range(3)])
+    m = compute(tf, ee, hand, p)
+    for k in ('rms_error_m', 'max_error_m', 'max_error_dropout_m', 'jerk_rms'):
+        assert m[k] == pytest.approx(r.metrics[k], rel=1e-6)
+    assert m['success'] == r.metrics['success']

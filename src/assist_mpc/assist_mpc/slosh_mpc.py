@@ -16,7 +16,10 @@ the thesis writes i = 0..N−1, which differs only by that constant term).
 
 The sparse QP (variables z = [s_1..s_N, u_0..u_{M−1}, σᵛ, σᶿ]) is built once;
 each step only the vectors q, l, u change (reference, s₀, u_{−1}), and OSQP is
-warm-started from the previous solution. If OSQP returns anything but
+warm-started from the previous solution. The slack penalty is linear plus quadratic (an
+exact penalty: below w no violation pays); OSQP's relative tolerance is set to 0 because
+||q||∞ = w would otherwise loosen the dual tolerance to w·eps_rel. The input is scaled
+so one unit moves x_N by about 1 m (see ``u_scale``). If OSQP returns anything but
 ``solved``, the step falls back to a safe decelerating input (counted in
 ``fallbacks``): F = −(M + m)·sign(ẋ)·min(|ẋ|/Δt, a_safe), a_safe = ¼ g tan θ_max
 (a steady tilt of atan(¼ tan θ_max) ≈ 0.14 rad, at most twice that while it rings).
@@ -111,7 +114,7 @@ class SloshMpc:
         self.fallbacks = 0
         self.steps = 0
         self.u_prev = 0.0
-        self.slack_quadratic = float(self.osqp_settings.pop('slack_quadratic', 1e-3))
+        self.slack_quadratic = float(self.osqp_settings.pop('slack_quadratic', 1.0))
         self._build()
 
     # ---- layout --------------------------------------------------------------------------
@@ -206,7 +209,7 @@ class SloshMpc:
         self.P = sp.triu((Dm @ P.tocsc() @ Dm).tocsc()).tocsc()
         self.A = (Acon.tocsc() @ Dm).tocsc()
         settings = dict(verbose=False, warm_starting=True, polishing=False, eps_abs=1e-4,
-                        eps_rel=1e-4, max_iter=10000, check_termination=10, adaptive_rho=True)
+                        eps_rel=0.0, max_iter=10000, check_termination=10, adaptive_rho=True)
         settings.update(self.osqp_settings)
         self.solver = osqp.OSQP()
         self.solver.setup(self.P, self._q0.copy(), self.A, lo.copy(), hi.copy(), **settings)

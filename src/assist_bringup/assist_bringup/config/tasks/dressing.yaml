@@ -26,14 +26,14 @@ planner:
   rate_hz: 100.0
   input_timeout_s: 0.5
 measurement: {rate_hz: 30.0, noise_std_m: 0.0, dropouts: []}
-robot:
+robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur5
   base_xyz: [0.3, 0.5, -0.2]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.15]
   tcp_rpy: [3.141593, 0.0, 0.0]
   ik_mode: pose
-  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  initial_joints: [1.2004, 4.5511, -1.6054, -1.3749, 1.5708, 2.7712]
   min_clearance_m: 0.02
   tool_radius_m: 0.02
   control_rate_hz: 500.0

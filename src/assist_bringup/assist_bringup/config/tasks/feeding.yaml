@@ -37,14 +37,14 @@ planner:
   rate_hz: 100.0
   input_timeout_s: 0.5
   use_tracker: false
-robot:
+robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur5
   base_xyz: [0.3, 0.44, 0.3]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.1]
   tcp_rpy: [0.0, 0.0, 0.0]
   ik_mode: position
-  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  initial_joints: [-0.6307, 2.3754, 1.6214, 0.158, -2.0013, 3.1108]
   min_clearance_m: 0.02
   tool_radius_m: 0.01
   control_rate_hz: 500.0

@@ -29,19 +29,19 @@ mpc:
   theta_max: null            # null: atan((h - l)/(D/2)) = 0.5191 rad
   u_max: null
   du_max: null
-  slack_weight: 1000000.0
+  slack_weight: 10000.0      # w of w(σ + σ²) on the soft |ẋ|, |θ| limits (exact penalty)
   reference_mode: predicted  # hold: r_m held over the horizon (thesis); predicted: z + v·τ from the
                              # measured hand velocity (bridges the 10 Hz samples; report compares both)
   input_timeout_s: 0.5
 plant_substeps: 2            # RK4 steps of the nonlinear plant per MPC step (5 ms at dt = 0.01)
-robot:
+robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur10
   base_xyz: [1.0, 0.0, 0.0]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.1]
   tcp_rpy: [3.141593, 0.0, 0.0]
   ik_mode: pose
-  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  initial_joints: [2.61, -0.89, 1.08, -1.76, -1.57, 1.04]
   min_clearance_m: 0.02
   tool_radius_m: 0.04
   control_rate_hz: 500.0

@@ -30,14 +30,14 @@ imitation:
   settle_s: 0.5                            # window for "placed" (mean end-effector position)
   tolerance_final_m: 0.02
   tolerance_max_m: 0.1                     # half the box side
-robot:
+robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur10
   base_xyz: [0.25, 0.55, 0.0]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.1]
-  tcp_rpy: [-1.570796, 0.0, 0.0]
+  tcp_rpy: [3.141593, 0.0, 0.0]
   ik_mode: pose
-  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
+  initial_joints: [1.3093, -1.9214, -2.3195, 2.6701, -1.5708, -0.2615]
   min_clearance_m: 0.02
   tool_radius_m: 0.03
   control_rate_hz: 500.0
