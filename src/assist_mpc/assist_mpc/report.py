@@ -147,27 +147,36 @@ def write_section(out_dir: Path) -> str:
     L += ['### Δt sweep (N = 5, M = 1, Q = diag(20, 1); plant step 5 ms)\n',
           '| Δt [s] | horizon [s] | step rise [s] | step θ_max | fast θ_max | slow Ei_max | spilled | p99 solve [ms] | fallbacks |',
           '|---|---|---|---|---|---|---|---|---|']
+    spilled_at = []
     for dt in (0.005, 0.01, 0.02, 0.05, 0.1):
         ms = {n: _run(n, dt=dt, _auto_substeps=True)[0].metrics for n in ('step', 'fast', 'slow')}
         sp = [n for n in ms if ms[n]['spilled']]
+        if sp:
+            spilled_at.append(f'{dt} s ({", ".join(sp)})')
         L.append(f'| {dt} | {5 * dt:.3g} | {_f(ms["step"]["rise_time_s"], 3)} | {_f(ms["step"]["theta_max_rad"], 3)} | '
                  f'{_f(ms["fast"]["theta_max_rad"], 3)} | {_f(ms["slow"]["ei_max_m"], 3)} | {", ".join(sp) or "none"} | '
                  f'{_f(max(m["solve_time_p99_ms"] for m in ms.values()), 3)} | {sum(m["fallbacks"] for m in ms.values())} |')
     L.append('\nWe use **Δt = 0.01 s**: with the thesis\'s N = 5 it reproduces the thesis\'s step '
              '(rise ≈1.87 s, θ_max ≈0.41 rad), keeps every scenario below θ_max, and matches the 100 Hz '
-             'target rate of the arm. At 0.02–0.05 s the same N = 5 spills on the nonlinear plant. '
+             'target rate of the arm. In this run N = 5 spills on the nonlinear plant at: '
+             + (', '.join(spilled_at) or 'no Δt') + ' (0.02 s sits within a few hundredths of a radian '
+             'of θ_max: spills in some runs, depending on solver round-off). '
              '0.1 s (horizon 0.5 s, longer than the 0.42 s slosh period) is calmer, but samples the '
              '2.4 Hz slosh only 4 times a period and is a different controller from the thesis\'s. '
              'Δt ≥ π/ω_d = 0.209 s is refused (the sampled slosh mode aliases).\n')
     # N/M/Q sweep on the step
     L += ['### N / M / Q sweep (step, Δt = 0.01 s)\n',
-          '| N | M | Q_x | Q_θ | rise [s] | overshoot [m] | θ_max [rad] | completion [s] | spilled |',
-          '|---|---|---|---|---|---|---|---|---|']
+          '| N | M | Q_x | Q_θ | rise [s] | overshoot [m] | θ_max [rad] | completion [s] | spilled | fallbacks |',
+          '|---|---|---|---|---|---|---|---|---|---|']
     for N, M, qx, qt in ((5, 1, 20, 1), (10, 1, 20, 1), (20, 1, 20, 1), (50, 1, 20, 1), (20, 5, 20, 1),
-                         (5, 1, 5, 1), (5, 1, 80, 1), (5, 1, 20, 20)):
+                         (5, 1, 80, 1), (5, 1, 20, 20)):
         m = _run('step', **{'mpc.horizon': N, 'mpc.control_horizon': M, 'mpc.q_x': float(qx),
                             'mpc.q_theta': float(qt)})[0].metrics
         L.append(f'| {N} | {M} | {qx} | {qt} | {_f(m["rise_time_s"], 3)} | {_f(m["overshoot_m"], 3)} | '
-                 f'{_f(m["theta_max_rad"], 3)} | {_f(m["completion_time_s"], 3)} | {_f(m["spilled"])} |')
-    L.append('')
+                 f'{_f(m["theta_max_rad"], 3)} | {_f(m["completion_time_s"], 3)} | {_f(m["spilled"])} | {m["fallbacks"]} |')
+    L.append('\nN = 20 with M = 5 (and R = S = 0): OSQP does not converge within 10 000 iterations, so '
+             'every step falls back to the safe (braking) input and the glass never moves — safe, but '
+             'a known limitation of R = 0 with M > 1 (the held inputs are weakly determined); a small '
+             'R or S fixes it. N = 20 with M = 1 spills: one input held for 0.2 s cannot both track '
+             'and damp the slosh.\n')
     return '\n'.join(L)
