@@ -13,7 +13,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Header, String
+from std_msgs.msg import Float64, Header, String
 
 from .ros_msgs import to_seconds, xyz
 
@@ -22,7 +22,7 @@ UR_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_
 LATCHED_TOPICS = ('/assist/start', '/robot_description')
 
 _COMMON = {'/assist/start': Header, '/robot_description': String, '/diagnostics': DiagnosticArray,
-           '/joint_states': JointState, '/assist/ee_target': PoseStamped}
+           '/joint_states': JointState, '/assist/ee_target': PoseStamped, '/robot/clearance': Float64}
 _TASK = {
     'feeding': {'/human/truth/right_hand/pose': PoseStamped, '/human/truth/left_hand/pose': PoseStamped,
                 '/human/truth/head/pose': PoseStamped},
@@ -62,25 +62,69 @@ def joint_series(listener, t0: float, names=UR_JOINTS, topic: str = '/joint_stat
     return np.asarray(ts)[order], np.asarray(qs).reshape(-1, len(names))[order]
 
 
+#: The arm follows the planner's target to within this (IK convergence, m). The planner
+#: stops its point X as soon as it is within b of B (thesis), so the arm's tcp, which
+#: converges to X asymptotically, is counted as arrived within b + this.
+ARM_TRACKING_TOL_M = 1e-3
+GRID_HZ = 100.0  # /joint_states (500 Hz, jittery stamps) resampled to a uniform grid
+
+
 def ee_series(scen, listener, t0: float) -> tuple[np.ndarray, np.ndarray]:
-    """(t, tcp xyz) by forward kinematics of /joint_states, task time >= 0."""
+    """(t, tcp xyz) by forward kinematics of /joint_states, task time >= 0, resampled
+    to a uniform GRID_HZ grid so that velocity and jerk are not dominated by stamp
+    jitter."""
     from assist_robot.kinematics import RobotModel
     t, q = joint_series(listener, t0)
     model = RobotModel.for_task(scen.task, scen.params)
-    keep = t >= 0
+    keep = t >= -0.05
     t, q = t[keep], q[keep]
-    return t, np.array([model.tcp_position(qi) for qi in q]).reshape(-1, 3)
+    ee = np.asarray(model.tcp_positions(q)).reshape(-1, 3)
+    t, idx = np.unique(t, return_index=True)
+    ee = ee[idx]
+    grid = np.arange(0.0, t[-1] + 1e-9, 1.0 / GRID_HZ)
+    return grid, _resample(t, ee, grid)
 
 
 def _resample(t_src, x_src, t):
     return np.column_stack([np.interp(t, t_src, x_src[:, i]) for i in range(x_src.shape[1])])
 
 
-def compute(scen, listener, state: str | None, values: dict) -> dict:
+def holding_time(listener, node_name: str, t0: float) -> float:
+    """Seconds of task time (after ``t0``) during which ``node_name`` reported state
+    ``holding`` on /diagnostics (time between consecutive statuses, attributed to the
+    earlier one)."""
+    rows = []
+    for _, msg in listener.snapshot('/diagnostics'):
+        for st in msg.status:
+            if st.name == node_name:
+                vals = {kv.key: kv.value for kv in st.values}
+                if to_seconds(msg.header.stamp) >= t0:
+                    rows.append((to_seconds(msg.header.stamp), vals.get('state'), st.message))
+    rows.sort()
+    return float(sum(b[0] - a[0] for a, b in zip(rows, rows[1:]) if a[1] == 'holding'))
+
+
+def hold_reasons(listener, node_name: str, t0: float) -> list[str]:
+    """Distinct messages ``node_name`` gave while holding during the task."""
+    out = []
+    for _, msg in listener.snapshot('/diagnostics'):
+        for st in msg.status:
+            vals = {kv.key: kv.value for kv in st.values}
+            if st.name == node_name and vals.get('state') == 'holding' and to_seconds(msg.header.stamp) >= t0:
+                if st.message not in out:
+                    out.append(st.message)
+    return out[:5]
+
+
+def compute(scen, listener, state: str | None, values: dict, controller: str = '') -> dict:
     """Contract metrics of the run (``state``/``values``: the controller's last status)."""
     t0 = task_start(listener)
     fn = {'feeding': _feeding, 'dressing': _dressing, 'transport': _transport, 'glass': _glass}[scen.task]
     m = fn(scen, listener, t0, values)
+    m['min_arm_clearance_m'] = arm_clearance(listener, t0)
+    m['controller_holding_s'] = holding_time(listener, controller, t0) if controller else None
+    m['ik_holding_s'] = holding_time(listener, 'ik_node', t0)
+    m['ik_hold_reasons'] = hold_reasons(listener, 'ik_node', t0)
     m['controller_state'] = state
     m['samples'] = {k: len(v) for k, v in listener.messages.items()}
     return m
@@ -91,7 +135,9 @@ def _feeding(scen, listener, t0, values):
     t, ee = ee_series(scen, listener, t0)
     tr, right = pose_series(listener, '/human/truth/right_hand/pose', t0)
     tl, left = pose_series(listener, '/human/truth/left_hand/pose', t0)
-    return feeding_metrics.compute(t, ee, _resample(tr, right, t), _resample(tl, left, t), scen.params,
+    params = scen.params.model_copy(deep=True)
+    params.path.tolerance_m = params.path.tolerance_m + ARM_TRACKING_TOL_M
+    return feeding_metrics.compute(t, ee, _resample(tr, right, t), _resample(tl, left, t), params,
                                    escape_activations=int(float(values.get('escape_activations', 0))))
 
 
@@ -103,7 +149,10 @@ def _dressing(scen, listener, t0, values):
     ta = np.array([r[0] for r in rows])
     pts = np.array([r[1] for r in rows])  # (n, 4, 3)
     axis = np.stack([_resample(ta, pts[:, i, :], t) for i in range(4)], axis=1)
-    return dressing_metrics.compute(t, ee, axis, scen.params)
+    # The arm's tcp converges to the planner's final target asymptotically: T counts as
+    # at the shoulder within ARM_TRACKING_TOL_M (1 mm, the thesis's accuracy bound
+    # dt * gamma_min of §1.4.4).
+    return dressing_metrics.compute(t, ee, axis, scen.params, tol_m=ARM_TRACKING_TOL_M)
 
 
 def _transport(scen, listener, t0, values):
@@ -114,9 +163,29 @@ def _transport(scen, listener, t0, values):
 
 
 def _glass(scen, listener, t0, values):
-    from assist_mpc import glass_metrics
+    from assist_mpc.cart_pendulum import CartPendulum
+    from assist_mpc.metrics import glass_metrics
     t, q = joint_series(listener, t0, names=('glass_x', 'slosh_theta'), topic='/glass/joint_states')
     keep = t >= 0
+    t, q = t[keep], q[keep]
     th, hand = pose_series(listener, '/human/truth/right_hand/pose', t0)
-    ref = np.interp(t[keep], th, hand[:, 0] - scen.params.glass.start[0])
-    return glass_metrics.compute(t[keep], q[keep, 0], q[keep, 1], ref, scen.params)
+    ref = np.interp(t, th, hand[:, 0] - scen.params.glass.start[0])
+    model = CartPendulum.from_params(scen.params)
+    p = scen.params
+    m = glass_metrics(t, q[:, 0], q[:, 1], ref, x_final=p.reference.x_final_m, theta_max=model.theta_max,
+                      step=p.reference.kind == 'step')
+    m['solve_time_p99_ms'] = _float(values.get('solve_time_p99_ms'), m.get('solve_time_p99_ms'))
+    return m
+
+
+def _float(v, default=None):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return default
+
+
+def arm_clearance(listener, t0: float) -> float | None:
+    """Smallest whole-arm clearance ik_node published during the task (m)."""
+    vals = [m.data for _, m in listener.snapshot('/robot/clearance')]
+    return float(min(vals)) if vals else None

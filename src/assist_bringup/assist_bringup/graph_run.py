@@ -11,6 +11,8 @@ The run ends when the controller's ``/diagnostics`` state is ``done`` or
 graph's own topics (:mod:`assist_bringup.graph_metrics`): the end-effector by
 forward kinematics of ``/joint_states``, the person from human_sim's truth topics.
 Exit: 0 success, 1 ran but failed, 2 error (a node crashed: its log tail is printed).
+Node logs are kept (and their folder printed) when the run fails or
+``ASSIST_KEEP_LOGS`` is set.
 """
 from __future__ import annotations
 
@@ -140,7 +142,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
             time.sleep(0.05)
         time.sleep(0.3)  # last messages in flight
         _log(f'controller state: {state} after {time.monotonic() - t0:.1f} s')
-        metrics = graph_metrics.compute(scen, listener, state, values)
+        metrics = graph_metrics.compute(scen, listener, state, values, graph.controller)
         metrics = finalize(scen.task, scen.name, scen.params.dt, metrics)
         metrics['domain_id'] = did
         ok = True
@@ -155,7 +157,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
             if rc not in (0, -2, 130) and ok:
                 print(f'assist: recorder exited with {rc}:\n{recorder.log_tail()}', file=sys.stderr)
         listener.close()
-        if ok:
+        if ok and not os.environ.get('ASSIST_KEEP_LOGS'):
             shutil.rmtree(work, ignore_errors=True)
     if bag:
         metrics['bag'] = str(Path(bag).resolve())

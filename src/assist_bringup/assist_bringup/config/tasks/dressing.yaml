@@ -31,7 +31,7 @@ robot:   # owner: assist_robot (docs/assist_robot.md)
   base_xyz: [0.3, 0.5, -0.2]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.15]
-  tcp_rpy: [3.141593, 0.0, 0.0]
+  tcp_rpy: [-1.570796, 0.0, 0.0]   # ring held from its +y side: the wrist stays off the person's arm
   ik_mode: pose
   initial_joints: [1.2004, 4.5511, -1.6054, -1.3749, 1.5708, 2.7712]
   min_clearance_m: 0.02

@@ -42,9 +42,9 @@ robot:   # owner: assist_robot (docs/assist_robot.md)
   base_xyz: [0.3, 0.44, 0.3]
   base_rpy: [0.0, 0.0, 0.0]
   tcp_xyz: [0.0, 0.0, 0.1]
-  tcp_rpy: [0.0, 0.0, 0.0]
-  ik_mode: position
-  initial_joints: [-0.6307, 2.3754, 1.6214, 0.158, -2.0013, 3.1108]
+  tcp_rpy: [-1.570796, -0.785398, 0.0]   # spoon frame: with the target's identity orientation the wrist stays clear of the head
+  ik_mode: pose
+  initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
   min_clearance_m: 0.02
   tool_radius_m: 0.01
   control_rate_hz: 500.0
