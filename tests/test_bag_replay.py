@@ -12,19 +12,27 @@ recorded planner output (issue 7, "replaying into the graph").
 3. Compare /assist/ee_target of both runs over task time (stamp − /assist/start stamp; the
    replayed target linearly interpolated at the recorded stamps).
 
-Tolerance (``TOL_M``). Both runs see the same measured samples with the same stamps; what
-differs is *when* each tick happens relative to them. The planner integrates
-x ← x + u·Δt at 100 Hz with Δt = measured time since the last tick and |u| ≤ γ_max, so a
-phase difference of up to one tick moves the target by at most γ_max·Δt = 0.1 m/s · 0.01 s
-= 1 mm; late ticks on a loaded machine (Δt up to ``max_step_s``) add a few mm of integration
-error in either run; the tracker predicts the hand to each tick's time, so the hand seen by
-the planner differs by (hand speed ≤ 0.1 m/s) × (sample/tick phase ≤ 33 ms) ≲ 3 mm, and the
-field's sensitivity to the hand position scales that into u over the task. Measured on this
-machine (2 cores, other tests running): max |Δ target| ~ see docs/bags.md. The bound is 1 cm,
-i.e. ~10× the one-tick figure with margin for a loaded machine, while a replay that is broken
-(held inputs, wrong time base, missing samples, offsets of one measurement period in
-the start) moves the target by more: the planner moves at up to γ_max, so a start shifted by
-0.1 s alone is ~1 cm. Completion times must agree within 3 %.
+Tolerance: ``TOL_M`` = 1 cm on |Δ ee_target|; completion times within ``TIME_TOL`` = 3 %.
+Both runs see the same measured samples with the same stamps; what differs is *when* each tick happens relative to them. The planner
+integrates x ← x + u·Δt at 100 Hz with Δt = measured time since the last tick and |u| ≲ γ_max
+(0.1 m/s), so a phase difference of one tick moves the target by ≤ γ_max·Δt = 1 mm. On
+replay the nodes tick on /clock, which the player publishes at 100 Hz, so the replayed ticks
+alias to ~80 Hz (median Δt 12 ms vs 10 ms) — same path, other Euler steps. The tracker
+predicts the hand to each tick's time and sometimes drops a pose whose twist came late
+(pairing), so the hand the planner sees differs by a few mm, and the field turns that into
+a drift of the target that decays again near B. Measured (``.venv/bin/python -m pytest
+tests/test_bag_replay.py -q -s`` prints it; 2 cores, other tests running, load 2–14):
+max |Δ ee_target| 0.15–2.0 mm over 8 runs, completion times 10.28–10.32 s within 0.02 s.
+|Δ hand_estimate| is printed, not asserted: 1.5–18 mm under load (an estimate predicted over
+a dropped pose, interpolated between best-effort samples); the planner's target absorbs it.
+The bound 1 cm is ~5× the worst measured. A replay that is wrong goes past it:
+a start shifted by 0.1–0.25 s (nodes missing the first samples) gave 13–41 mm, because the
+planner moves at up to γ_max for the whole approach.
+
+Precondition, checked: the recording run's nodes must have received the stream from sample 0,
+otherwise the bag holds samples its planner never saw and no replay can match. human_sim
+creates all its publishers at start (``START_DELAY_S`` before t = 0), and the player waits
+``START_DELAY_S`` before its first message, so discovery has matched everyone by t = 0.
 """
 from __future__ import annotations
 
@@ -33,6 +41,7 @@ import time
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
 
 from assist_bringup.bag import decoded_messages
 from assist_bringup.ros_msgs import to_seconds
@@ -47,6 +56,8 @@ RECORDED = HUMAN + ['/assist/hand_estimate', '/assist/ee_target']
 TOL_M = 0.01               # max |replayed − recorded target| (m), see the module docstring
 TIME_TOL = 0.03            # relative difference of completion times
 TASK_TIMEOUT_S = 60.0      # generous: a loaded 2-core machine
+START_DELAY_S = 4.0        # human_sim's start delay and the player's delay: time for DDS discovery
+LATE_START_S = 0.2         # the nodes must have received the first samples (t = 0) by then
 
 
 def _wait_log(node: NodeProcess, text: str, timeout: float = 30.0) -> bool:
@@ -89,49 +100,62 @@ def _record(did: int, bag) -> dict:
         rec = NodeProcess('assist_bringup', 'recorder', {'bag_dir': str(bag), 'topics': ' '.join(RECORDED),
                                                          'discovery_period_s': 0.1}, domain_id=did)
         try:
-            assert _wait_log(rec, 'recording'), rec.log_tail()
             with NodeProcess('assist_estimator', 'hand_tracker', COMMON, domain_id=did) as tr, \
                     NodeProcess('assist_planner', 'feeding_planner', COMMON, domain_id=did) as pl:
-                assert _wait_log(tr, 'tracking') and _wait_log(pl, 'feeding/'), _logs(tr, pl)
-                with NodeProcess('human_sim', 'human_sim', {**COMMON, 'start_delay_s': 3.0},
+                assert all(_wait_log(n, text) for n, text in ((rec, 'recording'), (tr, 'tracking'),
+                                                              (pl, 'feeding/'))), _logs(rec, tr, pl)
+                # human_sim creates every publisher at start, so the recorder (discovery every
+                # 0.1 s) and the nodes are matched well before sample 0 at t = 0.
+                with NodeProcess('human_sim', 'human_sim', {**COMMON, 'start_delay_s': START_DELAY_S},
                                  domain_id=did) as hs:
                     vals = _wait_finished(lis, TASK_TIMEOUT_S)
                     assert vals is not None, _logs(hs, tr, pl, rec)
-                    time.sleep(2.0)  # the bag runs on past `done`, so the replay can finish too
+                    time.sleep(1.5)  # the bag runs on past `done`, so the replay can finish too
         finally:
             rc = rec.stop(timeout=20)
         assert rc == 0, rec.log_tail()
     return vals
 
 
-def _replay(did: int, bag) -> tuple[dict, list]:
-    from nav_msgs.msg import Odometry
-    with Listener({'/diagnostics': DiagnosticArray, '/assist/ee_target': PoseStamped, '/assist/hand_estimate': Odometry}) as lis:
+def _replay(did: int, bag) -> tuple[dict, dict]:
+    with Listener({'/diagnostics': DiagnosticArray, '/assist/ee_target': PoseStamped,
+                   '/assist/hand_estimate': Odometry}) as lis:
         sim = {**COMMON, 'use_sim_time': True}
         with NodeProcess('assist_estimator', 'hand_tracker', sim, domain_id=did) as tr, \
                 NodeProcess('assist_planner', 'feeding_planner', sim, domain_id=did) as pl:
             assert _wait_log(tr, 'tracking') and _wait_log(pl, 'feeding/'), _logs(tr, pl)
+            # delay_s: the player waits before its first message (and /clock) so that DDS
+            # discovery has matched the nodes' subscriptions; none of sample 0.. is missed.
             with NodeProcess('assist_bringup', 'player', {'bag_path': str(bag), 'topics': ' '.join(HUMAN),
-                                                          'clock': True, 'delay_s': 2.0}, domain_id=did) as pb:
+                                                          'clock': True, 'delay_s': START_DELAY_S}, domain_id=did) as pb:
                 vals = _wait_finished(lis, TASK_TIMEOUT_S)
                 assert vals is not None, _logs(pb, tr, pl)
-        import pickle, os
-        diag = [(r, m) for r, m in lis.snapshot('/diagnostics')]
-        pickle.dump({'diag': [[(st.name, st.message, {kv.key: kv.value for kv in st.values}) for st in m.status] for _, m in diag],
-                     'he': [(to_seconds(m.header.stamp), m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z) for _, m in lis.snapshot('/assist/hand_estimate')],
-                     'bag': str(bag)}, open('/tmp/replay_dbg.pkl', 'wb'))
-        os.system(f'cp -r {bag} /tmp/replay_dbg_bag; cp {pl.log_path} /tmp/replay_dbg_pl.log; cp {tr.log_path} /tmp/replay_dbg_tr.log')
-        return vals, lis.snapshot('/assist/ee_target')
+        return vals, {t: [m for _, m in lis.snapshot(t)] for t in ('/assist/ee_target', '/assist/hand_estimate')}
 
 
-def _track(msgs, t0: float) -> tuple[np.ndarray, np.ndarray]:
-    """(task time, position) of targets, sorted by stamp, duplicates of a stamp dropped."""
+def _track(msgs, t0: float, odom: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """(task time [s], position [m]) sorted by stamp; a repeated stamp keeps its first message."""
     rows = {}
     for m in msgs:
-        p = m.pose.position
+        p = m.pose.pose.position if odom else m.pose.position
         rows.setdefault(to_seconds(m.header.stamp) - t0, (p.x, p.y, p.z))
     t = np.array(sorted(rows))
     return t, np.array([rows[k] for k in t])
+
+
+def _first_move(t: np.ndarray, x: np.ndarray) -> float:
+    moving = np.linalg.norm(x - x[0], axis=1) > 0
+    return float(t[np.argmax(moving)]) if moving.any() else float('nan')
+
+
+def _difference(a: tuple, b: tuple, end: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """|b − a| at a's stamps in [0, end] covered by b (b interpolated linearly); also how many
+    of a's stamps in [0, end] there are."""
+    (ta, xa), (tb, xb) = a, b
+    task = (ta >= 0.0) & (ta <= end)
+    keep = task & (ta >= tb[0]) & (ta <= tb[-1])
+    xb_at = np.column_stack([np.interp(ta[keep], tb, xb[:, i]) for i in range(3)])
+    return ta[keep], np.linalg.norm(xb_at - xa[keep], axis=1), int(task.sum())
 
 
 def test_replayed_human_stream_reproduces_planner_output(tmp_path):
@@ -140,24 +164,33 @@ def test_replayed_human_stream_reproduces_planner_output(tmp_path):
         rec_vals = _record(did, bag)
     assert rec_vals['state'] == 'done', rec_vals
     with isolated_domain() as did:
-        rep_vals, rep_msgs = _replay(did, bag)
+        rep_vals, replayed = _replay(did, bag)
     assert rep_vals['state'] == 'done', rep_vals
 
     t_rec, t_rep = float(rec_vals['completion_time_s']), float(rep_vals['completion_time_s'])
     assert abs(t_rep - t_rec) <= TIME_TOL * t_rec, (t_rec, t_rep)
 
-    recorded = decoded_messages(bag, ['/assist/start', '/assist/ee_target'])
+    recorded = decoded_messages(bag, ['/assist/start', '/assist/ee_target', '/assist/hand_estimate'])
     t0 = to_seconds(recorded['/assist/start'][0][1].stamp)
-    ta, xa = _track([m for _, m in recorded['/assist/ee_target']], t0)
-    tb, xb = _track([m for _, m in rep_msgs], t0)
+    target_rec = _track([m for _, m in recorded['/assist/ee_target']], t0)
+    target_rep = _track(replayed['/assist/ee_target'], t0)
     end = min(t_rec, t_rep)
-    keep = (ta >= max(0.0, tb[0])) & (ta <= min(end, tb[-1]))
-    assert keep.sum() > 0.8 * end * 100 * 0.5, (keep.sum(), end)  # most ticks of the task compared
-    xb_at = np.column_stack([np.interp(ta[keep], tb, xb[:, i]) for i in range(3)])
-    err = np.linalg.norm(xb_at - xa[keep], axis=1)
-    moved = np.linalg.norm(xa[keep][-1] - xa[keep][0])
-    print(f'max |Δ target| {err.max() * 1000:.2f} mm at t = {ta[keep][err.argmax()]:.2f} s '
-          f'(mean {err.mean() * 1000:.2f} mm, path {moved:.3f} m); completion {t_rec:.3f} s vs {t_rep:.3f} s')
-    np.savez('/tmp/replay_dbg.npz', ta=ta, xa=xa, tb=tb, xb=xb)
-    assert moved > 0.1  # the planner really went somewhere
-    assert err.max() <= TOL_M, (err.max(), ta[keep][err.argmax()])
+    t, err, n_task = _difference(target_rec, target_rep, end)
+    _, err_hand, _ = _difference(_track([m for _, m in recorded['/assist/hand_estimate']], t0, odom=True),
+                                 _track(replayed['/assist/hand_estimate'], t0, odom=True), end)
+    moved = np.linalg.norm(target_rec[1][-1] - target_rec[1][0])
+    first = {t: to_seconds(v[0][1].header.stamp) - t0 for t, v in
+             decoded_messages(bag, MEASURED + ['/assist/hand_estimate']).items() if v}
+    why = (f'first recorded stamps {first}; target starts moving at {_first_move(*target_rec):.3f} s '
+           f'recorded, {_first_move(*target_rep):.3f} s replayed')
+    print('\n' + why)
+    assert first['/assist/hand_estimate'] <= LATE_START_S, (
+        'recording run: hand_tracker missed the first samples (DDS discovery slower than '
+        f'start_delay_s), so the bag holds samples its planner never saw: {why}')
+    print(f'max |Δ ee_target| {err.max() * 1000:.2f} mm at t = {t[err.argmax()]:.2f} s '
+          f'(mean {err.mean() * 1000:.2f} mm over {len(t)} ticks, path {moved:.3f} m); '
+          f'max |Δ hand_estimate| {err_hand.max() * 1000:.2f} mm; completion {t_rec:.3f} s recorded, '
+          f'{t_rep:.3f} s replayed')
+    assert len(t) >= 0.8 * n_task, (len(t), n_task)  # the replay covers the task
+    assert moved > 0.3                                 # the planner really went from A to B
+    assert err.max() <= TOL_M, (err.max(), t[err.argmax()], why)

@@ -56,15 +56,9 @@ def _bag_topics_and_counts(bag):
 
 @pytest.fixture(scope='module')
 def runs(tmp_path_factory):
+    """One run per task, one at a time (so each has the machine to itself)."""
     base = tmp_path_factory.mktemp('runs')
-    results = {}
-    pairs = [('feeding', 'dressing'), ('transport', 'glass')]
-    for pair in pairs:  # two graphs at once, each on a domain of its own
-        with ThreadPoolExecutor(2) as ex:
-            futs = {t: ex.submit(_run, t, CASES[t], base / t) for t in pair}
-            for t, f in futs.items():
-                results[t] = f.result()
-    return base, results
+    return base, {t: _run(t, CASES[t], base / t) for t in CASES}
 
 
 @pytest.mark.parametrize('task', list(CASES))
@@ -75,7 +69,7 @@ def test_run_succeeds_and_agrees_with_sim(runs, task):
     m = json.loads(out.stdout.strip().splitlines()[-1])
     s = _sim(task, CASES[task])
     assert m['task'] == task and m['scenario'] == CASES[task]
-    assert m['success'] == s['success'], (m, s)
+    assert m['success'] == s['success'], json.dumps({'run': m, 'sim': s})[:4000]
     for key in ('collision', 'spilled'):
         if key in s:
             assert m[key] == s[key], (key, m, s)
@@ -83,15 +77,22 @@ def test_run_succeeds_and_agrees_with_sim(runs, task):
         assert m['completion_time_s'] == pytest.approx(s['completion_time_s'], rel=0.10), (m, s)
 
 
-def test_two_runs_did_not_hear_each_other(runs):
-    base, results = runs
-    domains = {t: json.loads(results[t].stdout.strip().splitlines()[-1])['domain_id'] for t in CASES}
-    assert domains['feeding'] != domains['dressing'] and domains['transport'] != domains['glass']
-    for task in CASES:
-        counts = _bag_topics_and_counts(base / task)
+def test_two_runs_at_once_do_not_hear_each_other(tmp_path):
+    """Two graphs at the same time on one machine: each picks a domain of its own, and
+    neither bag holds the other task's topics."""
+    pair = ('feeding', 'dressing')
+    with ThreadPoolExecutor(2) as ex:
+        futs = {t: ex.submit(_run, t, CASES[t], tmp_path / t) for t in pair}
+        results = {t: f.result() for t, f in futs.items()}
+    for t, out in results.items():
+        assert out.returncode in (0, 1), out.stderr[-3000:]
+    domains = {t: json.loads(results[t].stdout.strip().splitlines()[-1])['domain_id'] for t in pair}
+    assert domains['feeding'] != domains['dressing']
+    for task in pair:
+        counts = _bag_topics_and_counts(tmp_path / task)
         assert counts.get(OWN_TOPIC[task], 0) > 0, (task, counts)
         for other, topic in OWN_TOPIC.items():
-            if other != task and topic != OWN_TOPIC[task]:
+            if other != task:
                 assert topic not in counts, f'{task} bag holds {topic} of {other}'
 
 
@@ -112,22 +113,21 @@ def test_killed_node_ends_run_with_exit_2_and_no_leftovers(tmp_path):
     proc = subprocess.Popen([sys.executable, '-m', 'assist_bringup.cli', 'run', 'feeding', '--scenario',
                              'no_obstacles', '--json'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=env, start_new_session=True)
+    first = proc.stderr.readline()          # "[assist run] feeding/no_obstacles on ROS_DOMAIN_ID=NN ..."
+    did = re.search(r'ROS_DOMAIN_ID=(\d+)', first).group(1)
     victim = None
     end = time.monotonic() + 120
     while time.monotonic() < end and victim is None:
-        ps = subprocess.run(['pgrep', '-f', 'assist_bringup.cli node assist_planner feeding_planner'],
-                            capture_output=True, text=True).stdout.split()
-        kids = [int(p) for p in ps if int(p) != proc.pid]
-        if kids:
-            time.sleep(3.0)  # let the task start
-            victim = kids[0]
+        planners = [pid for pid, cmd in _processes_on_domain(did) if b'feeding_planner' in cmd]
+        if planners:
+            time.sleep(4.0)                  # let the task start
+            victim = int(planners[0])
             os.kill(victim, signal.SIGKILL)
         time.sleep(0.2)
     assert victim is not None, 'feeding_planner never started'
     out, err = proc.communicate(timeout=120)
-    assert proc.returncode == 2, (out, err)
+    assert proc.returncode == 2, (out, first + err)
     assert 'feeding_planner' in err
-    did = re.search(r'ROS_DOMAIN_ID=(\d+)', err).group(1)
     time.sleep(1.0)
     assert not _processes_on_domain(did)
 

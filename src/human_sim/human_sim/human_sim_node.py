@@ -46,6 +46,9 @@ class HumanSimNode(Node):
         start = self.create_publisher(Header, '/assist/start', qos.LATCHED)
         start.publish(Header(stamp=to_time(self.t0), frame_id='world'))
         self.markers = self.create_publisher(MarkerArray, '/human/markers', qos.STREAM)
+        first = self.sim.truth(0.0)  # every publisher exists from the start, so DDS discovery has
+        for prefix in ('/human/truth', '/human/measured'):  # matched subscribers by sample 0 (t = 0)
+            self._declare(prefix, first)
         self.ticks = 0
         self.create_timer(1.0 / self.truth_rate, self.tick)
         self.get_logger().info(f'{task}/{self.scenario.name}: task starts in {delay:.1f} s; '
@@ -55,6 +58,14 @@ class HumanSimNode(Node):
         if topic not in self.pubs:
             self.pubs[topic] = self.create_publisher(kind, topic, qos.STREAM)
         return self.pubs[topic]
+
+    def _declare(self, prefix: str, snap: Snapshot) -> None:
+        for name in snap.poses:
+            self._pub(f'{prefix}/{name}/pose', PoseStamped)
+        for name in snap.twists:
+            self._pub(f'{prefix}/{name}/twist', TwistStamped)
+        for name in snap.paths:
+            self._pub(f'{prefix}/{name}/path', Path)
 
     def publish(self, prefix: str, snap: Snapshot, stamp: float) -> None:
         for name, (p, q) in snap.poses.items():
