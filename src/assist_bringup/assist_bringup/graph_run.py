@@ -31,7 +31,7 @@ from .params.registry import Scenario, flatten, scenario_tree, _walk
 from .results import finalize
 from .testing import NodeProcess, allocate_domain_id
 
-START_DELAY_S = 1.5      # human_sim: from its start to task time 0
+START_DELAY_S = 3.0      # human_sim: from its start to task time 0 (DDS discovery of a late joiner can take > 1 s on a loaded machine)
 UP_TIMEOUT_S = 90.0      # every node discovered within this
 STOP_MARGIN_S = 5.0      # past the scenario's time limit
 
