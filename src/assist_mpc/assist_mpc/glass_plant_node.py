@@ -1,5 +1,5 @@
 """glass_plant: the glass of water as a plant — the nonlinear cart–pendulum (eqs. 2.44–2.45)
-integrated with RK4 at a fixed rate from the latest force command.
+integrated with RK4 at a fixed rate (500 Hz) from the latest force command.
 
 Subscribes  /glass/force_command  geometry_msgs/WrenchStamped (force.x, N; COMMAND QoS)
 Publishes   /glass/joint_states   sensor_msgs/JointState: ``glass_x`` (prismatic, m, relative
@@ -39,7 +39,7 @@ class GlassPlantNode(Node):
         super().__init__('glass_plant')
         self.scenario = declare_scenario(self, 'glass')
         self.model = CartPendulum.from_params(self.scenario.params)
-        self.rate = self.declare_parameter('rate_hz', 200.0, _rng(10.0, 2000.0, 'plant publish rate')).value
+        self.rate = self.declare_parameter('rate_hz', 500.0, _rng(10.0, 2000.0, 'plant publish rate')).value
         self.timeout = self.declare_parameter('command_timeout_s', 0.2,
                                               _rng(0.001, 10.0, 'drop older commands')).value
         self.max_step = self.declare_parameter('max_step_s', 0.002, _rng(1e-5, 0.01, 'RK4 step')).value

@@ -68,6 +68,7 @@ class SloshMpcNode(Node):
         self.reason = 'waiting for /assist/start'
         self.solve_times: deque[float] = deque(maxlen=1000)
         self.last_step = None
+        self.f_sent = 0.0
         self.ticks = 0
         self.create_subscription(Header, '/assist/start', self.on_start, qos.LATCHED)
         self.create_subscription(PoseStamped, '/human/measured/right_hand/pose', self.on_pose, qos.STREAM)
@@ -126,7 +127,7 @@ class SloshMpcNode(Node):
         if not np.all(np.isfinite(s)):
             self.rejected += 1
             return
-        self.glass = (s, self._now())
+        self.glass = (s, to_seconds(msg.header.stamp))
 
     # ---- control --------------------------------------------------------------------------
     def tick(self) -> None:
@@ -138,7 +139,11 @@ class SloshMpcNode(Node):
         if self.glass is None or now - self.glass[1] > self.state_timeout:
             self.state, self.reason = 'holding', 'no recent glass state'
             return
-        s = self.glass[0]
+        # Delay compensation: the state was measured at its stamp; the force applied since
+        # then is the last one sent. Propagate the nonlinear model to now, so the MPC plans
+        # from the state its force will act on (the sim's ZOH assumption).
+        age = min(max(now - self.glass[1], 0.0), self.state_timeout)
+        s = self.model.rk4(self.glass[0], self.f_sent, age, max(1, int(age / 0.002) + 1)) if age > 0 else self.glass[0]
         fresh = self.ref is not None and now - self.ref[1] <= self.p.mpc.input_timeout_s
         if fresh:
             z, stamp = self.ref
@@ -166,6 +171,7 @@ class SloshMpcNode(Node):
                     self.reason = ''
         w = WrenchStamped(header=header(now))
         w.wrench.force.x = float(F)
+        self.f_sent = float(F)
         self.pub_force.publish(w)
         self.pub_target.publish(pose_stamped(now, self.start_x + np.array([s[0], 0.0, 0.0])))
         self.pub_twist.publish(twist_stamped(now, [s[1], 0.0, 0.0]))
