@@ -1,10 +1,8 @@
 """The ROS packaging is real: colcon builds the workspace into the layout `ros2 run` uses."""
 import ast
 import os
-import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest

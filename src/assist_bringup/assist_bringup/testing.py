@@ -15,8 +15,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
-import time
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
@@ -123,4 +121,6 @@ class NodeProcess:
         self.stop()
 
 
-from .topic_listener import TopicListener as Listener  # noqa: E402  (re-exported for tests)
+from .topic_listener import TopicListener as Listener  # noqa: E402,F401  (re-exported for tests)
+
+__all__ = ['allocate_domain_id', 'ros_env', 'isolated_domain', 'NodeProcess', 'Listener']

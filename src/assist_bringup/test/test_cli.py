@@ -1,5 +1,4 @@
 """The assist command's skeleton: scenario listing, argument errors, exit codes."""
-import json
 import subprocess
 import sys
 

@@ -1,7 +1,6 @@
 """Scenario parameters: every contract scenario loads; bad files and --set values
 are refused with the file and key named."""
 import shutil
-from pathlib import Path
 
 import pytest
 

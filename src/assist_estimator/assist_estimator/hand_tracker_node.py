@@ -19,7 +19,6 @@ transport KalmanParams model), rate_hz, stale_after_s, frame_id, child_frame_id.
 from __future__ import annotations
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
@@ -27,6 +26,7 @@ from pydantic import ValidationError
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
+from assist_bringup.node_main import spin_node
 from assist_bringup import qos
 from assist_bringup.params.registry import SCENARIOS, load_scenario
 from assist_bringup.params.transport import KalmanParams
@@ -176,21 +176,7 @@ class HandTrackerNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = HandTrackerNode()
-    except SystemExit as exc:
-        print(exc, flush=True)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin_node(HandTrackerNode, args)
 
 
 if __name__ == '__main__':

@@ -17,7 +17,6 @@ the hand path has ended and the commanded position has settled (SettleDetector).
 from __future__ import annotations
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
@@ -25,6 +24,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from std_msgs.msg import Header
 
+from assist_bringup.node_main import spin_node
 from assist_bringup import qos
 from assist_bringup.ros_msgs import (InputError, StampGuard, check_pose, check_twist, header, pose_stamped,
                                      to_seconds, twist_stamped, xyz)
@@ -167,21 +167,7 @@ class ImitationNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = ImitationNode()
-    except SystemExit as exc:
-        print(exc, flush=True)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin_node(ImitationNode, args)
 
 
 if __name__ == '__main__':

@@ -16,13 +16,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from assist_bringup.node_main import spin_node
 from assist_bringup import qos
 from assist_bringup.ros_msgs import header, to_seconds
 from assist_bringup.ros_params import declare_scenario
@@ -103,21 +103,7 @@ class GlassPlantNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = GlassPlantNode()
-    except (SystemExit, ValueError) as exc:
-        print(f'glass_plant: {exc}', flush=True)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin_node(GlassPlantNode, args)
 
 
 if __name__ == '__main__':

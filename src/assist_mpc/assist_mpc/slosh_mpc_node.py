@@ -15,11 +15,9 @@ rest (never towards old data). Infeasible parameters stop the node at start (exi
 """
 from __future__ import annotations
 
-import math
 from collections import deque
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
@@ -27,6 +25,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
+from assist_bringup.node_main import spin_node
 from assist_bringup import qos
 from assist_bringup.ros_msgs import (InputError, StampGuard, check_pose, check_twist, header,
                                      pose_stamped, to_seconds, twist_stamped)
@@ -200,21 +199,7 @@ class SloshMpcNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = SloshMpcNode()
-    except SystemExit as exc:
-        print(exc, flush=True)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin_node(SloshMpcNode, args)
 
 
 if __name__ == '__main__':

@@ -14,7 +14,6 @@ arm's own velocity. Speeds m/s, lengths m.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from .arm_axis import ArmAxis, Closest

@@ -89,19 +89,5 @@ def path_markers(now: float, ns: str, pts: Iterable, target, rgba=(0.1, 0.3, 1.0
 
 def run(node_factory) -> int:
     """main() body of a planner node: refuse bad parameters with exit code 2."""
-    import rclpy
-    rclpy.init()
-    try:
-        node = node_factory()
-    except SystemExit as exc:
-        print(exc, flush=True)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    from assist_bringup.node_main import spin_node
+    return spin_node(node_factory)

@@ -3,7 +3,6 @@ a Δt convergence table, and PNG figures (scene + trajectory per scenario, 1-D f
 profiles, Δt convergence). Every number is recomputed by this run."""
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import matplotlib

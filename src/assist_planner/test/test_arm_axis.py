@@ -1,5 +1,4 @@
 """ArmAxis (plain floats) against human_sim's ArmCurve, and its own geometry."""
-import math
 
 import numpy as np
 import pytest

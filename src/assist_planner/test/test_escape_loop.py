@@ -1,7 +1,5 @@
 """Escape loop (eqs. 1.9–1.10): timing is the same at every Δt; direction rules."""
-import math
 
-import numpy as np
 import pytest
 
 from assist_planner import vec3

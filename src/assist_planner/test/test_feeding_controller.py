@@ -1,5 +1,4 @@
 """Feeding controller (eqs. 1.21–1.22): directions, design limits, safety properties."""
-import math
 
 import pytest
 from hypothesis import given, settings, strategies as st

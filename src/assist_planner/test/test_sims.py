@@ -1,5 +1,4 @@
 """The simulations: contract keys, determinism, escape loop, Δt convergence."""
-import math
 
 import pytest
 

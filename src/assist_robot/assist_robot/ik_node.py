@@ -21,7 +21,6 @@ import math
 import time
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Path
@@ -32,6 +31,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
+from assist_bringup.node_main import spin_node
 from assist_bringup import qos
 from assist_bringup.ros_msgs import InputError, StampGuard, check_pose, check_twist, to_seconds
 from assist_bringup.ros_params import declare_task_and_scenario
@@ -208,17 +208,9 @@ class IKNode(Node):
         self.diag_pub.publish(arr)
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = IKNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+def main(args=None) -> int:
+    return spin_node(IKNode, args)
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

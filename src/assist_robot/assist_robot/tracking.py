@@ -21,7 +21,7 @@ to it): the robot keeps holding and the reason is kept.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

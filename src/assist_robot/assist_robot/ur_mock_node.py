@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import time
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
+from assist_bringup.node_main import spin_node
 from assist_bringup import qos
 from assist_bringup.ros_params import declare_task_and_scenario
 from assist_robot.joint_motion import CommandError, JointTracker
@@ -91,17 +91,9 @@ class URMock(Node):
         self.diag.publish(arr)
 
 
-def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = URMock()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+def main(args=None) -> int:
+    return spin_node(URMock, args)
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

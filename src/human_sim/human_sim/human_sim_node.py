@@ -12,7 +12,6 @@ shoulder; PATH is arm_axis):
 """
 from __future__ import annotations
 
-import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
@@ -20,6 +19,7 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
+from assist_bringup.node_main import spin_node
 from assist_bringup import qos
 from assist_bringup.params.registry import SCENARIOS, task_of
 from assist_bringup.ros_msgs import header, pose_stamped, to_seconds, to_time, twist_stamped
@@ -97,21 +97,7 @@ class HumanSimNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = HumanSimNode()
-    except SystemExit as exc:
-        print(exc, flush=True)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return spin_node(HumanSimNode, args)
 
 
 if __name__ == '__main__':

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-import numpy as np
 
 from .dressing_arm import DressingArm
 from .feeding_scene import FeedingScene
