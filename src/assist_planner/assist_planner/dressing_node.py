@@ -24,7 +24,7 @@ from . import dressing_metrics, vec3
 from .arm_axis import ArmAxis
 from .dressing_controller import DressingConfig, DressingController
 from .input_gate import InputGate, InputRejected
-from .node_support import StatusPublisher, TaskClock, float_range, path_markers, run
+from .node_support import StatusPublisher, TaskClock, float_range, path_markers, run, tick_preamble
 from .ring_orientation import ring_rotation
 
 
@@ -72,25 +72,10 @@ class DressingPlanner(Node):
             self.get_logger().warning(str(exc), throttle_duration_sec=2.0)
 
     def tick(self) -> None:
-        now = self.clock_.now()
-        t = self.clock_.t(now)
-        dt = 0.0 if self.last_tick is None else min(max(now - self.last_tick, 0.0), self.max_step)
-        self.last_tick = now
-        self.ticks += 1
-        if t is None or t < 0.0:
-            self._publish(now, vec3.ZERO, 'waiting', t, 'waiting for /assist/start')
+        pre = tick_preamble(self)
+        if pre is None:
             return
-        if self.state in ('done', 'failed'):
-            self._publish(now, vec3.ZERO, self.state, t, self.reason)
-            return
-        if t > self.p.time_limit_s:
-            self._finish(now, t, 'failed', f'time limit {self.p.time_limit_s} s reached')
-            return
-        reason = self.gate.hold_reason(now)
-        if reason is not None:
-            self.state, self.reason = 'holding', reason
-            self._publish(now, vec3.ZERO, 'holding', t, reason)
-            return
+        now, t, dt = pre
         axis, pts = self.gate.values['arm_axis']
         u, info = self.ctrl.velocity(self.x, axis)
         self.rot = ring_rotation(info.closest.tangent, self.rot)

@@ -23,7 +23,7 @@ from assist_bringup.ros_params import declare_scenario
 from . import feeding_metrics, vec3
 from .feeding_controller import FeedingConfig, FeedingController, Sphere
 from .input_gate import InputGate, InputRejected
-from .node_support import StatusPublisher, TaskClock, float_range, path_markers, run
+from .node_support import StatusPublisher, TaskClock, float_range, path_markers, run, tick_preamble
 
 HANDS = ('right_hand', 'left_hand')
 
@@ -103,25 +103,10 @@ class FeedingPlanner(Node):
 
     # --- tick ---------------------------------------------------------------------
     def tick(self) -> None:
-        now = self.clock_.now()
-        t = self.clock_.t(now)
-        dt = 0.0 if self.last_tick is None else min(max(now - self.last_tick, 0.0), self.max_step)
-        self.last_tick = now
-        self.ticks += 1
-        if t is None or t < 0.0:
-            self._publish(now, vec3.ZERO, 'waiting', t, 'waiting for /assist/start')
+        pre = tick_preamble(self)
+        if pre is None:
             return
-        if self.state in ('done', 'failed'):
-            self._publish(now, vec3.ZERO, self.state, t, self.reason)
-            return
-        if t > self.p.time_limit_s:
-            self._finish(now, t, 'failed', f'time limit {self.p.time_limit_s} s reached')
-            return
-        reason = self.gate.hold_reason(now)
-        if reason is not None:
-            self.state, self.reason = 'holding', reason
-            self._publish(now, vec3.ZERO, 'holding', t, reason)
-            return
+        now, t, dt = pre
         r = self.p.human
         hands = [Sphere(self.gate.values[h], getattr(r, h).radius, self.twists.get(h)) for h in HANDS]
         head = Sphere(self.gate.values['head'], r.head.radius)

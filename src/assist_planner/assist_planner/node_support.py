@@ -18,6 +18,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from assist_bringup import qos
 from assist_bringup.ros_msgs import header, to_seconds
 
+from . import vec3
+
 LEVEL = {'waiting': DiagnosticStatus.OK, 'running': DiagnosticStatus.OK, 'done': DiagnosticStatus.OK,
          'holding': DiagnosticStatus.WARN, 'failed': DiagnosticStatus.ERROR}
 
@@ -85,6 +87,33 @@ def path_markers(now: float, ns: str, pts: Iterable, target, rgba=(0.1, 0.3, 1.0
     tgt.pose.position = Point(x=float(target[0]), y=float(target[1]), z=float(target[2]))
     tgt.pose.orientation.w = 1.0
     return MarkerArray(markers=[line, tgt] if len(line.points) >= 2 else [tgt])
+
+
+def tick_preamble(node) -> tuple[float, float, float] | None:
+    """The common start of a planner tick. Measures the step (time since the last tick,
+    capped at ``node.max_step``), then publishes and returns None while waiting for
+    /assist/start, after the end, past the time limit (-> failed) or while an input is
+    stale/bad (-> holding, zero twist). Otherwise returns ``(now, t, dt)`` for the step."""
+    now = node.clock_.now()
+    t = node.clock_.t(now)
+    dt = 0.0 if node.last_tick is None else min(max(now - node.last_tick, 0.0), node.max_step)
+    node.last_tick = now
+    node.ticks += 1
+    if t is None or t < 0.0:
+        node._publish(now, vec3.ZERO, 'waiting', t, 'waiting for /assist/start')
+        return None
+    if node.state in ('done', 'failed'):
+        node._publish(now, vec3.ZERO, node.state, t, node.reason)
+        return None
+    if t > node.p.time_limit_s:
+        node._finish(now, t, 'failed', f'time limit {node.p.time_limit_s} s reached')
+        return None
+    reason = node.gate.hold_reason(now)
+    if reason is not None:
+        node.state, node.reason = 'holding', reason
+        node._publish(now, vec3.ZERO, 'holding', t, reason)
+        return None
+    return now, t, dt
 
 
 def run(node_factory) -> int:
