@@ -7,7 +7,9 @@ and ``assist run``. No ROS imports here.
 Each node entry: ``package``, ``executable``, optional ``name``, ``params``
 (extra ROS parameters on top of ``scenario``), ``remappings`` (``from: to``) and
 ``when`` (a dotted boolean scenario key; the node runs only if it is true, e.g.
-the hand tracker when ``planner.use_tracker``). ``controller`` names the node
+the hand tracker when ``planner.use_tracker``) and ``nice`` (scheduling priority for
+``assist run``: negative for control loops with deadlines, applied when permitted;
+``ros2 launch`` users set it with ``prefix: nice -n N``). ``controller`` names the node
 whose ``/diagnostics`` state ends the run.
 """
 from __future__ import annotations
@@ -30,6 +32,7 @@ class GraphNode(BaseModel):
     params: dict[str, Any] = Field(default_factory=dict)
     remappings: dict[str, str] = Field(default_factory=dict)
     when: Optional[str] = None
+    nice: int = Field(default=0, ge=-20, le=19)
 
     @property
     def node_name(self) -> str:

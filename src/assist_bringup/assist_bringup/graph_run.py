@@ -116,7 +116,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
         def start(n, params=None):
             p = NodeProcess(n.package, n.executable, {**n.params, **(params or {})}, domain_id=did,
                             extra_args=extra + [a for k, v in n.remappings.items() for a in ('-r', f'{k}:={v}')],
-                            log_dir=work)
+                            log_dir=work, nice=n.nice)
             procs.append(p)
             return p
 
@@ -157,8 +157,10 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
             if rc not in (0, -2, 130) and ok:
                 print(f'assist: recorder exited with {rc}:\n{recorder.log_tail()}', file=sys.stderr)
         listener.close()
-        if ok and not os.environ.get('ASSIST_KEEP_LOGS'):
+        if ok and metrics.get('success') and not os.environ.get('ASSIST_KEEP_LOGS'):
             shutil.rmtree(work, ignore_errors=True)
+        elif ok:
+            _log(f'node logs kept in {work}')
     if bag:
         metrics['bag'] = str(Path(bag).resolve())
         (Path(bag) / 'metrics.json').write_text(json.dumps(metrics, indent=2))

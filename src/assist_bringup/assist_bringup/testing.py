@@ -73,12 +73,20 @@ def _param_arg(key: str, value: Any) -> str:
     return f'{key}:={value}'
 
 
+def _renice(n: int) -> None:
+    """In the child before exec: raise (n < 0, needs privileges) or lower its priority."""
+    try:
+        os.nice(n)
+    except OSError:
+        pass  # not permitted: run at normal priority
+
+
 class NodeProcess:
     """One node in its own process: ``assist node PACKAGE EXE --ros-args -p k:=v``."""
 
     def __init__(self, package: str, executable: str, params: dict[str, Any] | None = None,
                  domain_id: int | None = None, extra_args: list[str] | None = None,
-                 log_dir: Path | None = None):
+                 log_dir: Path | None = None, nice: int = 0):
         self.name = f'{package}/{executable}'
         args = [sys.executable, '-m', 'assist_bringup.cli', 'node', package, executable, '--ros-args']
         for k, v in (params or {}).items():
@@ -89,7 +97,8 @@ class NodeProcess:
         self.log_path = log_dir / f'{package}.{executable}.log'
         self._log = open(self.log_path, 'w')
         self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
-                                     start_new_session=True)
+                                     start_new_session=True,
+                                     preexec_fn=(lambda: _renice(nice)) if nice else None)
 
     def alive(self) -> bool:
         return self.proc.poll() is None

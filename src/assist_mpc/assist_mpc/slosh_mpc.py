@@ -209,7 +209,8 @@ class SloshMpc:
         self.P = sp.triu((Dm @ P.tocsc() @ Dm).tocsc()).tocsc()
         self.A = (Acon.tocsc() @ Dm).tocsc()
         settings = dict(verbose=False, warm_starting=True, polishing=False, eps_abs=1e-4,
-                        eps_rel=0.0, max_iter=10000, check_termination=10, adaptive_rho=True)
+                        eps_rel=0.0, max_iter=10000, check_termination=10, adaptive_rho=True,
+                        adaptive_rho_interval=100)  # fixed: the default (0) derives it from the measured setup time, so iterations (and fallbacks) varied with machine load
         settings.update(self.osqp_settings)
         self.solver = osqp.OSQP()
         self.solver.setup(self.P, self._q0.copy(), self.A, lo.copy(), hi.copy(), **settings)

@@ -3,7 +3,8 @@ task: glass
 controller: slosh_mpc
 nodes:
   - {package: human_sim, executable: human_sim}
-  - {package: assist_mpc, executable: glass_plant}
-  - {package: assist_mpc, executable: slosh_mpc}
+  # The 100 Hz MPC loop has a deadline: run it and its plant at a higher priority.
+  - {package: assist_mpc, executable: glass_plant, nice: -10}
+  - {package: assist_mpc, executable: slosh_mpc, nice: -10}
   - {package: assist_robot, executable: ik_node}
   - {package: assist_robot, executable: ur_mock}
