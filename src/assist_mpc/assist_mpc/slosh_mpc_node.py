@@ -159,8 +159,9 @@ class SloshMpcNode(Node):
             self.mpc.u_prev = F
             status = 'holding'
             self.reason = self.ref_bad or ('no reference yet' if self.ref is None else 'reference is stale')
-        if abs(s[2]) > self.model.theta_max:
-            self.state, self.reason = 'failed', f'spilled: |theta| = {abs(s[2]):.3f} rad'
+        measured_theta = abs(self.glass[0][2])  # spill is judged on the plant's state, not the prediction
+        if measured_theta > self.model.theta_max:
+            self.state, self.reason = 'failed', f'spilled: |theta| = {measured_theta:.3f} rad'
         elif self.state not in ('done', 'failed'):
             if t > self.p.time_limit_s:
                 self.state, self.reason = 'failed', 'time limit'
