@@ -17,8 +17,8 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Header
 
-from assist_bringup.bag import decoded_messages, open_bag
-from assist_bringup.bag import metadata as md
+from assist_bags.bag import decoded_messages, open_bag
+from assist_bags.bag import metadata as md
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain, ros_env
 
 MEAS = '/human/measured/right_hand/pose'

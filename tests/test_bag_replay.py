@@ -43,8 +43,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 
-from assist_bringup.bag import decoded_messages
-from assist_bringup.ros_msgs import to_seconds
+from assist_bags.bag import decoded_messages
+from assist_common.ros_msgs import to_seconds
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 
 SCENARIO = 'moving_hand_f1'

@@ -19,6 +19,9 @@ CONTRACT = {
     'assist_robot': ['ik_node', 'ur_mock'],
     'assist_bringup': ['recorder', 'player'],
 }
+#: Packages beside the contract's: the bottom floor, and the bags floor (whose recorder and
+#: player are also installed under assist_bringup, as the contract has them).
+EXTRA = {'assist_common': [], 'assist_bags': ['recorder', 'player']}
 
 
 def _entry_points(pkg):
@@ -31,16 +34,15 @@ def _entry_points(pkg):
     return {}
 
 
-def _built_so_far():
-    """Contract executables whose module exists in the sources (later issues add more)."""
-    out = []
-    for pkg, exes in CONTRACT.items():
+def test_every_executable_names_a_module_that_exists():
+    """Strict: no contract executable may point at a module that is not in the sources."""
+    for pkg, exes in {**CONTRACT, **EXTRA}.items():
         eps = _entry_points(pkg)
-        for exe in exes:
-            module = eps[exe].split(':')[0]
-            if (ROOT / 'src' / pkg / (module.replace('.', '/') + '.py')).is_file():
-                out.append((pkg, exe))
-    return out
+        assert sorted(eps) == sorted(exes + (['assist'] if pkg == 'assist_bringup' else [])), pkg
+        for exe, target in eps.items():
+            module = target.split(':')[0]
+            owner = module.split('.')[0]
+            assert (ROOT / 'src' / owner / (module.replace('.', '/') + '.py')).is_file(), f'{pkg}/{exe}: {target}'
 
 
 @pytest.fixture(scope='module')
@@ -55,18 +57,16 @@ def install(tmp_path_factory):
     return base / 'install'
 
 
-def test_workspace_holds_exactly_the_six_packages(install):
+def test_workspace_holds_exactly_the_eight_packages(install):
     pkgs = sorted(p.name for p in install.iterdir() if p.is_dir())
-    assert pkgs == sorted(CONTRACT)
+    assert pkgs == sorted({**CONTRACT, **EXTRA})
 
 
 def test_executables_and_resource_index(install):
-    built = _built_so_far()
-    assert ('human_sim', 'human_sim') in built
-    for pkg, exe in built:
+    for pkg, exe in [(p, e) for p, exes in {**CONTRACT, **EXTRA}.items() for e in exes]:
         path = install / pkg / 'lib' / pkg / exe
         assert path.is_file() and os.access(path, os.X_OK), f'{pkg}/{exe} missing at {path}'
-    for pkg in CONTRACT:
+    for pkg in {**CONTRACT, **EXTRA}:
         assert (install / pkg / 'share' / 'ament_index' / 'resource_index' / 'packages' / pkg).is_file()
         assert (install / pkg / 'share' / pkg / 'package.xml').is_file()
 

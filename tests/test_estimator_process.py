@@ -7,7 +7,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Header
 
-from assist_bringup.ros_msgs import to_seconds
+from assist_common.ros_msgs import to_seconds
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 
 OFFSET = np.array([0.0, 0.25, 0.0])

@@ -7,7 +7,7 @@ import yaml
 
 from assist_bringup.graph import load_graph
 from assist_bringup.graph_run import _overrides, _params_file
-from assist_bringup.params.registry import SCENARIOS, load_scenario, parse_set
+from assist_common.params.registry import SCENARIOS, load_scenario, parse_set
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAINS = {  # issue 8: the graphs

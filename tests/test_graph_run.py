@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from assist_bringup.params.registry import load_scenario
-from assist_bringup.results import finalize
+from assist_common.params.registry import load_scenario
+from assist_common.results import finalize
 
 CASES = {  # one scenario per task: static ones, so sim and run see the same person
     'feeding': 'no_obstacles',

@@ -8,7 +8,7 @@ from nav_msgs.msg import Path
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from assist_bringup.ros_msgs import to_seconds
+from assist_common.ros_msgs import to_seconds
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 
 

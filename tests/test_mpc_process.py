@@ -9,7 +9,7 @@ from geometry_msgs.msg import PoseStamped, WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 from assist_mpc.cart_pendulum import CartPendulum
 

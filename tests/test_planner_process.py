@@ -5,8 +5,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_msgs.msg import Header
 
-from assist_bringup.params.registry import load_scenario
-from assist_bringup.ros_msgs import pose_stamped, to_time
+from assist_common.params.registry import load_scenario
+from assist_common.ros_msgs import pose_stamped, to_time
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 from assist_planner import dressing_sim, feeding_sim
 
@@ -62,7 +62,7 @@ def test_feeding_planner_holds_on_bad_input():
     with isolated_domain() as did:
         with Listener(TOPICS) as lis, NodeProcess('assist_planner', 'feeding_planner',
                                                   {'scenario': 'no_obstacles'}, domain_id=did) as pl:
-            from assist_bringup.qos import LATCHED, STREAM
+            from assist_common.qos import LATCHED, STREAM
             start = lis.publisher(Header, '/assist/start', LATCHED)
             pubs = {p: lis.publisher(PoseStamped, f'/human/measured/{p}/pose', STREAM)
                     for p in ('head', 'right_hand', 'left_hand')}

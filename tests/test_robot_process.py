@@ -8,8 +8,8 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 
-from assist_bringup.params.registry import load_scenario
-from assist_bringup.ros_msgs import pose_stamped, to_seconds
+from assist_common.params.registry import load_scenario
+from assist_common.ros_msgs import pose_stamped, to_seconds
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 from assist_robot.kinematics import RobotModel
 from assist_robot.urdf import JOINT_NAMES

@@ -7,11 +7,25 @@
   <maintainer email="assist@example.org">assist team</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
+  <buildtool_depend>ament_python</buildtool_depend>
 
-  <test_depend>python3-pytest</test_depend>
+  <exec_depend>assist_common</exec_depend>
+  <exec_depend>assist_estimator</exec_depend>
+  <exec_depend>assist_mpc</exec_depend>
+  <exec_depend>assist_planner</exec_depend>
+  <exec_depend>assist_robot</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-pydantic</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+
 
   <export>
     <build_type>ament_python</build_type>

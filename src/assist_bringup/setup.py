@@ -23,8 +23,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'recorder = assist_bringup.recorder_node:main',
-            'player = assist_bringup.player_node:main',
+            'recorder = assist_bags.recorder_node:main',
+            'player = assist_bags.player_node:main',
             'assist = assist_bringup.cli:main',
         ],
     },

@@ -15,7 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from assist_bringup.bag import open_bag
+from assist_bags.bag import open_bag
 from assist_bringup.testing import NodeProcess, isolated_domain, ros_env
 
 RATES = (2000, 5000, 10000, 20000, 40000)
@@ -82,7 +82,7 @@ def _case(rate: float, seconds: float = 4.0) -> dict:
 
 def writer_only(n: int = 50000) -> float:
     """BagWriter.write alone (no DDS): messages/s of the Python mcap writer."""
-    from assist_bringup.bag import BagWriter, TopicInfo
+    from assist_bags.bag import BagWriter, TopicInfo
     with tempfile.TemporaryDirectory() as tmp:
         w = BagWriter(Path(tmp) / 'w')
         for t in TOPICS:

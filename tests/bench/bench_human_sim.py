@@ -1,7 +1,7 @@
 """Cost of one human_sim snapshot (truth and measured) per task."""
 import timeit
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from human_sim.scene import HumanSim
 
 CASES = [('feeding', 'moving_hand_f2'), ('dressing', 'dynamic_a1'), ('transport', 'tremor_q0.1_r10'),

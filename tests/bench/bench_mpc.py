@@ -5,7 +5,7 @@ import time
 import numpy as np
 import osqp
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_mpc.cart_pendulum import CartPendulum
 from assist_mpc.glass_sim import simulate
 from assist_mpc.slosh_mpc import MpcSettings, SloshMpc

@@ -3,7 +3,7 @@ whole `assist sim` scenarios. Measures only; never asserts."""
 import time
 import timeit
 
-from assist_bringup.params.registry import SCENARIOS, load_scenario
+from assist_common.params.registry import SCENARIOS, load_scenario
 from assist_planner import dressing_sim, feeding_sim
 from assist_planner.arm_axis import ArmAxis
 from assist_planner.dressing_controller import DressingConfig, DressingController

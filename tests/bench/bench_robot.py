@@ -3,7 +3,7 @@ import timeit
 
 import numpy as np
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_robot import task_geometry
 from assist_robot.diff_ik import DiffIK, IKSettings
 from assist_robot.kinematics import RobotModel

@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from .params.registry import SCENARIOS, ParamError, check_task, load_scenario, parse_set
+from assist_common.params.registry import SCENARIOS, ParamError, check_task, load_scenario, parse_set
 
 #: Where each task's no-ROS simulation lives: ``simulate(params) -> SimResult``.
 SIMULATORS = {
@@ -68,7 +68,7 @@ def cmd_scenarios(args) -> int:
 
 
 def cmd_sim(args) -> int:
-    from .results import finalize
+    from assist_common.results import finalize
     scen = _scenario(args)
     result = _module(SIMULATORS[args.task]).simulate(scen.params)
     metrics = finalize(args.task, scen.name, scen.params.dt, result.metrics)
@@ -93,7 +93,7 @@ def cmd_node(args) -> int:
 
 
 def cmd_bag(args) -> int:
-    return getattr(_module('assist_bringup.bag_commands'), args.bag_cmd)(args)
+    return getattr(_module('assist_bags.bag_commands'), args.bag_cmd)(args)
 
 
 def cmd_report(args) -> int:

@@ -13,8 +13,8 @@ import importlib.util
 from pathlib import Path
 from typing import Callable
 
-PACKAGES = ('human_sim', 'assist_planner', 'assist_estimator', 'assist_mpc', 'assist_robot',
-            'assist_bringup')
+PACKAGES = ('assist_common', 'human_sim', 'assist_planner', 'assist_estimator', 'assist_mpc',
+            'assist_robot', 'assist_bags', 'assist_bringup')
 
 
 def _from_setup_py(package: str) -> dict[str, str]:

@@ -21,7 +21,7 @@ from typing import Any, Optional
 import yaml
 from pydantic import BaseModel, ConfigDict, Field
 
-from .params.registry import SCENARIOS, ParamError, flatten
+from assist_common.params.registry import SCENARIOS, ParamError, flatten
 
 
 class GraphNode(BaseModel):

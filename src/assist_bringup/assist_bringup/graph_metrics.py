@@ -15,7 +15,7 @@ from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header, String
 
-from .ros_msgs import to_seconds, xyz
+from assist_common.ros_msgs import to_seconds, xyz
 
 UR_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint',
              'wrist_2_joint', 'wrist_3_joint')

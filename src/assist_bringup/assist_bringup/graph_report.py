@@ -6,8 +6,8 @@ import importlib
 import json
 from pathlib import Path
 
-from .params.registry import load_scenario
-from .results import finalize
+from assist_common.params.registry import load_scenario
+from assist_common.results import finalize
 
 KEYS = ('success', 'completion_time_s', 'collision', 'spilled', 'final_distance_m',
         'final_distance_DT_m', 'rms_error_m', 'ei_max_m', 'min_arm_clearance_m')

@@ -27,9 +27,9 @@ from pathlib import Path
 import yaml
 
 from .graph import load_graph
-from .params.registry import Scenario, flatten, scenario_tree, _walk
-from .results import finalize
-from .testing import NodeProcess, allocate_domain_id
+from assist_common.params.registry import Scenario, flatten, scenario_tree, _walk
+from assist_common.results import finalize
+from .processes import NodeProcess, allocate_domain_id
 
 START_DELAY_S = 3.0      # human_sim: from its start to task time 0 (DDS discovery of a late joiner can take > 1 s on a loaded machine)
 UP_TIMEOUT_S = 90.0      # every node discovered within this
@@ -49,8 +49,8 @@ def _overrides(scen: Scenario) -> dict:
 def _params_file(scen: Scenario, folder: Path) -> Path:
     """A ROS 2 parameters file (``/**: ros__parameters``) with scenario and overrides.
     Values that are not plain ROS types (nested lists, null) go as YAML strings,
-    as :func:`assist_bringup.ros_params.declare_scenario` declares them."""
-    from .ros_params import _ros_value
+    as :func:`assist_common.ros_params.declare_scenario` declares them."""
+    from assist_common.ros_params import _ros_value
     params: dict = {'scenario': scen.name}
     for key, value in _overrides(scen).items():
         params[key] = _ros_value(value)[0]

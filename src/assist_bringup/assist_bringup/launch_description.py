@@ -6,7 +6,7 @@ PyPI); everything it reads is tested through :mod:`assist_bringup.graph`.
 from __future__ import annotations
 
 from .graph import load_graph
-from .params.registry import SCENARIOS, load_scenario
+from assist_common.params.registry import SCENARIOS, load_scenario
 
 
 def task_launch_description(task: str):

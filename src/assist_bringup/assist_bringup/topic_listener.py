@@ -21,7 +21,7 @@ class TopicListener:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import qos_profile_sensor_data
 
-        from assist_bringup.qos import LATCHED
+        from assist_common.qos import LATCHED
 
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
@@ -60,7 +60,7 @@ class TopicListener:
         return False
 
     def publisher(self, kind, topic: str, qos=None):
-        from assist_bringup.qos import COMMAND
+        from assist_common.qos import COMMAND
         return self.node.create_publisher(kind, topic, qos or COMMAND)
 
     def close(self) -> None:

@@ -3,7 +3,7 @@ import subprocess
 import sys
 
 from assist_bringup.cli import main
-from assist_bringup.params.registry import SCENARIOS
+from assist_common.params.registry import SCENARIOS
 
 
 def test_scenarios_lists_all_28(capsys):

@@ -115,7 +115,7 @@ class HandKalman:
 
     @classmethod
     def from_params(cls, kf) -> 'HandKalman':
-        """From :class:`assist_bringup.params.transport.KalmanParams`."""
+        """From :class:`assist_common.params.transport.KalmanParams`."""
         return cls(kf.q, kf.r, kf.p0, kf.measure, kf.gate_sigma, kf.lost_after_s, kf.q_ref_dt_s,
                    kf.max_consecutive_rejections)
 

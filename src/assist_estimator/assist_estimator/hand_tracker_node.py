@@ -26,11 +26,11 @@ from pydantic import ValidationError
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-from assist_bringup.node_main import spin_node
-from assist_bringup import qos
-from assist_bringup.params.registry import SCENARIOS, load_scenario
-from assist_bringup.params.transport import KalmanParams
-from assist_bringup.ros_msgs import InputError, StampGuard, check_pose, check_twist, header, to_seconds
+from assist_common.node_main import spin_node
+from assist_common import qos
+from assist_common.params.registry import SCENARIOS, load_scenario
+from assist_common.params.transport import KalmanParams
+from assist_common.ros_msgs import InputError, StampGuard, check_pose, check_twist, header, to_seconds
 from assist_estimator.hand_kalman import HandKalman
 from assist_estimator.sample_pairing import SamplePairer
 

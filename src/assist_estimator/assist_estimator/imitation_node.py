@@ -24,11 +24,11 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from std_msgs.msg import Header
 
-from assist_bringup.node_main import spin_node
-from assist_bringup import qos
-from assist_bringup.ros_msgs import (InputError, StampGuard, check_pose, check_twist, header, pose_stamped,
+from assist_common.node_main import spin_node
+from assist_common import qos
+from assist_common.ros_msgs import (InputError, StampGuard, check_pose, check_twist, header, pose_stamped,
                                      to_seconds, twist_stamped, xyz)
-from assist_bringup.ros_params import declare_scenario
+from assist_common.ros_params import declare_scenario
 from assist_estimator.imitation import DirectImitation, SettleDetector, TargetHold
 from assist_estimator.sample_pairing import SamplePairer
 from human_sim.transport_path import PiecewiseLinearPath

@@ -14,7 +14,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from assist_bringup.params.registry import SCENARIOS, load_scenario  # noqa: E402
+from assist_common.params.registry import SCENARIOS, load_scenario  # noqa: E402
 
 from .transport_sim import simulate  # noqa: E402
 

@@ -116,7 +116,7 @@ def transport_metrics(t, ee, hand_true, offset, dropout=None, *, grid_dt: float 
 
 def compute(t, ee, hand_true, params) -> dict:
     """:func:`transport_metrics` with offset, dropout window, grid step, path end and
-    tolerances taken from :class:`~assist_bringup.params.transport.TransportParams`
+    tolerances taken from :class:`~assist_common.params.transport.TransportParams`
     (what ``assist run`` calls on arrays recorded from the graph). Samples before
     task time 0 are dropped."""
     from human_sim.transport_path import PiecewiseLinearPath

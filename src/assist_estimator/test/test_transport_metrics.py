@@ -78,7 +78,7 @@ def test_bad_arrays_raise(bad):
 
 
 def test_compute_from_params_matches_the_sim():
-    from assist_bringup.params.registry import load_scenario
+    from assist_common.params.registry import load_scenario
     from assist_estimator.transport_metrics import compute
     from assist_estimator.transport_sim import simulate
     p = load_scenario('transport', 'tremor_q0.1_r10').params

@@ -63,7 +63,7 @@ class CartPendulum:
 
     @classmethod
     def from_params(cls, p) -> 'CartPendulum':
-        """From :class:`assist_bringup.params.glass.GlassParams`."""
+        """From :class:`assist_common.params.glass.GlassParams`."""
         gl = p.glass
         c = gl.damping_c if gl.damping_c is not None else damping_from_zeta(
             gl.zeta, gl.water_mass, gl.pendulum_length)

@@ -22,10 +22,10 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-from assist_bringup.node_main import spin_node
-from assist_bringup import qos
-from assist_bringup.ros_msgs import header, to_seconds
-from assist_bringup.ros_params import declare_scenario
+from assist_common.node_main import spin_node
+from assist_common import qos
+from assist_common.ros_msgs import header, to_seconds
+from assist_common.ros_params import declare_scenario
 from assist_mpc.cart_pendulum import CartPendulum
 
 

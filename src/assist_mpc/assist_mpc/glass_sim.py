@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from assist_bringup.results import SimResult
+from assist_common.results import SimResult
 from human_sim.glass_reference import GlassReference
 from human_sim.scene import HumanSim
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 
 from .glass_sim import simulate
 

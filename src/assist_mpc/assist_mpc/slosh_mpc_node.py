@@ -25,11 +25,11 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from assist_bringup.node_main import spin_node
-from assist_bringup import qos
-from assist_bringup.ros_msgs import (InputError, StampGuard, check_pose, check_twist, header,
+from assist_common.node_main import spin_node
+from assist_common import qos
+from assist_common.ros_msgs import (InputError, StampGuard, check_pose, check_twist, header,
                                      pose_stamped, to_seconds, twist_stamped)
-from assist_bringup.ros_params import declare_scenario
+from assist_common.ros_params import declare_scenario
 from assist_mpc.cart_pendulum import CartPendulum
 from assist_mpc.slosh_mpc import MpcSettings, SloshMpc, reference_horizon
 from assist_mpc.task_status import SettleDetector

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_mpc.cart_pendulum import (CartPendulum, check_sample_time, damping_from_zeta,
                                       max_sample_time, theta_max_from_geometry)
 
@@ -90,6 +90,6 @@ def test_nonlinear_plant_conserves_energy_without_damping_and_force():
 
 
 def test_params_refuse_an_aliasing_sample_time():
-    from assist_bringup.params.registry import ParamError
+    from assist_common.params.registry import ParamError
     with pytest.raises(ParamError, match='pi/omega_d'):
         load_scenario('glass', 'step', {'dt': 0.25})

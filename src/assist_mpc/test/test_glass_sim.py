@@ -1,8 +1,8 @@
 """`assist sim glass`: the three scenarios, against the issue's acceptance figures."""
 import pytest
 
-from assist_bringup.params.registry import load_scenario
-from assist_bringup.results import finalize
+from assist_common.params.registry import load_scenario
+from assist_common.results import finalize
 from assist_mpc.glass_sim import simulate
 
 

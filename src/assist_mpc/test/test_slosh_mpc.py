@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_mpc.cart_pendulum import CartPendulum
 from assist_mpc.slosh_mpc import (MpcSettings, PlanarSloshMpc, SloshMpc, reference_horizon,
                                   stop_reference)

@@ -16,9 +16,9 @@ from nav_msgs.msg import Path
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from assist_bringup import qos
-from assist_bringup.ros_msgs import InputError, check_pose, pose_stamped, to_seconds, twist_stamped
-from assist_bringup.ros_params import declare_scenario
+from assist_common import qos
+from assist_common.ros_msgs import InputError, check_pose, pose_stamped, to_seconds, twist_stamped
+from assist_common.ros_params import declare_scenario
 
 from . import dressing_metrics, vec3
 from .arm_axis import ArmAxis

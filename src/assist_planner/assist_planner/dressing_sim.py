@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from assist_bringup.results import SimResult
+from assist_common.results import SimResult
 from human_sim.scene import HumanSim
 
 from . import dressing_metrics, vec3

@@ -57,7 +57,7 @@ class FeedingConfig:
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':
-        """From :class:`assist_bringup.params.feeding.FeedingParams`."""
+        """From :class:`assist_common.params.feeding.FeedingParams`."""
         pl = p.planner
         return cls(vec3.as_vec(p.path.start), vec3.as_vec(p.path.goal), p.path.tolerance_m,
                    pl.gamma_min, pl.gamma_max, pl.s_a, pl.s_c, pl.beta_max, pl.theta_beta,

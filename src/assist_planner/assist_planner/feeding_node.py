@@ -16,9 +16,9 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from assist_bringup import qos
-from assist_bringup.ros_msgs import InputError, check_pose, check_twist, pose_stamped, to_seconds, twist_stamped
-from assist_bringup.ros_params import declare_scenario
+from assist_common import qos
+from assist_common.ros_msgs import InputError, check_pose, check_twist, pose_stamped, to_seconds, twist_stamped
+from assist_common.ros_params import declare_scenario
 
 from . import feeding_metrics, vec3
 from .feeding_controller import FeedingConfig, FeedingController, Sphere

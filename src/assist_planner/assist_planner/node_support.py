@@ -15,8 +15,8 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
-from assist_bringup import qos
-from assist_bringup.ros_msgs import header, to_seconds
+from assist_common import qos
+from assist_common.ros_msgs import header, to_seconds
 
 from . import vec3
 
@@ -118,5 +118,5 @@ def tick_preamble(node) -> tuple[float, float, float] | None:
 
 def run(node_factory) -> int:
     """main() body of a planner node: refuse bad parameters with exit code 2."""
-    from assist_bringup.node_main import spin_node
+    from assist_common.node_main import spin_node
     return spin_node(node_factory)

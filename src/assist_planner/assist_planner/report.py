@@ -11,8 +11,8 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from assist_bringup.params.registry import SCENARIOS, load_scenario  # noqa: E402
-from assist_bringup.results import finalize  # noqa: E402
+from assist_common.params.registry import SCENARIOS, load_scenario  # noqa: E402
+from assist_common.results import finalize  # noqa: E402
 
 from . import dressing_sim, feeding_sim  # noqa: E402
 from .profiles import beta_parabola, beta_sigmoid_attract, gamma_double_trapezoid, sigma_1d, vectorized  # noqa: E402

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_planner.arm_axis import ArmAxis
 from human_sim.scene import HumanSim
 

@@ -1,7 +1,7 @@
 """Parameters that break the design rules are refused at load (and so at node start)."""
 import pytest
 
-from assist_bringup.params.registry import ParamError, load_scenario
+from assist_common.params.registry import ParamError, load_scenario
 
 
 @pytest.mark.parametrize('task,over,word', [

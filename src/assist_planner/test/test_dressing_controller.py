@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_planner import vec3
 from assist_planner.arm_axis import ArmAxis
 from assist_planner.dressing_controller import DressingConfig, DressingController

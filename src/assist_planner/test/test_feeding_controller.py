@@ -3,7 +3,7 @@
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_planner import vec3
 from assist_planner.feeding_controller import FeedingConfig, FeedingController, Sphere
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from assist_planner import dressing_metrics, feeding_metrics
 from assist_planner.smoothness import path_length, peak_speed, rms_jerk
 

@@ -2,8 +2,8 @@
 
 import pytest
 
-from assist_bringup.params.registry import SCENARIOS, load_scenario
-from assist_bringup.results import finalize
+from assist_common.params.registry import SCENARIOS, load_scenario
+from assist_common.results import finalize
 from assist_planner import dressing_sim, feeding_sim
 
 

@@ -31,10 +31,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
-from assist_bringup.node_main import spin_node
-from assist_bringup import qos
-from assist_bringup.ros_msgs import InputError, StampGuard, check_pose, check_twist, to_seconds
-from assist_bringup.ros_params import declare_task_and_scenario
+from assist_common.node_main import spin_node
+from assist_common import qos
+from assist_common.ros_msgs import InputError, StampGuard, check_pose, check_twist, to_seconds
+from assist_common.ros_params import declare_task_and_scenario
 from assist_robot import task_geometry
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from assist_bringup.params.registry import SCENARIOS, load_scenario
+from assist_common.params.registry import SCENARIOS, load_scenario
 
 from . import placement, task_geometry
 from .diff_ik import DiffIK, pose_error

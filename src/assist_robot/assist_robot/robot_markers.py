@@ -6,7 +6,7 @@ from geometry_msgs.msg import Point
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from assist_bringup.ros_msgs import header
+from assist_common.ros_msgs import header
 
 
 def arm_markers(points: np.ndarray, link_radius: float, tool_radius: float, stamp_s: float,

@@ -20,9 +20,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from assist_bringup.node_main import spin_node
-from assist_bringup import qos
-from assist_bringup.ros_params import declare_task_and_scenario
+from assist_common.node_main import spin_node
+from assist_common import qos
+from assist_common.ros_params import declare_task_and_scenario
 from assist_robot.joint_motion import CommandError, JointTracker
 from assist_robot.kinematics import RobotModel
 from assist_robot.placement import initial_configuration

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from assist_bringup.params.registry import SCENARIOS, load_scenario
+from assist_common.params.registry import SCENARIOS, load_scenario
 from assist_robot import task_geometry
 from assist_robot.kinematics import RobotModel
 from assist_robot.placement import check, initial_configuration

@@ -27,7 +27,7 @@ class DressingArm:
 
     @classmethod
     def from_params(cls, p) -> 'DressingArm':
-        """From :class:`assist_bringup.params.dressing.DressingParams`."""
+        """From :class:`assist_common.params.dressing.DressingParams`."""
         a = p.arm
         # Bend axis -y turns +x towards +z (right-hand rule).
         rest = ArmCurve.bent(a.tip, [1.0, 0.0, 0.0], [0.0, -1.0, 0.0],

@@ -41,7 +41,7 @@ class FeedingScene:
 
     @classmethod
     def from_params(cls, p) -> 'FeedingScene':
-        """From :class:`assist_bringup.params.feeding.FeedingParams`."""
+        """From :class:`assist_common.params.feeding.FeedingParams`."""
         def hand(h):
             moving = h.motion.kind == 'sine_z'
             return HandTrajectory(np.array(h.center, float),

@@ -23,7 +23,7 @@ class GlassReference:
 
     @classmethod
     def from_params(cls, p) -> 'GlassReference':
-        """From :class:`assist_bringup.params.glass.GlassParams`."""
+        """From :class:`assist_common.params.glass.GlassParams`."""
         r = p.reference
         return cls(r.kind, r.x_final_m, r.duration_s, np.array(p.glass.start, float))
 

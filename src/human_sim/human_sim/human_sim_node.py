@@ -19,11 +19,11 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from assist_bringup.node_main import spin_node
-from assist_bringup import qos
-from assist_bringup.params.registry import SCENARIOS, task_of
-from assist_bringup.ros_msgs import header, pose_stamped, to_seconds, to_time, twist_stamped
-from assist_bringup.ros_params import declare_scenario
+from assist_common.node_main import spin_node
+from assist_common import qos
+from assist_common.params.registry import SCENARIOS, task_of
+from assist_common.ros_msgs import header, pose_stamped, to_seconds, to_time, twist_stamped
+from assist_common.ros_params import declare_scenario
 from human_sim.markers import person_markers
 from human_sim.scene import HumanSim
 from human_sim.snapshot import Snapshot

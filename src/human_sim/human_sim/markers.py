@@ -5,7 +5,7 @@ from builtin_interfaces.msg import Duration
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from assist_bringup.ros_msgs import WORLD, header, point, pose
+from assist_common.ros_msgs import WORLD, header, point, pose
 from human_sim.arm_curve import ArmCurve
 from human_sim.snapshot import Snapshot
 

@@ -57,7 +57,7 @@ class TransportHand:
 
     @classmethod
     def from_params(cls, p) -> 'TransportHand':
-        """From :class:`assist_bringup.params.transport.TransportParams`."""
+        """From :class:`assist_common.params.transport.TransportParams`."""
         h = p.hand
         dropouts = ((h.dropout_start_s, h.dropout_samples / h.sample_rate_hz),) if h.dropout_samples else ()
         return cls(PiecewiseLinearPath(np.array(h.start, float), np.array(h.legs, float), h.speed),

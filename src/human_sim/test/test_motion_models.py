@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from assist_bringup.params.registry import load_scenario
+from assist_common.params.registry import load_scenario
 from human_sim.arm_curve import ArmCurve
 from human_sim.dressing_arm import DressingArm
 from human_sim.glass_reference import GlassReference

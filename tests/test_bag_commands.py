@@ -7,7 +7,7 @@ from mcap.writer import Writer
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Header
 
-from assist_bringup.bag import BagWriter, TopicInfo, qos_dict
+from assist_bags.bag import BagWriter, TopicInfo, qos_dict
 from assist_bringup.cli import main
 from assist_bringup.testing import isolated_domain, ros_env
 

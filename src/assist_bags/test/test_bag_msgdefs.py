@@ -2,7 +2,7 @@
 import pytest
 from mcap_ros2._dynamic import generate_dynamic
 
-from assist_bringup.bag.msgdefs import SEPARATOR, UnknownMessageType, field_types, message_definition
+from assist_bags.bag.msgdefs import SEPARATOR, UnknownMessageType, field_types, message_definition
 
 
 def test_pose_stamped_definition_has_every_dependency_once():

@@ -37,12 +37,12 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from assist_bringup import qos as shared_qos
-from assist_bringup.bag.decode import message_class
-from assist_bringup.bag.metadata import TopicInfo
-from assist_bringup.bag.msgdefs import UnknownMessageType
-from assist_bringup.bag.reader import BagError
-from assist_bringup.bag.writer import BagWriteError, BagWriter
+from assist_common import qos as shared_qos
+from assist_bags.bag.decode import message_class
+from assist_bags.bag.metadata import TopicInfo
+from assist_bags.bag.msgdefs import UnknownMessageType
+from assist_bags.bag.reader import BagError
+from assist_bags.bag.writer import BagWriteError, BagWriter
 
 _HIST = {HistoryPolicy.KEEP_LAST: 'keep_last', HistoryPolicy.KEEP_ALL: 'keep_all'}
 _REL = {ReliabilityPolicy.RELIABLE: 'reliable', ReliabilityPolicy.BEST_EFFORT: 'best_effort'}

@@ -1,7 +1,7 @@
 """metadata.yaml: rosbag2 v9 keys, round trip, and clear errors."""
 import pytest
 
-from assist_bringup.bag import metadata as md
+from assist_bags.bag import metadata as md
 
 
 def test_info_dict_counts_times_and_state(tmp_path):

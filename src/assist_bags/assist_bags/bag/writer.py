@@ -36,7 +36,7 @@ from mcap.writer import CompressionType, Writer
 from . import metadata as md
 from .msgdefs import message_definition
 
-LIBRARY = 'assist_bringup recorder (mcap python)'
+LIBRARY = 'assist_bags recorder (mcap python)'
 COMPRESSION = {'zstd': CompressionType.ZSTD, 'lz4': CompressionType.LZ4, 'none': CompressionType.NONE}
 
 

@@ -61,7 +61,7 @@ class Scenario:
 
 def config_dir() -> Path:
     """Folder holding ``tasks/<task>.yaml`` and ``scenarios/<task>/<name>.yaml``."""
-    return Path(str(resources.files('assist_bringup'))) / 'config'
+    return Path(str(resources.files('assist_common'))) / 'config'
 
 
 def task_of(scenario: str) -> str:

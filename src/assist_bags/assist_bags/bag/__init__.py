@@ -4,7 +4,7 @@ playback timing (:mod:`.schedule`), decoding to rclpy messages (:mod:`.decode`).
 
 For metrics from a recorded run::
 
-    from assist_bringup.bag import decoded_messages
+    from assist_bags.bag import decoded_messages
     msgs = decoded_messages('bags/feeding', ['/assist/ee_target'])   # {topic: [(t_s, msg)]}
 """
 from .metadata import TopicInfo, qos_dict
@@ -13,7 +13,7 @@ from .writer import BagSummary, BagWriteError, BagWriter
 
 
 def decoded_messages(path, topics=None):
-    """See :func:`assist_bringup.bag.decode.decoded_messages` (imports rclpy)."""
+    """See :func:`assist_bags.bag.decode.decoded_messages` (imports rclpy)."""
     from .decode import decoded_messages as _d
     return _d(path, topics)
 

@@ -3,7 +3,7 @@ import pytest
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Header
 
-from assist_bringup.bag import BagError, BagWriter, TopicInfo, decoded_messages, open_bag
+from assist_bags.bag import BagError, BagWriter, TopicInfo, decoded_messages, open_bag
 
 
 def _unclosed(d, n=2000):

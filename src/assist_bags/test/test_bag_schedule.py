@@ -1,7 +1,7 @@
 """Playback timing, /clock time and remap parsing."""
 import pytest
 
-from assist_bringup.bag.schedule import bag_time_ns, parse_remap, schedule
+from assist_bags.bag.schedule import bag_time_ns, parse_remap, schedule
 
 
 def test_schedule_scales_by_rate_and_skips_before_offset():

@@ -29,10 +29,10 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from assist_bringup.bag.decode import message_class
-from assist_bringup.bag.reader import BagError, open_bag
-from assist_bringup.bag.schedule import bag_time_ns, check_playback, parse_remap, schedule
-from assist_bringup.recorder_node import parse_topics, run_until_signal
+from assist_bags.bag.decode import message_class
+from assist_bags.bag.reader import BagError, open_bag
+from assist_bags.bag.schedule import bag_time_ns, check_playback, parse_remap, schedule
+from assist_bags.recorder_node import parse_topics, run_until_signal
 
 
 def recorded_qos(offered: list[dict]) -> QoSProfile:

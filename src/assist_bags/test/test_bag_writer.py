@@ -10,8 +10,8 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Header
 
-from assist_bringup.bag import BagWriteError, BagWriter, TopicInfo, open_bag, qos_dict
-from assist_bringup.bag.writer import BagExistsError
+from assist_bags.bag import BagWriteError, BagWriter, TopicInfo, open_bag, qos_dict
+from assist_bags.bag.writer import BagExistsError
 
 POSE = 'geometry_msgs/msg/PoseStamped'
 

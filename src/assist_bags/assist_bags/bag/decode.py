@@ -1,7 +1,7 @@
 """Decode bag messages into rclpy message objects, for computing metrics from a bag.
 
 ``decoded_messages(path, topics)`` → ``{topic: [(log_time_s, msg), ...]}``: the
-same ``(time, msg)`` pairs :class:`assist_bringup.testing.Listener` collects,
+same ``(time, msg)`` pairs the test Listener (``assist_bringup.testing``) collects,
 with the message class found from the schema name (``pkg/msg/Type``) and the
 CDR bytes turned into a message by ``rclpy.serialization.deserialize_message``.
 """

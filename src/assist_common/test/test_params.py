@@ -4,8 +4,8 @@ import shutil
 
 import pytest
 
-from assist_bringup.params import registry
-from assist_bringup.params.registry import (SCENARIOS, ParamError, flatten, load_scenario,
+from assist_common.params import registry
+from assist_common.params.registry import (SCENARIOS, ParamError, flatten, load_scenario,
                                             parse_set, task_defaults)
 
 CONTRACT_KEYS = {

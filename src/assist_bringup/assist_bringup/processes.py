@@ -1,0 +1,132 @@
+"""Node processes and ROS domains for a graph run (``assist run``, ``make demo``, tests).
+
+- :func:`allocate_domain_id` takes a ``ROS_DOMAIN_ID`` no other run on this machine
+  holds (a lock file per id); :func:`isolated_domain` sets it, with localhost-only
+  discovery, for a block.
+- :class:`NodeProcess` starts ``assist node PACKAGE EXE --ros-args ...`` in its own
+  process (as ``ros2 run`` would), in its own process group, with its log kept.
+"""
+from __future__ import annotations
+
+import fcntl
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator
+
+_LOCKS: list = []
+
+
+def allocate_domain_id(lo: int = 20, hi: int = 100) -> int:
+    """A domain id in [lo, hi) locked for this process's lifetime."""
+    lock_dir = Path(tempfile.gettempdir()) / 'assist-domains'
+    lock_dir.mkdir(exist_ok=True)
+    start = os.getpid() % (hi - lo)
+    for i in range(hi - lo):
+        did = lo + (start + i) % (hi - lo)
+        f = open(lock_dir / f'{did}.lock', 'w')
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            f.close()
+            continue
+        _LOCKS.append(f)
+        return did
+    raise RuntimeError('no free ROS domain id')
+
+
+def ros_env(domain_id: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+@contextmanager
+def isolated_domain() -> Iterator[int]:
+    """Sets ROS_DOMAIN_ID / localhost discovery in this process for the block."""
+    did = allocate_domain_id()
+    old = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
+    os.environ['ROS_DOMAIN_ID'] = str(did)
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    try:
+        yield did
+    finally:
+        for k, v in old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _param_arg(key: str, value: Any) -> str:
+    if isinstance(value, bool):
+        value = 'true' if value else 'false'
+    elif isinstance(value, (list, tuple)):
+        value = '[' + ','.join(repr(float(v)) for v in value) + ']'
+    return f'{key}:={value}'
+
+
+def _renice(n: int) -> None:
+    """In the child before exec: raise (n < 0, needs privileges) or lower its priority."""
+    try:
+        os.nice(n)
+    except OSError:
+        pass  # not permitted: run at normal priority
+
+
+class NodeProcess:
+    """One node in its own process: ``assist node PACKAGE EXE --ros-args -p k:=v``."""
+
+    def __init__(self, package: str, executable: str, params: dict[str, Any] | None = None,
+                 domain_id: int | None = None, extra_args: list[str] | None = None,
+                 log_dir: Path | None = None, nice: int = 0):
+        self.name = f'{package}/{executable}'
+        args = [sys.executable, '-m', 'assist_bringup.cli', 'node', package, executable, '--ros-args']
+        for k, v in (params or {}).items():
+            args += ['-p', _param_arg(k, v)]
+        args += extra_args or []
+        env = ros_env(domain_id if domain_id is not None else int(os.environ.get('ROS_DOMAIN_ID', '0')))
+        log_dir = Path(log_dir or tempfile.mkdtemp(prefix='assist-node-'))
+        self.log_path = log_dir / f'{package}.{executable}.log'
+        self._log = open(self.log_path, 'w')
+        self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+                                     start_new_session=True,
+                                     preexec_fn=(lambda: _renice(nice)) if nice else None)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def log_tail(self, n: int = 30) -> str:
+        if not self._log.closed:
+            self._log.flush()
+        lines = self.log_path.read_text(errors='replace').splitlines()
+        return '\n'.join(lines[-n:])
+
+    def stop(self, timeout: float = 5.0) -> int:
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGINT)
+                self.proc.wait(timeout)
+            except (subprocess.TimeoutExpired, ProcessLookupError):
+                try:
+                    os.killpg(self.proc.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                self.proc.wait()
+        self._log.close()
+        return self.proc.returncode
+
+    def __enter__(self) -> 'NodeProcess':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+__all__ = ['allocate_domain_id', 'ros_env', 'isolated_domain', 'NodeProcess']
