@@ -1,19 +1,32 @@
-"""QoS profiles used across the graph.
+"""QoS profiles of the graph, each named for the kind of traffic it carries.
 
-- ``STREAM``: sensor-data QoS (best effort, keep last 5) for measured and true
-  human streams, joint states and markers.
-- ``COMMAND``: reliable, keep last 10, volatile: targets and joint commands
-  (what the UR driver's forward controllers use).
+- ``STREAM``: sensor data (best effort, keep last 5, volatile). Every *reader* of a
+  stream uses it, so both best-effort and reliable writers are heard: person
+  measurements, estimates, markers, and ``/joint_states`` as read by the arm.
+- ``JOINT_STATES``: how the UR driver's ``joint_state_broadcaster`` publishes
+  ``/joint_states`` (``SystemDefaultsQoS``: reliable, volatile, keep last 10), so a
+  reliable reader hears the mock exactly as it hears the real driver.
+- ``SETPOINT``: reliable, keep last 1, volatile: targets, twists and forces, where only
+  the newest value means anything.
+- ``COMMAND``: reliable, keep last 10, volatile: ``/forward_position_controller/commands``
+  (what the driver's forward controllers subscribe with).
+- ``DIAGNOSTICS``: ``/diagnostics`` as ``diagnostic_updater`` publishes it (reliable,
+  volatile, keep last 1); a reliable aggregator hears every node.
 - ``LATCHED``: reliable, transient local, keep last 1: ``/robot_description``,
-  ``/assist/start`` and final metrics, so late joiners still get them.
+  ``/assist/start``, so late joiners still get them.
 """
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
 
+
+def _reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=durability)
+
+
 STREAM = qos_profile_sensor_data
-COMMAND = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.VOLATILE)
-LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+JOINT_STATES = _reliable(10)
+SETPOINT = _reliable(1)
+COMMAND = _reliable(10)
+DIAGNOSTICS = _reliable(1)
+LATCHED = _reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)

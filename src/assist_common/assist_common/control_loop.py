@@ -1,0 +1,72 @@
+"""A node's control loop in its own thread, ticking to absolute deadlines.
+
+As moveit_servo and ros2_control run theirs: the tick does not wait in the executor's
+queue behind subscriptions and diagnostics, and a late tick does not shift the ones
+after it (deadline k = start + k·period; after an overrun of more than one period the
+schedule restarts from now instead of bursting). Subscriptions only store the newest
+sample; the tick reads them. Time base: the steady clock (``time.monotonic``) for
+deadlines and dt; stamps and task time come from the node's clock inside the tick.
+
+``ControlLoop(rate_hz, tick, name)``: ``tick(dt)`` gets the steady-clock time since the
+previous tick [s] (0 on the first). :attr:`stats` is a :class:`LoopStats`. ``stop()``
+ends the thread (``spin_node`` calls the node's ``stop()``, which should call it).
+An exception in ``tick`` is logged by the caller's ``on_error`` and ends the loop;
+``error`` holds it so the node can report it and exit.
+"""
+from __future__ import annotations
+
+import threading
+import time
+from typing import Callable
+
+from .loop_stats import LoopStats
+
+
+class ControlLoop:
+    def __init__(self, rate_hz: float, tick: Callable[[float], None], name: str = 'control',
+                 on_error: Callable[[BaseException], None] | None = None, autostart: bool = True):
+        self.period = 1.0 / float(rate_hz)
+        self.tick_fn = tick
+        self.stats = LoopStats(rate_hz)
+        self.error: BaseException | None = None
+        self._on_error = on_error
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=f'{name}_loop', daemon=True)
+        if autostart:
+            self.start()
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def _run(self) -> None:
+        t_start = time.monotonic()
+        k = 0
+        last = None
+        while not self._stop.is_set():
+            deadline = t_start + k * self.period
+            delay = deadline - time.monotonic()
+            if delay > 0 and self._stop.wait(delay):
+                break
+            start = time.monotonic()
+            dt = 0.0 if last is None else start - last
+            last = start
+            try:
+                self.tick_fn(dt)
+            except BaseException as exc:  # noqa: BLE001 - reported, then the loop ends
+                self.error = exc
+                if self._on_error is not None:
+                    self._on_error(exc)
+                return
+            self.stats.tick(start, time.monotonic(), deadline)
+            k += 1
+            if time.monotonic() - (t_start + k * self.period) > self.period:
+                t_start, k = time.monotonic(), 0   # overrun: restart the schedule, no burst
+
+    def stop(self, timeout: float = 1.0) -> None:
+        self._stop.set()
+        if self._thread.is_alive() and threading.current_thread() is not self._thread:
+            self._thread.join(timeout)
+
+    @property
+    def running(self) -> bool:
+        return self._thread.is_alive()

@@ -1,0 +1,69 @@
+"""Timing of a control loop, as its diagnostics report it (no ROS).
+
+:class:`LoopStats` keeps the last ``window`` ticks: period (time between tick starts,
+steady clock), tick duration and lateness (start after the deadline), and per input the
+age at use (now − stamp, node clock). :meth:`LoopStats.summary` gives the figures
+``/diagnostics`` carries: rate, period mean/p99/max, late ticks (later than one period),
+duration p99, and ``age_<input>_p50/p99``; :meth:`LoopStats.rate_ok` is the frequency check
+(robot_localization style): WARN when the measured rate falls more than ``tolerance``
+(5 %) below nominal.
+"""
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+
+class LoopStats:
+    def __init__(self, nominal_hz: float, window: int = 2000):
+        self.nominal_hz = float(nominal_hz)
+        self.period_nominal = 1.0 / self.nominal_hz
+        self.periods: deque[float] = deque(maxlen=window)
+        self.durations: deque[float] = deque(maxlen=window)
+        self.lateness: deque[float] = deque(maxlen=window)
+        self.ages: dict[str, deque[float]] = {}
+        self.ticks = 0
+        self.late_ticks = 0
+        self._last_start: float | None = None
+        self._window = window
+
+    def tick(self, start: float, end: float, deadline: float | None = None) -> None:
+        """One tick that began at ``start`` and ended at ``end`` (steady clock, s)."""
+        if self._last_start is not None:
+            self.periods.append(start - self._last_start)
+        self._last_start = start
+        self.durations.append(end - start)
+        late = 0.0 if deadline is None else max(start - deadline, 0.0)
+        self.lateness.append(late)
+        if late > self.period_nominal:
+            self.late_ticks += 1
+        self.ticks += 1
+
+    def input_age(self, name: str, age_s: float) -> None:
+        if np.isfinite(age_s):
+            self.ages.setdefault(name, deque(maxlen=self._window)).append(age_s)
+
+    def rate_hz(self) -> float:
+        return 1.0 / float(np.mean(self.periods)) if self.periods else 0.0
+
+    def rate_ok(self, tolerance: float = 0.05) -> bool:
+        return not self.periods or self.rate_hz() >= (1.0 - tolerance) * self.nominal_hz
+
+    def summary(self) -> dict[str, float | int]:
+        p = np.asarray(self.periods) if self.periods else np.zeros(1)
+        d = np.asarray(self.durations) if self.durations else np.zeros(1)
+        late = np.asarray(self.lateness) if self.lateness else np.zeros(1)
+        out: dict[str, float | int] = {
+            'rate_hz': round(self.rate_hz(), 2), 'nominal_hz': self.nominal_hz, 'ticks': self.ticks,
+            'period_mean_ms': round(float(p.mean()) * 1e3, 3),
+            'period_p99_ms': round(float(np.percentile(p, 99)) * 1e3, 3),
+            'period_max_ms': round(float(p.max()) * 1e3, 3),
+            'late_ticks': self.late_ticks, 'lateness_max_ms': round(float(late.max()) * 1e3, 3),
+            'duration_p99_ms': round(float(np.percentile(d, 99)) * 1e3, 3),
+        }
+        for name, a in self.ages.items():
+            arr = np.asarray(a)
+            out[f'age_{name}_p50_ms'] = round(float(np.percentile(arr, 50)) * 1e3, 2)
+            out[f'age_{name}_p99_ms'] = round(float(np.percentile(arr, 99)) * 1e3, 2)
+        return out
