@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.ready
 
-.PHONY: demo test bench report build clean venv
+.PHONY: demo test test-unit test-process bench report build clean venv
 
 $(STAMP): requirements.txt constraints.txt scripts/bootstrap.sh
 	bash scripts/bootstrap.sh
@@ -15,6 +15,13 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest
+
+# Markers from the test's path (conftest.py, pytest.ini): unit = src/*/test, process = node processes.
+test-unit: $(STAMP)
+	$(PY) -m pytest -m unit
+
+test-process: $(STAMP)
+	$(PY) -m pytest -m process
 
 bench: $(STAMP)
 	$(PY) tests/bench/run_all.py --out report/bench.json

@@ -80,7 +80,9 @@ def test_tracker_follows_the_true_hand_through_tremor_and_dropout():
     # loaded machine a sample may reach the tracker late and be refused as stale, which is
     # the intended behaviour, so only those are tolerated (and they must stay rare).
     last = diags[-1]
-    content = {k: int(v) for k, v in last.items() if k.startswith('rejected_') and k not in ('rejected_stale', 'rejected_future')}
+    per_reason = {k: int(v) for k, v in last.items() if k.startswith('rejected_') and k != 'rejected_inputs'}
+    assert int(last['rejected_inputs']) == sum(per_reason.values()), last     # the task-status total
+    content = {k: n for k, n in per_reason.items() if k not in ('rejected_stale', 'rejected_future')}
     assert all(n == 0 for n in content.values()), last
     assert int(last.get('rejected_stale', 0)) + int(last.get('rejected_future', 0)) <= 0.05 * int(last['accepted']), last
 
@@ -123,3 +125,66 @@ def test_imitation_controller_targets_hand_plus_offset_and_finishes():
     assert len(gaps) > 10 and max(gaps) < 0.05
     final = _xyz(targets[-1].pose.position) - OFFSET
     assert np.linalg.norm(final - [0.5, 0.0, 0.6]) < 0.05       # the end of the hand path
+
+
+def test_imitation_controller_starts_by_service_and_holds_on_an_implausible_jump():
+    """The test is the tracker: it publishes /assist/hand_estimate (a hand at rest), starts the
+    task with ~/start, then sends a 10 m jump. The controller must hold (reason on
+    /diagnostics), never command the jump, and resume on good estimates; its loop timing
+    is reported as imitation_controller/loop."""
+    from std_srvs.srv import Trigger
+    from assist_common.ros_msgs import to_time
+
+    topics = {'/assist/ee_target': PoseStamped, '/diagnostics': DiagnosticArray, '/assist/start': Header}
+    hand = np.array([0.0, 0.0, 0.3])
+    with isolated_domain() as did, Listener(topics, latched=('/assist/start',)) as lis, \
+            NodeProcess('assist_estimator', 'imitation_controller', {'scenario': 'tremor_q0.1_r10'},
+                        domain_id=did) as im:
+        pub = lis.publisher(Odometry, '/assist/hand_estimate')
+        client = lis.node.create_client(Trigger, '/imitation_controller/start')
+        assert client.wait_for_service(timeout_sec=40), im.log_tail()
+
+        def estimate(p):
+            msg = Odometry()
+            msg.header.stamp = to_time(lis.node.get_clock().now().nanoseconds * 1e-9)
+            msg.header.frame_id, msg.child_frame_id = 'world', 'right_hand'
+            msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = map(float, p)
+            msg.pose.pose.orientation.w = 1.0
+            pub.publish(msg)
+
+        def states_since(t_wall):
+            return [(d['state'], d['reason']) for t, arr in lis.snapshot('/diagnostics') if t >= t_wall
+                    for st in arr.status if st.name == 'imitation_controller'
+                    for d in [{kv.key: kv.value for kv in st.values}]]
+
+        def feed(p, seconds, until=None):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                estimate(p)
+                time.sleep(0.02)
+                if until is not None and until():
+                    return True
+            return until is None
+
+        future = client.call_async(Trigger.Request())
+        deadline = time.monotonic() + 20
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert future.done() and future.result().success, im.log_tail()
+        assert lis.wait_for('/assist/start', 1, 10)
+        t_run = time.monotonic()
+        assert feed(hand, 20, until=lambda: ('running', '') in states_since(t_run)), im.log_tail()
+        t_jump = time.monotonic()
+        assert feed(hand + [0.0, 0.0, 10.0], 10,
+                    until=lambda: any(s == 'holding' and 'plausible box' in r for s, r in states_since(t_jump))), \
+            (states_since(t_jump)[-5:], im.log_tail())
+        t_back = time.monotonic()
+        assert feed(hand, 20, until=lambda: ('running', '') in states_since(t_back)), im.log_tail()
+        targets = [_xyz(m.pose.position) for t, m in lis.snapshot('/assist/ee_target') if t >= t_run]
+        loop = [{kv.key: kv.value for kv in st.values} for _, arr in lis.snapshot('/diagnostics')
+                for st in arr.status if st.name == 'imitation_controller/loop']
+        assert im.alive(), im.log_tail()
+    assert len(targets) > 20
+    assert max(np.linalg.norm(p - (hand + OFFSET)) for p in targets) < 1e-6   # the jump never reached it
+    assert loop and float(loop[-1]['nominal_hz']) == 100.0 and int(loop[-1]['ticks']) > 0
+    assert 'age_hand_estimate_p99_ms' in loop[-1]

@@ -56,3 +56,67 @@ def test_params_file_carries_overrides_with_ros_types(tmp_path):
     assert params['scenario'] == 'direct_tremor'
     assert params['hand.noise_std_m'] == 0.02
     assert yaml.safe_load(params['hand.legs']) == [[0.0, 0.0, 1.5]]  # nested lists travel as YAML text
+
+
+@pytest.mark.parametrize('task', list(SCENARIOS))
+def test_launch_nodes_carry_priority_and_start(task):
+    """What `ros2 launch` starts (launch_ros Node arguments): the graph's nodes in order,
+    the graph's `nice` as ASSIST_NICE in the node's environment (node_main applies it),
+    and human_sim publishing /assist/start, since nothing else does under ros2 launch."""
+    from assist_bringup.launch_description import node_specs
+    scenario = SCENARIOS[task][-1]
+    specs = node_specs(task, scenario)
+    graph = load_graph(task).active_nodes(load_scenario(task, scenario).params)
+    assert [(s['package'], s['executable'], s['name']) for s in specs] == \
+        [(n.package, n.executable, n.node_name) for n in graph]
+    for spec, n in zip(specs, graph):
+        params = spec['parameters'][0]
+        assert params['scenario'] == scenario and params['use_sim_time'] is False
+        assert params.get('publish_start') is (True if n.package == 'human_sim' else None)
+        if n.nice:
+            assert spec['additional_env'] == {'ASSIST_NICE': str(n.nice)}
+        else:
+            assert 'ASSIST_NICE' not in spec.get('additional_env', {})
+    if task == 'glass':   # the MPC loop and its plant run at a higher priority
+        nice = {s['executable']: s.get('additional_env', {}).get('ASSIST_NICE') for s in specs}
+        assert nice['slosh_mpc'] == '-10' and nice['glass_plant'] == '-10' and nice['ik_node'] is None
+
+
+def test_launch_description_builds_nodes_from_the_specs(monkeypatch):
+    """task_launch_description through stand-ins for `launch` / `launch_ros` (not on PyPI):
+    the launch file's OpaqueFunction makes one launch_ros Node per spec, with its arguments."""
+    import sys
+    import types
+
+    made = []
+
+    class _Any:
+        def __init__(self, *args, **kwargs):
+            self.args, self.kwargs = args, kwargs
+
+    class LaunchConfiguration(_Any):
+        def perform(self, context):
+            return context[self.args[0]]
+
+    class Node(_Any):
+        def __init__(self, **kwargs):
+            super().__init__(**kwargs)
+            made.append(kwargs)
+
+    mods = {'launch': {'LaunchDescription': _Any}, 'launch.actions': {'DeclareLaunchArgument': _Any,
+                                                                      'OpaqueFunction': _Any},
+            'launch.substitutions': {'LaunchConfiguration': LaunchConfiguration},
+            'launch_ros': {}, 'launch_ros.actions': {'Node': Node}}
+    for name, attrs in mods.items():
+        mod = types.ModuleType(name)
+        for k, v in attrs.items():
+            setattr(mod, k, v)
+        monkeypatch.setitem(sys.modules, name, mod)
+    from assist_bringup.launch_description import node_specs, task_launch_description
+    desc = task_launch_description('glass')
+    opaque = [a for a in desc.args[0] if 'function' in a.kwargs]
+    assert len(opaque) == 1
+    nodes = opaque[0].kwargs['function']({'scenario': 'slow', 'use_sim_time': 'true'})
+    assert len(nodes) == len(made) == len(node_specs('glass', 'slow'))
+    assert made == node_specs('glass', 'slow', use_sim_time=True)
+    assert {m['executable']: m.get('additional_env') for m in made}['slosh_mpc'] == {'ASSIST_NICE': '-10'}

@@ -60,3 +60,86 @@ def test_glass_graph_arrives_without_spilling():
     assert tgt.header.frame_id == 'world'
     assert abs(tgt.pose.position.x - 1.0) < 0.05 and tgt.pose.orientation.w == 1.0
     assert abs(tgt.pose.position.y - 0.4) < 1e-9 and abs(tgt.pose.position.z - 0.3) < 1e-9
+
+
+def _status(msgs, name):
+    for _, m in reversed(msgs):
+        for st in m.status:
+            if st.name == name:
+                return st
+    return None
+
+
+def test_glass_holds_on_a_nan_twist_started_by_the_service():
+    """No human_sim: the test starts the task with slosh_mpc's ~/start, plays the hand,
+    then sends a NaN twist while the glass moves. slosh_mpc holds (reason and rejected
+    count on /diagnostics), the glass decelerates and does not spill; the force, the
+    diagnostics and the loop timing are published as the node kit says."""
+    from assist_common.diagnostics import task_status_of
+    from assist_common.ros_msgs import pose_stamped, twist_stamped
+    from geometry_msgs.msg import TwistStamped
+    from std_srvs.srv import Trigger
+
+    theta_max = CartPendulum.from_params(load_scenario('glass', 'step').params).theta_max
+    topics = {'/glass/joint_states': JointState, '/glass/force_command': WrenchStamped,
+              '/diagnostics': DiagnosticArray, '/assist/start': Header}
+    with isolated_domain() as did, Listener(topics, latched=('/assist/start',),
+                                            reliable=('/glass/force_command', '/glass/joint_states',
+                                                      '/diagnostics')) as lis:
+        nodes = [NodeProcess('assist_mpc', 'glass_plant', {'scenario': 'step'}, domain_id=did),
+                 NodeProcess('assist_mpc', 'slosh_mpc', {'scenario': 'step'}, domain_id=did)]
+        pose_pub = lis.publisher(PoseStamped, '/human/measured/right_hand/pose')
+        twist_pub = lis.publisher(TwistStamped, '/human/measured/right_hand/twist')
+        now = lambda: lis.node.get_clock().now().nanoseconds * 1e-9
+        logs = lambda: '\n'.join(f'--- {n.name}\n{n.log_tail()}' for n in nodes)
+
+        def hand(vx):
+            t = now()
+            pose_pub.publish(pose_stamped(t, [1.0, 0.4, 0.3]))
+            twist_pub.publish(twist_stamped(t, [vx, 0.0, 0.0]))
+
+        try:
+            assert lis.wait_for('/glass/joint_states', 10, 40), logs()
+            client = lis.node.create_client(Trigger, '/slosh_mpc/start')
+            assert client.wait_for_service(timeout_sec=20), logs()
+            fut = client.call_async(Trigger.Request())
+            end = time.monotonic() + 10
+            while not fut.done() and time.monotonic() < end:
+                time.sleep(0.05)
+            assert fut.done() and fut.result().success, logs()
+            assert lis.wait_for('/assist/start', 1, 10)
+            moving = False
+            end = time.monotonic() + 20
+            while time.monotonic() < end and not moving:
+                hand(0.0)
+                time.sleep(0.1)
+                with lis._lock:
+                    js = [m for _, m in lis.messages['/glass/joint_states']]
+                moving = bool(js) and js[-1].velocity[0] > 0.2
+            assert moving, logs()
+            with lis._lock:
+                n_before = len(lis.messages['/glass/joint_states'])
+            for _ in range(15):                                    # 1.5 s of NaN twists
+                hand(math.nan)
+                time.sleep(0.1)
+            with lis._lock:
+                js = [m for _, m in lis.messages['/glass/joint_states']][n_before:]
+                diags = list(lis.messages['/diagnostics'])
+                forces = [m for _, m in lis.messages['/glass/force_command']]
+        finally:
+            for n in nodes:
+                n.stop()
+    st = task_status_of(_status(diags, 'slosh_mpc'))
+    assert st is not None and st.state.value == 'holding', st
+    assert 'twist' in st.reason and st.rejected_inputs >= 10
+    assert 'solve_time_p99_ms' in st.values and st.values['mpc_steps'] > 0
+    loop = _status(diags, 'slosh_mpc/loop')
+    assert loop is not None and any(kv.key == 'rate_hz' for kv in loop.values)
+    plant = task_status_of(_status(diags, 'glass_plant'))
+    assert plant is not None and plant.state.value == 'running' and plant.values['spilled'] is False
+    assert _status(diags, 'glass_plant/loop') is not None
+    theta = np.array([m.position[1] for m in js])
+    v = np.array([m.velocity[0] for m in js])
+    assert np.all(np.abs(theta) < theta_max), f'max |theta| {np.abs(theta).max():.3f}'
+    assert abs(v[-1]) < 0.05 and np.max(v[len(v) // 2:]) < 0.1      # braked to rest
+    assert len(forces) > 100 and all(math.isfinite(f.wrench.force.x) for f in forces)   # reliable writer

@@ -98,3 +98,84 @@ def test_feeding_planner_holds_on_bad_input():
             tg = [m for rt, m in lis.messages['/assist/ee_target'] if rt > held[2] + 0.2]
             assert tw and all(m.twist.linear.x == m.twist.linear.y == m.twist.linear.z == 0.0 for m in tw)
             assert len({(m.pose.position.x, m.pose.position.y, m.pose.position.z) for m in tg}) == 1
+
+
+def test_dressing_planner_starts_on_its_service_and_holds_on_a_10_m_jump():
+    """No human_sim: the test starts the task through ``~/start`` and plays the person.
+    The service publishes the latched /assist/start; a plausible arm runs the planner;
+    an arm 10 m away is refused, the planner holds (zero twist, target unchanged) with
+    the reason, and reports its loop timing beside the task status."""
+    from nav_msgs.msg import Path
+    from std_srvs.srv import Trigger
+
+    from assist_common.qos import STREAM
+    from assist_common.task_status import FIXED_KEYS
+    from human_sim.scene import HumanSim
+
+    p = load_scenario('dressing', 'static_45').params
+    pts = HumanSim.for_task('dressing', p).truth(0.0).paths['arm_axis']
+    with isolated_domain() as did:
+        with Listener({**TOPICS, '/assist/start': Header}, latched=('/assist/start',)) as lis, \
+                NodeProcess('assist_planner', 'dressing_planner', {'scenario': 'static_45'}, domain_id=did) as pl:
+            now = lambda: lis.node.get_clock().now().nanoseconds * 1e-9
+            pub = lis.publisher(Path, '/human/measured/arm_axis/path', STREAM)
+
+            def path(offset=0.0):
+                msg = Path()
+                msg.header.stamp, msg.header.frame_id = to_time(now()), 'world'
+                msg.poses = [pose_stamped(now(), [x + offset, y, z]) for x, y, z in pts]
+                return msg
+
+            assert _wait_state(lis, 'dressing_planner', ('waiting',), 40)[0] is not None, pl.log_tail()
+            cli = lis.node.create_client(Trigger, '/dressing_planner/start')
+            assert cli.wait_for_service(timeout_sec=30), pl.log_tail()
+            fut = cli.call_async(Trigger.Request())
+            end = time.monotonic() + 30
+            while not fut.done() and time.monotonic() < end:
+                time.sleep(0.05)
+            assert fut.done() and fut.result().success, pl.log_tail()
+            assert lis.wait_for('/assist/start', 1, timeout=30), 'the service did not publish /assist/start'
+            st, vals = _wait_state(lis, 'dressing_planner', ('holding',), 30)
+            assert st is not None and 'arm_axis' in st.message, pl.log_tail()   # no axis yet
+
+            end = time.monotonic() + 30
+            running = False
+            while time.monotonic() < end and not running:
+                pub.publish(path())
+                time.sleep(1 / 30)
+                running = any(v.get('state') == 'running' for _, v in _status(lis, 'dressing_planner')[-3:])
+            assert running, pl.log_tail()
+            n0 = len(lis.messages['/diagnostics'])
+            end = time.monotonic() + 30
+            held = None
+            while time.monotonic() < end and held is None:
+                pub.publish(path(offset=10.0))
+                time.sleep(1 / 30)
+                for _, msg in lis.messages['/diagnostics'][n0:]:
+                    for s in msg.status:
+                        v = {kv.key: kv.value for kv in s.values}
+                        if s.name == 'dressing_planner' and v.get('state') == 'holding':
+                            held = (s, v, time.monotonic(), [kv.key for kv in s.values])
+            assert held is not None, pl.log_tail()
+            assert 'arm_axis' in held[0].message and int(held[1]['rejected_inputs']) > 0
+            assert tuple(held[3][:4]) == FIXED_KEYS and held[1]['reason'] == held[0].message
+            for _ in range(15):                                  # keep refusing for 0.5 s
+                pub.publish(path(offset=10.0))
+                time.sleep(1 / 30)
+            tw = [m for rt, m in lis.messages['/assist/ee_twist'] if rt > held[2] + 0.2]
+            tg = [m for rt, m in lis.messages['/assist/ee_target'] if rt > held[2] + 0.2]
+            assert tw and all(m.twist.linear.x == m.twist.linear.y == m.twist.linear.z == 0.0 for m in tw)
+            assert len({(m.pose.position.x, m.pose.position.y, m.pose.position.z) for m in tg}) == 1
+            loops = [s for _, msg in lis.messages['/diagnostics'] for s in msg.status
+                     if s.name == 'dressing_planner/loop']
+            assert loops, 'no loop timing status'
+            keys = {kv.key for kv in loops[-1].values}
+            assert {'rate_hz', 'nominal_hz', 'period_p99_ms', 'late_ticks', 'age_arm_axis_p99_ms'} <= keys
+
+
+def test_a_node_parameter_out_of_range_exits_2_naming_it():
+    with isolated_domain() as did:
+        with NodeProcess('assist_planner', 'feeding_planner', {'input_max_speed_mps': -1.0}, domain_id=did) as pl:
+            rc = pl.proc.wait(timeout=60)
+            assert rc == 2, pl.log_tail()
+            assert 'input_max_speed_mps' in pl.log_tail(), pl.log_tail()

@@ -1,18 +1,21 @@
 """ik_node + ur_mock as separate processes over Fast DDS, driven through the UR driver's topics."""
+import subprocess
 import threading
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 
+from assist_common.diagnostics import task_status_of
 from assist_common.params.registry import load_scenario
+from assist_common.qos import DIAGNOSTICS
 from assist_common.ros_msgs import pose_stamped, to_seconds
+from assist_common.ur_joints import JOINT_NAMES
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 from assist_robot.kinematics import RobotModel
-from assist_robot.urdf import JOINT_NAMES
 
 TOPICS = {'/joint_states': JointState, '/forward_position_controller/commands': Float64MultiArray,
           '/robot_description': String, '/robot/clearance': Float64, '/diagnostics': DiagnosticArray}
@@ -30,13 +33,20 @@ def _ik_state(lis):
     return {}, ''
 
 
-class _Streamer:
-    """Publishes targets and the feeding hands at ~50 Hz from the test process."""
+def _statuses(lis, name):
+    return [st for _, a in lis.snapshot('/diagnostics') for st in a.status if st.name == name]
 
-    def __init__(self, lis, target, hand):
+
+class _Streamer:
+    """Publishes targets and the feeding person (head, torso, hands) at ~50 Hz from the test process."""
+
+    def __init__(self, lis, target, hand, person=True):
         self.lis, self.target, self.hand = lis, np.array(target), np.array(hand)
-        self.pubs = {t: lis.publisher(PoseStamped, t) for t in
-                     ('/assist/ee_target', '/human/measured/right_hand/pose', '/human/measured/left_hand/pose')}
+        self.person = person
+        topics = ['/assist/ee_target']
+        if person:
+            topics += [f'/human/measured/{p}/pose' for p in ('head', 'torso', 'right_hand', 'left_hand')]
+        self.pubs = {t: lis.publisher(PoseStamped, t) for t in topics}
         self.run = True
         self.th = threading.Thread(target=self._loop, daemon=True)
         self.th.start()
@@ -45,8 +55,11 @@ class _Streamer:
         while self.run:
             now = to_seconds(self.lis.node.get_clock().now().to_msg())
             self.pubs['/assist/ee_target'].publish(pose_stamped(now, self.target))
-            self.pubs['/human/measured/right_hand/pose'].publish(pose_stamped(now, self.hand))
-            self.pubs['/human/measured/left_hand/pose'].publish(pose_stamped(now, [-0.35, 0.0, 0.2]))
+            if self.person:
+                self.pubs['/human/measured/head/pose'].publish(pose_stamped(now, [0.0, 0.0, 0.6]))
+                self.pubs['/human/measured/torso/pose'].publish(pose_stamped(now, [0.0, 0.0, 0.25]))
+                self.pubs['/human/measured/right_hand/pose'].publish(pose_stamped(now, self.hand))
+                self.pubs['/human/measured/left_hand/pose'].publish(pose_stamped(now, [-0.35, 0.0, 0.2]))
             time.sleep(0.02)
 
     def stop(self):
@@ -121,3 +134,64 @@ def test_target_stream_drives_mock_ur_and_clearance_stop():
             mock_diag = [st for _, a in lis.messages['/diagnostics'] for st in a.status if st.name == 'ur_mock']
             assert mock_diag and int({kv.key: kv.value for kv in mock_diag[-1].values}['rejected']) >= 1
             assert mock.alive() and ik.alive()
+
+
+def test_ur_mock_is_heard_by_plain_reliable_readers_and_ik_runs_without_person_monitoring():
+    """ur_mock publishes /joint_states as the UR joint_state_broadcaster (reliable) and
+    /diagnostics reliably: a plain ``create_subscription(JointState, '/joint_states', cb, 10)``
+    and a reliable /diagnostics reader hear it. ik_node with person_monitoring off tracks a
+    target with no person stream at all, and says so at WARN in /diagnostics."""
+    params = load_scenario('feeding', 'no_obstacles').params
+    robot = RobotModel.for_task('feeding', params)
+    target = np.array(params.path.start) + np.array([0.0, -0.05, 0.04])
+    reliable_joints, reliable_diag = [], []
+    with isolated_domain() as did:
+        with Listener(TOPICS) as lis, \
+                NodeProcess('assist_robot', 'ur_mock', {'scenario': 'no_obstacles'}, domain_id=did) as mock, \
+                NodeProcess('assist_robot', 'ik_node', {'scenario': 'no_obstacles', 'person_monitoring': 'off'},
+                            domain_id=did) as ik:
+            lis.subscribe(JointState, '/joint_states', reliable_joints.append, 10)   # reliable, depth 10
+            lis.subscribe(DiagnosticArray, '/diagnostics', reliable_diag.append, DIAGNOSTICS)
+            deadline = time.monotonic() + 45
+            while time.monotonic() < deadline and not (
+                    len(reliable_joints) >= 50 and any(st.name == 'ur_mock' for a in reliable_diag for st in a.status)):
+                time.sleep(0.2)
+            assert len(reliable_joints) >= 50, mock.log_tail()
+            assert any(st.name == 'ur_mock' for a in reliable_diag for st in a.status), mock.log_tail()
+            assert tuple(reliable_joints[-1].name) == JOINT_NAMES
+            streamer = _Streamer(lis, target, None, person=False)
+            try:
+                deadline = time.monotonic() + 40
+                err = np.inf
+                while time.monotonic() < deadline and err > 1e-3:
+                    time.sleep(0.5)
+                    err = np.linalg.norm(robot.tcp_position(_q(lis.messages['/joint_states'][-1][1])) - target)
+                assert err < 1e-3, (err, _ik_state(lis), ik.log_tail())
+            finally:
+                streamer.stop()
+            mock_status = task_status_of(_statuses(lis, 'ur_mock')[-1])
+            assert mock_status.rejected_inputs == 0 and mock_status.values['accepted'] > 0, mock_status
+            ik_status = task_status_of(_statuses(lis, 'ik_node')[-1])
+            assert ik_status.values['person_monitoring'] == 'off'
+            warn = _statuses(lis, 'ik_node/person_monitoring')
+            assert warn and warn[-1].level == DiagnosticStatus.WARN and 'OFF' in warn[-1].message
+            loop = {kv.key: kv.value for kv in _statuses(lis, 'ur_mock/loop')[-1].values}
+            assert float(loop['nominal_hz']) == 500.0 and int(loop['ticks']) > 0
+            assert 'age_target_p50_ms' in {kv.key for kv in _statuses(lis, 'ik_node/loop')[-1].values}
+            assert not lis.messages['/robot/clearance']          # no clearance without a person
+            assert 'person monitoring OFF' in ik.log_tail(200)
+            assert mock.alive() and ik.alive()
+
+
+def test_ik_node_refuses_an_unknown_person_monitoring_value():
+    with isolated_domain() as did:
+        node = NodeProcess('assist_robot', 'ik_node', {'scenario': 'no_obstacles', 'person_monitoring': 'maybe'},
+                           domain_id=did)
+        try:
+            code = node.proc.wait(60)
+        except subprocess.TimeoutExpired:
+            code = None
+        log = node.log_tail()
+        node.stop()
+        assert code == 2, log
+        assert 'person_monitoring' in log and 'maybe' in log

@@ -10,7 +10,6 @@
   <buildtool_depend>ament_python</buildtool_depend>
 
   <exec_depend>assist_common</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>human_sim</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
@@ -18,7 +17,6 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>

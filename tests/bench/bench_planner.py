@@ -7,7 +7,7 @@ from assist_common.params.registry import SCENARIOS, load_scenario
 from assist_planner import dressing_sim, feeding_sim
 from assist_planner.arm_axis import ArmAxis
 from assist_planner.dressing_controller import DressingConfig, DressingController
-from assist_planner.feeding_controller import FeedingConfig, FeedingController, Sphere
+from assist_planner.feeding_controller import FeedingConfig, FeedingController, Obstacle
 from assist_planner.ring_orientation import ring_rotation
 from human_sim.scene import HumanSim
 
@@ -20,8 +20,9 @@ def run():
     out = []
     p = load_scenario('feeding', 'two_hands').params
     ctrl = FeedingController(FeedingConfig.from_params(p))
-    hands = [Sphere((0.05, 0.5, 0.34), 0.075, (0.0, 0.0, 0.0)), Sphere((-0.05, 0.35, 0.55), 0.075, (0.0, 0.0, 0.0))]
-    head = Sphere((0.0, 0.0, 0.6), 0.1)
+    hands = [Obstacle((0.05, 0.5, 0.34), 0.075, (0.0, 0.0, 0.0)),
+             Obstacle((-0.05, 0.35, 0.55), 0.075, (0.0, 0.0, 0.0))]
+    head = Obstacle((0.0, 0.0, 0.6), 0.1)
     x = (0.01, 0.55, 0.35)
     us = _best(lambda: ctrl.step(x, hands, head, 0.01))
     out.append({'name': 'planner.feeding_step[two hands]', 'value': us, 'unit': 'us',

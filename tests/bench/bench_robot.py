@@ -4,7 +4,7 @@ import timeit
 import numpy as np
 
 from assist_common.params.registry import load_scenario
-from assist_robot import task_geometry
+from assist_robot import scene_sim, task_geometry
 from assist_robot.diff_ik import DiffIK, IKSettings
 from assist_robot.kinematics import RobotModel
 from assist_robot.clearance import arm_clearance
@@ -21,7 +21,7 @@ def run():
         q, _ = initial_configuration(task, p, robot)
         tp, tr = task_geometry.start_pose(task, p)
         tp = tp + 0.01
-        person = task_geometry.person_at_start(task, p)
+        person = scene_sim.person_at_start(task, p)
         n = 2000
         t_ik = min(timeit.repeat(lambda: ik.step(q, tp, tr, 0.002), number=n, repeat=3)) / n
         t_cl = min(timeit.repeat(lambda: arm_clearance(robot.capsule_points(q), robot.link_radius,

@@ -7,10 +7,15 @@ and ``assist run``. No ROS imports here.
 Each node entry: ``package``, ``executable``, optional ``name``, ``params``
 (extra ROS parameters on top of ``scenario``), ``remappings`` (``from: to``) and
 ``when`` (a dotted boolean scenario key; the node runs only if it is true, e.g.
-the hand tracker when ``planner.use_tracker``) and ``nice`` (scheduling priority for
-``assist run``: negative for control loops with deadlines, applied when permitted;
-``ros2 launch`` users set it with ``prefix: nice -n N``). ``controller`` names the node
-whose ``/diagnostics`` state ends the run.
+the hand tracker when ``planner.use_tracker``) and ``nice`` (scheduling priority, an
+increment as ``nice -n N`` takes: negative for control loops with deadlines; ``assist run``
+and the launch files both pass it to the node as the environment variable ``ASSIST_NICE``,
+which :func:`assist_common.node_main.spin_node` applies when permitted). ``controller``
+names the node whose ``/diagnostics`` task state ends the run.
+
+The task starts on the latched ``/assist/start``: ``assist run`` publishes it (human_sim
+runs with ``publish_start:=false`` and follows it); under ``ros2 launch`` human_sim
+publishes it (``publish_start:=true``).
 """
 from __future__ import annotations
 

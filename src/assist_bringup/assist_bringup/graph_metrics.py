@@ -5,6 +5,11 @@ frame from ``/joint_states`` (the mock UR's or a real driver's), not the
 planner's belief. The person comes from human_sim's truth topics. Task time
 is a stamp minus the ``/assist/start`` stamp. Each task's metric function
 lives in its own package's core and is the same one ``assist sim`` uses.
+
+Statuses on ``/diagnostics`` are read as typed task statuses
+(:func:`assist_common.diagnostics.task_status_of`), never from the words of a message;
+each node's loop timing (its ``<node>/loop`` status, :meth:`LoopStats.summary` values) is
+reported per node under ``loops``.
 """
 from __future__ import annotations
 
@@ -15,21 +20,24 @@ from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header, String
 
+from assist_common import topics as names
+from assist_common.diagnostics import task_status_of
 from assist_common.ros_msgs import to_seconds, xyz
+from assist_common.task_status import TaskState, parse_value
+from assist_common.ur_joints import JOINT_NAMES
 
-UR_JOINTS = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint', 'wrist_1_joint',
-             'wrist_2_joint', 'wrist_3_joint')
-LATCHED_TOPICS = ('/assist/start', '/robot_description')
+LATCHED_TOPICS = (names.START, names.ROBOT_DESCRIPTION)
+LOOP_SUFFIX = '/loop'   # a node's loop-timing status is named '<node>/loop'
 
-_COMMON = {'/assist/start': Header, '/robot_description': String, '/diagnostics': DiagnosticArray,
-           '/joint_states': JointState, '/assist/ee_target': PoseStamped, '/robot/clearance': Float64}
+_COMMON = {names.START: Header, names.ROBOT_DESCRIPTION: String, names.DIAGNOSTICS: DiagnosticArray,
+           names.JOINT_STATES: JointState, names.EE_TARGET: PoseStamped, names.ROBOT_CLEARANCE: Float64}
 _TASK = {
-    'feeding': {'/human/truth/right_hand/pose': PoseStamped, '/human/truth/left_hand/pose': PoseStamped,
-                '/human/truth/head/pose': PoseStamped},
-    'dressing': {'/human/truth/arm_axis/path': Path},
-    'transport': {'/human/truth/right_hand/pose': PoseStamped},
-    'glass': {'/human/truth/right_hand/pose': PoseStamped, '/glass/joint_states': JointState,
-              '/glass/force_command': WrenchStamped},
+    'feeding': {names.truth('right_hand'): PoseStamped, names.truth('left_hand'): PoseStamped,
+                names.truth('head'): PoseStamped},
+    'dressing': {names.truth('arm_axis', 'path'): Path},
+    'transport': {names.truth('right_hand'): PoseStamped},
+    'glass': {names.truth('right_hand'): PoseStamped, names.GLASS_JOINT_STATES: JointState,
+              names.GLASS_FORCE: WrenchStamped},
 }
 
 
@@ -38,7 +46,7 @@ def topics(task: str) -> dict[str, type]:
 
 
 def task_start(listener) -> float:
-    return to_seconds(listener.snapshot('/assist/start')[0][1].stamp)
+    return to_seconds(listener.snapshot(names.START)[0][1].stamp)
 
 
 def pose_series(listener, topic: str, t0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -48,18 +56,18 @@ def pose_series(listener, topic: str, t0: float) -> tuple[np.ndarray, np.ndarray
     return a[:, 0], a[:, 1:]
 
 
-def joint_series(listener, t0: float, names=UR_JOINTS, topic: str = '/joint_states'):
-    """(t, q) with q's columns in ``names`` order."""
+def joint_series(listener, t0: float, joints=JOINT_NAMES, topic: str = names.JOINT_STATES):
+    """(t, q) with q's columns in ``joints`` order."""
     ts, qs = [], []
     for _, m in listener.snapshot(topic):
         try:
-            idx = [list(m.name).index(n) for n in names]
+            idx = [list(m.name).index(n) for n in joints]
         except ValueError:
             continue
         ts.append(to_seconds(m.header.stamp) - t0)
         qs.append([m.position[i] for i in idx])
     order = np.argsort(ts)
-    return np.asarray(ts)[order], np.asarray(qs).reshape(-1, len(names))[order]
+    return np.asarray(ts)[order], np.asarray(qs).reshape(-1, len(joints))[order]
 
 
 #: The arm follows the planner's target to within this (IK convergence, m). The planner
@@ -89,31 +97,54 @@ def _resample(t_src, x_src, t):
     return np.column_stack([np.interp(t, t_src, x_src[:, i]) for i in range(x_src.shape[1])])
 
 
+def task_statuses(listener, node_name: str, t0: float | None = None) -> list[tuple[float, object, str]]:
+    """(array stamp [s], TaskStatus, status message) of every task status ``node_name``
+    published on /diagnostics (at or after ``t0`` if given), sorted by stamp."""
+    rows = []
+    for _, msg in listener.snapshot(names.DIAGNOSTICS):
+        stamp = to_seconds(msg.header.stamp)
+        if t0 is not None and stamp < t0:
+            continue
+        for st in msg.status:
+            if st.name == node_name:
+                status = task_status_of(st)
+                if status is not None:
+                    rows.append((stamp, status, st.message))
+    rows.sort(key=lambda r: r[0])
+    return rows
+
+
 def holding_time(listener, node_name: str, t0: float) -> float:
     """Seconds of task time (after ``t0``) during which ``node_name`` reported state
     ``holding`` on /diagnostics (time between consecutive statuses, attributed to the
     earlier one)."""
-    rows = []
-    for _, msg in listener.snapshot('/diagnostics'):
-        for st in msg.status:
-            if st.name == node_name:
-                vals = {kv.key: kv.value for kv in st.values}
-                if to_seconds(msg.header.stamp) >= t0:
-                    rows.append((to_seconds(msg.header.stamp), vals.get('state'), st.message))
-    rows.sort()
-    return float(sum(b[0] - a[0] for a, b in zip(rows, rows[1:]) if a[1] == 'holding'))
+    rows = task_statuses(listener, node_name, t0)
+    return float(sum(b[0] - a[0] for a, b in zip(rows, rows[1:]) if a[1].state is TaskState.HOLDING))
 
 
 def hold_reasons(listener, node_name: str, t0: float) -> list[str]:
-    """Distinct messages ``node_name`` gave while holding during the task."""
+    """Distinct reasons ``node_name`` gave while holding during the task (the status's
+    ``reason``, else its message)."""
     out = []
-    for _, msg in listener.snapshot('/diagnostics'):
-        for st in msg.status:
-            vals = {kv.key: kv.value for kv in st.values}
-            if st.name == node_name and vals.get('state') == 'holding' and to_seconds(msg.header.stamp) >= t0:
-                if st.message not in out:
-                    out.append(st.message)
+    for _, status, message in task_statuses(listener, node_name, t0):
+        if status.state is TaskState.HOLDING:
+            reason = status.reason or message
+            if reason not in out:
+                out.append(reason)
     return out[:5]
+
+
+def loop_timing(listener) -> dict[str, dict]:
+    """The latest loop-timing figures of every node: ``{node: {rate_hz, period_p99_ms,
+    late_ticks, ...}}`` from its ``<node>/loop`` status (the values of
+    :meth:`assist_common.loop_stats.LoopStats.summary`, numbers parsed), sorted by node."""
+    out: dict[str, dict] = {}
+    for _, msg in listener.snapshot(names.DIAGNOSTICS):     # in arrival order: the last wins
+        for st in msg.status:
+            if st.name.endswith(LOOP_SUFFIX) and len(st.name) > len(LOOP_SUFFIX):
+                out[st.name[:-len(LOOP_SUFFIX)].lstrip('/')] = {kv.key: parse_value(kv.value)
+                                                               for kv in st.values}
+    return dict(sorted(out.items()))
 
 
 def compute(scen, listener, state: str | None, values: dict, controller: str = '') -> dict:
@@ -127,25 +158,26 @@ def compute(scen, listener, state: str | None, values: dict, controller: str = '
     m['ik_hold_reasons'] = hold_reasons(listener, 'ik_node', t0)
     m['controller_state'] = state
     m['samples'] = {k: len(v) for k, v in listener.messages.items()}
+    m['loops'] = loop_timing(listener)
     return m
 
 
 def _feeding(scen, listener, t0, values):
     from assist_planner import feeding_metrics
     t, ee = ee_series(scen, listener, t0)
-    tr, right = pose_series(listener, '/human/truth/right_hand/pose', t0)
-    tl, left = pose_series(listener, '/human/truth/left_hand/pose', t0)
+    tr, right = pose_series(listener, names.truth('right_hand'), t0)
+    tl, left = pose_series(listener, names.truth('left_hand'), t0)
     params = scen.params.model_copy(deep=True)
     params.path.tolerance_m = params.path.tolerance_m + ARM_TRACKING_TOL_M
     return feeding_metrics.compute(t, ee, _resample(tr, right, t), _resample(tl, left, t), params,
-                                   escape_activations=int(float(values.get('escape_activations', 0))))
+                                   escape_activations=int(_float(values.get('escape_activations'), 0) or 0))
 
 
 def _dressing(scen, listener, t0, values):
     from assist_planner import dressing_metrics
     t, ee = ee_series(scen, listener, t0)
     rows = sorted((to_seconds(m.header.stamp) - t0, [xyz(p.pose.position) for p in m.poses])
-                  for _, m in listener.snapshot('/human/truth/arm_axis/path'))
+                  for _, m in listener.snapshot(names.truth('arm_axis', 'path')))
     ta = np.array([r[0] for r in rows])
     pts = np.array([r[1] for r in rows])  # (n, 4, 3)
     axis = np.stack([_resample(ta, pts[:, i, :], t) for i in range(4)], axis=1)
@@ -158,17 +190,17 @@ def _dressing(scen, listener, t0, values):
 def _transport(scen, listener, t0, values):
     from assist_estimator import transport_metrics
     t, ee = ee_series(scen, listener, t0)
-    th, hand = pose_series(listener, '/human/truth/right_hand/pose', t0)
+    th, hand = pose_series(listener, names.truth('right_hand'), t0)
     return transport_metrics.compute(t, ee, _resample(th, hand, t), scen.params)
 
 
 def _glass(scen, listener, t0, values):
     from assist_mpc.cart_pendulum import CartPendulum
     from assist_mpc.metrics import glass_metrics
-    t, q = joint_series(listener, t0, names=('glass_x', 'slosh_theta'), topic='/glass/joint_states')
+    t, q = joint_series(listener, t0, joints=('glass_x', 'slosh_theta'), topic=names.GLASS_JOINT_STATES)
     keep = t >= 0
     t, q = t[keep], q[keep]
-    th, hand = pose_series(listener, '/human/truth/right_hand/pose', t0)
+    th, hand = pose_series(listener, names.truth('right_hand'), t0)
     ref = np.interp(t, th, hand[:, 0] - scen.params.glass.start[0])
     model = CartPendulum.from_params(scen.params)
     p = scen.params
@@ -187,5 +219,5 @@ def _float(v, default=None):
 
 def arm_clearance(listener, t0: float) -> float | None:
     """Smallest whole-arm clearance ik_node published during the task (m)."""
-    vals = [m.data for _, m in listener.snapshot('/robot/clearance')]
+    vals = [m.data for _, m in listener.snapshot(names.ROBOT_CLEARANCE)]
     return float(min(vals)) if vals else None

@@ -5,11 +5,16 @@ PACKAGE EXE``, as ``ros2 run`` would). The caller's ``ROS_DOMAIN_ID`` and
 ``ROS_AUTOMATIC_DISCOVERY_RANGE`` are used when set; otherwise a free domain id
 is taken (lock file) and discovery stays on localhost, so two runs on one
 machine never hear each other. Order: recorder (with ``--bag``), then the robot
-and controllers, then human_sim last, whose ``/assist/start`` stamp is task time 0.
-The run ends when the controller's ``/diagnostics`` state is ``done`` or
-``failed``, or at the scenario's time limit. Metrics are computed from the
-graph's own topics (:mod:`assist_bringup.graph_metrics`): the end-effector by
-forward kinematics of ``/joint_states``, the person from human_sim's truth topics.
+and controllers, then human_sim (``publish_start:=false``). Once every node is up,
+the run itself publishes the latched ``/assist/start`` (``std_msgs/Header``, frame
+``world``) whose stamp, ``START_DELAY_S`` later, is task time 0; every node, human_sim
+included, follows it. Each node's ``nice`` goes to it as ``ASSIST_NICE``.
+The run ends when the controller's task status on ``/diagnostics`` (read with
+:func:`assist_common.diagnostics.task_status_of`) is ``done`` or ``failed``, or at the
+scenario's time limit. Metrics are computed from the graph's own topics
+(:mod:`assist_bringup.graph_metrics`): the end-effector by forward kinematics of
+``/joint_states``, the person from human_sim's truth topics, and per node its loop
+timing (``loops``).
 Exit: 0 success, 1 ran but failed, 2 error (a node crashed: its log tail is printed).
 Node logs are kept (and their folder printed) when the run fails or
 ``ASSIST_KEEP_LOGS`` is set.
@@ -31,7 +36,7 @@ from assist_common.params.registry import Scenario, flatten, scenario_tree, _wal
 from assist_common.results import finalize
 from .processes import NodeProcess, allocate_domain_id
 
-START_DELAY_S = 3.0      # human_sim: from its start to task time 0 (DDS discovery of a late joiner can take > 1 s on a loaded machine)
+START_DELAY_S = 3.0      # from every node up to task time 0 (DDS discovery of the streams can take > 1 s on a loaded machine)
 UP_TIMEOUT_S = 90.0      # every node discovered within this
 STOP_MARGIN_S = 5.0      # past the scenario's time limit
 
@@ -63,15 +68,34 @@ def _log(msg: str) -> None:
     print(f'[assist run] {msg}', file=sys.stderr, flush=True)
 
 
-def _controller_state(listener, controller: str):
-    """(state, values) of the controller's latest DiagnosticStatus, or (None, {})."""
+def controller_status(listener, controller: str):
+    """The controller's latest :class:`~assist_common.task_status.TaskStatus` on
+    /diagnostics (its status named after the node, namespaced or not), or None."""
+    from assist_common.diagnostics import task_status_of
     for _, msg in reversed(listener.snapshot('/diagnostics')):
         for st in msg.status:
-            if st.name == controller or st.name.endswith('/' + controller) or st.name.startswith(controller):
-                values = {kv.key: kv.value for kv in st.values}
-                if 'state' in values:
-                    return values['state'], values
-    return None, {}
+            if st.name == controller or st.name.endswith('/' + controller):
+                status = task_status_of(st)
+                if status is not None:
+                    return status
+    return None
+
+
+def start_publisher(listener):
+    """The latched /assist/start publisher, on the listener's node (keep it for the run:
+    late joiners get the start from it)."""
+    from std_msgs.msg import Header
+    from assist_common import qos, topics
+    return listener.publisher(Header, topics.START, qos.LATCHED)
+
+
+def publish_start(listener, pub, delay_s: float = START_DELAY_S) -> float:
+    """Publish /assist/start (frame ``world``) stamped ``delay_s`` from now (the
+    listener node's clock); returns the stamp [s], task time 0."""
+    from assist_common.ros_msgs import WORLD, header
+    t0 = listener.node.get_clock().now().nanoseconds * 1e-9 + delay_s
+    pub.publish(header(t0, WORLD))
+    return t0
 
 
 def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
@@ -101,6 +125,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
     ok = False
     topics = graph_metrics.topics(scen.task)
     listener = TopicListener(topics, latched=graph_metrics.LATCHED_TOPICS, name='assist_run')
+    start_pub = start_publisher(listener)   # early, so every node's subscription matches it
     try:
         _log(f'{scen.task}/{scen.name} on ROS_DOMAIN_ID={did} '
              f'({os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]} discovery); logs in {work}')
@@ -122,24 +147,27 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
 
         for n in others:
             start(n)
-        _wait_up(listener, [n.node_name for n in others] + (['recorder'] if recorder else []),
-                 procs + ([recorder] if recorder else []))
         for n in human:
-            start(n, {'start_delay_s': START_DELAY_S})
-        _wait_up(listener, [n.node_name for n in human], procs)
+            start(n, {'publish_start': False})   # the run publishes /assist/start; human_sim follows it
+        _wait_up(listener, [n.node_name for n in nodes] + (['recorder'] if recorder else []),
+                 procs + ([recorder] if recorder else []))
+        t_start = publish_start(listener, start_pub)
         if not listener.wait_for('/assist/start', 1, 30):
-            raise GraphError('no /assist/start from human_sim')
+            raise GraphError('/assist/start not heard back from the DDS graph')
+        _log(f'/assist/start published: task time 0 in {START_DELAY_S:.1f} s (stamp {t_start:.3f})')
         t_limit = scen.params.time_limit_s + START_DELAY_S + STOP_MARGIN_S
         t0 = time.monotonic()
-        state, values = None, {}
+        status = None
         while time.monotonic() - t0 < t_limit:
             for p in procs + ([recorder] if recorder else []):
                 if not p.alive():
                     raise GraphError(f'node {p.name} exited with code {p.proc.returncode}:\n{p.log_tail()}')
-            state, values = _controller_state(listener, graph.controller)
-            if state in ('done', 'failed'):
+            status = controller_status(listener, graph.controller)
+            if status is not None and status.state.terminal:
                 break
             time.sleep(0.05)
+        state = status.state.value if status is not None else None
+        values = dict(status.values) if status is not None else {}
         time.sleep(0.3)  # last messages in flight
         _log(f'controller state: {state} after {time.monotonic() - t0:.1f} s')
         metrics = graph_metrics.compute(scen, listener, state, values, graph.controller)

@@ -4,7 +4,10 @@
   holds (a lock file per id); :func:`isolated_domain` sets it, with localhost-only
   discovery, for a block.
 - :class:`NodeProcess` starts ``assist node PACKAGE EXE --ros-args ...`` in its own
-  process (as ``ros2 run`` would), in its own process group, with its log kept.
+  process (as ``ros2 run`` would), in its own process group, with its log kept. Its
+  ``nice`` (the graph description's) goes to the node as ``ASSIST_NICE`` in the process
+  environment, which :func:`assist_common.node_main.spin_node` applies (as the launch files
+  pass it); 0 leaves the variable out, so the node runs at the caller's priority.
 """
 from __future__ import annotations
 
@@ -72,14 +75,6 @@ def _param_arg(key: str, value: Any) -> str:
     return f'{key}:={value}'
 
 
-def _renice(n: int) -> None:
-    """In the child before exec: raise (n < 0, needs privileges) or lower its priority."""
-    try:
-        os.nice(n)
-    except OSError:
-        pass  # not permitted: run at normal priority
-
-
 class NodeProcess:
     """One node in its own process: ``assist node PACKAGE EXE --ros-args -p k:=v``."""
 
@@ -92,12 +87,15 @@ class NodeProcess:
             args += ['-p', _param_arg(k, v)]
         args += extra_args or []
         env = ros_env(domain_id if domain_id is not None else int(os.environ.get('ROS_DOMAIN_ID', '0')))
+        env.pop('ASSIST_NICE', None)
+        if nice:
+            env['ASSIST_NICE'] = str(int(nice))
+        self.nice = int(nice)
         log_dir = Path(log_dir or tempfile.mkdtemp(prefix='assist-node-'))
         self.log_path = log_dir / f'{package}.{executable}.log'
         self._log = open(self.log_path, 'w')
         self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
-                                     start_new_session=True,
-                                     preexec_fn=(lambda: _renice(nice)) if nice else None)
+                                     start_new_session=True)
 
     def alive(self) -> bool:
         return self.proc.poll() is None

@@ -13,15 +13,23 @@ class TopicListener:
 
     ``messages[topic]`` is a list of ``(receive_time_s, msg)``. QoS defaults to
     best effort (matches sensor-data and reliable publishers alike); pass
-    ``latched`` topics to subscribe transient-local reliable.
+    ``latched`` topics to subscribe transient-local reliable, and ``reliable`` topics
+    to subscribe reliable, volatile, keep last 100 (such a reader hears only reliable
+    writers: a test that a topic is published reliably, as ``/diagnostics`` must be).
+    ``subscribe`` adds a subscription with a callback of the caller's, ``publisher``
+    a publisher, both on this listener's node.
     """
 
-    def __init__(self, topics: dict[str, type], latched: tuple[str, ...] = (), name: str = 'test_listener'):
+    def __init__(self, topics: dict[str, type], latched: tuple[str, ...] = (), name: str = 'test_listener',
+                 reliable: tuple[str, ...] = ()):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import qos_profile_sensor_data
+        from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                               qos_profile_sensor_data)
 
         from assist_common.qos import LATCHED
+        reliable_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                                  reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
@@ -29,7 +37,7 @@ class TopicListener:
         self.messages: dict[str, list] = {t: [] for t in topics}
         self._lock = threading.Lock()
         for topic, kind in topics.items():
-            q = LATCHED if topic in latched else qos_profile_sensor_data
+            q = LATCHED if topic in latched else reliable_qos if topic in reliable else qos_profile_sensor_data
             self.node.create_subscription(kind, topic, self._cb(topic), q)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -62,6 +70,10 @@ class TopicListener:
     def publisher(self, kind, topic: str, qos=None):
         from assist_common.qos import COMMAND
         return self.node.create_publisher(kind, topic, qos or COMMAND)
+
+    def subscribe(self, kind, topic: str, callback, qos):
+        """A subscription of the caller's (``callback(msg)`` runs in the listener's thread)."""
+        return self.node.create_subscription(kind, topic, callback, qos)
 
     def close(self) -> None:
         self._running = False

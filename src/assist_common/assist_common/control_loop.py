@@ -8,7 +8,12 @@ sample; the tick reads them. Time base: the steady clock (``time.monotonic``) fo
 deadlines and dt; stamps and task time come from the node's clock inside the tick.
 
 ``ControlLoop(rate_hz, tick, name)``: ``tick(dt)`` gets the steady-clock time since the
-previous tick [s] (0 on the first). :attr:`stats` is a :class:`LoopStats`. ``stop()``
+previous tick [s] (0 on the first); the first tick comes one period after the start, as an
+executor timer's. Loops created inside :func:`deferred_start` (``spin_node`` builds the node
+in it) start when the block ends, i.e. after the node's constructor has returned, so a tick
+may read ``self.loop`` and anything the constructor sets after creating the loop; elsewhere
+an autostarted loop starts at once (use ``autostart=False`` and ``start()`` after the
+assignment when that matters). :attr:`stats` is a :class:`LoopStats`. ``stop()``
 ends the thread (``spin_node`` calls the node's ``stop()``, which should call it).
 An exception in ``tick`` is logged by the caller's ``on_error`` and ends the loop;
 ``error`` holds it so the node can report it and exit.
@@ -17,9 +22,28 @@ from __future__ import annotations
 
 import threading
 import time
-from typing import Callable
+from contextlib import contextmanager
+from typing import Callable, Iterator
 
 from .loop_stats import LoopStats
+
+_pending: list['ControlLoop'] | None = None   # autostarted inside deferred_start(), not started yet
+
+
+@contextmanager
+def deferred_start() -> Iterator[None]:
+    """Autostarted loops created in the block start when it ends without an exception."""
+    global _pending
+    outer, _pending = _pending, []
+    ok = False
+    try:
+        yield
+        ok = True
+    finally:
+        mine, _pending = _pending, outer
+        if ok:
+            for loop in mine:
+                loop.start()
 
 
 class ControlLoop:
@@ -33,14 +57,18 @@ class ControlLoop:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name=f'{name}_loop', daemon=True)
         if autostart:
-            self.start()
+            if _pending is not None:
+                _pending.append(self)
+            else:
+                self.start()
 
     def start(self) -> None:
-        self._thread.start()
+        if self._thread.ident is None:   # once
+            self._thread.start()
 
     def _run(self) -> None:
         t_start = time.monotonic()
-        k = 0
+        k = 1   # the first tick one period after the start, as a timer's
         last = None
         while not self._stop.is_set():
             deadline = t_start + k * self.period

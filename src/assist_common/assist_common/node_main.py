@@ -13,6 +13,8 @@
   graph description's ``nice``) is applied to the process first; where the system does not
   permit it (a negative value without privileges) the node runs at normal priority and says
   so in one line.
+- The node is built inside :func:`~assist_common.control_loop.deferred_start`: its
+  control loops start once the constructor has returned.
 - Teardown order: ``node.stop()`` if the node has one (its loop threads), then the
   executor, the node, the context.
 """
@@ -35,6 +37,8 @@ def spin_node(factory: Callable[[], object], args: list[str] | None = None,
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
+    from .control_loop import deferred_start
+
     _apply_priority()
     stop = threading.Event()
     for s in _SIGNALS:
@@ -43,7 +47,8 @@ def spin_node(factory: Callable[[], object], args: list[str] | None = None,
     node = executor = None
     try:
         try:
-            node = factory()
+            with deferred_start():
+                node = factory()
         except (SystemExit, ValueError, ParameterException) as exc:
             text = str(exc)
             if text and text != '0':

@@ -79,13 +79,19 @@ class TaskStatus:
 
     @classmethod
     def from_key_values(cls, kv: Mapping[str, str]) -> 'TaskStatus | None':
-        """None when ``kv`` is not a task status (no or unknown ``state``)."""
+        """None when ``kv`` is not a task status (no or unknown ``state``, or a
+        ``rejected_inputs`` that is not a count: another tool's status with a ``state`` key)."""
         try:
             state = TaskState(kv.get('state', ''))
         except ValueError:
             return None
         t = parse_value(kv.get('t', ''))
+        rejected = parse_value(kv.get('rejected_inputs', '0'))
+        if rejected is None:
+            rejected = 0
+        if isinstance(rejected, bool) or not isinstance(rejected, (int, float)) or not math.isfinite(rejected):
+            return None
         return cls(state=state, reason=kv.get('reason', ''),
                    t=float(t) if isinstance(t, (int, float)) and not isinstance(t, bool) else None,
-                   rejected_inputs=int(parse_value(kv.get('rejected_inputs', '0')) or 0),
+                   rejected_inputs=int(rejected),
                    values={k: parse_value(v) for k, v in kv.items() if k not in FIXED_KEYS})

@@ -101,11 +101,11 @@ class HandKalman:
         self.max_consecutive = int(max_consecutive_rejections)
         self.min_var = float(min_var)
         dim_z = 6 if measure == 'position_velocity' else 3
-        self.kf = KalmanFilter(dim_x=6, dim_z=dim_z)
-        self.kf.H = np.eye(dim_z, 6)
-        self.kf.R = self.r * np.eye(dim_z)
+        self.kf = KalmanFilter(dim_x=6, dim_z=dim_z)          # state [p; v], eq. 2.6
+        self.kf.H = np.eye(dim_z, 6)                          # H = I (eq. 2.17) or [I 0]
+        self.kf.R = self.r * np.eye(dim_z)                    # R = r·I; r = 0 is eq. 2.19
         self.kf.F = np.eye(6)
-        self._Q1 = np.eye(6) * (self.q / self.q_ref_dt)     # Q per second
+        self._Q1 = np.eye(6) * (self.q / self.q_ref_dt)     # Q per second; q = 0 is eq. 2.18
         self.t_state: float | None = None                    # time of the posterior
         self.t_accept: float | None = None                   # last accepted sample
         self.interval: float | None = None                   # running mean sample interval
@@ -122,8 +122,8 @@ class HandKalman:
     # -- model -------------------------------------------------------------------
     def _set_step(self, dt: float) -> None:
         F = self.kf.F
-        F[0, 3] = F[1, 4] = F[2, 5] = dt
-        self.kf.Q = self._Q1 * dt
+        F[0, 3] = F[1, 4] = F[2, 5] = dt                    # A of eq. 2.7
+        self.kf.Q = self._Q1 * dt                           # Q_k of eq. 2.11
 
     @property
     def initialised(self) -> bool:
@@ -131,9 +131,9 @@ class HandKalman:
 
     def _start(self, t: float, z: np.ndarray) -> None:
         x = np.zeros(6)
-        x[:len(z)] = z
+        x[:len(z)] = z                                      # x̂_0|0 = z_0, eq. 2.8
         self.kf.x = x.reshape(6, 1)
-        self.kf.P = self.p0 * np.eye(6)
+        self.kf.P = self.p0 * np.eye(6)                     # P_0|0, eq. 2.9 (p0 = 1: eq. 2.20)
         self._repair()
         self.t_state = self.t_accept = t
         self.consecutive_rejections = 0
@@ -212,9 +212,9 @@ class HandKalman:
                 return Outcome(True, 'reinit', d)
             return self._reject('gated', d)
         self._set_step(dt)
-        self.kf.predict()
+        self.kf.predict()                   # eq. 2.10, eq. 2.11
         self._repair()
-        self.kf.update(z)
+        self.kf.update(z)                   # eq. 2.12, eq. 2.13, eq. 2.14 (Joseph form)
         self._repair()
         self.consecutive_rejections = 0
         self._note_interval(t - self.t_accept)
@@ -246,7 +246,8 @@ class HandKalman:
         return 'tracking'
 
     def predict_to(self, t: float) -> Estimate:
-        """x̂(t) from the samples so far (queries before the last sample return the posterior).
+        """x̂(t) from the samples so far (queries before the last sample return the posterior):
+        x̂_k|k of eq. 2.15 at a sample, the prediction x̂_k|k-1 of eq. 2.16 between/without samples.
         Raises RuntimeError before the first sample."""
         if self.t_state is None:
             raise RuntimeError('hand_kalman: no sample yet')

@@ -1,46 +1,55 @@
-"""hand_tracker: Kalman estimate of a measured hand, published at its own rate.
+"""hand_tracker: Kalman estimate of a measured hand, published at its own rate (thin shell).
 
 Subscribes (topic names are parameters, so the feeding planner's graph can use it):
   pose_topic   geometry_msgs/PoseStamped   default /human/measured/right_hand/pose
   twist_topic  geometry_msgs/TwistStamped  default /human/measured/right_hand/twist
                (only when kf.measure is position_velocity, H = I)
+  /assist/start (TaskClock, no ~/start service: the tracker is not a task controller;
+               only for the task time t in its status)
 Publishes:
-  estimate_topic  nav_msgs/Odometry  default /assist/hand_estimate, at rate_hz: the
-                  estimate predicted to the publish time; frame_id world, child_frame_id
-                  right_hand; pose/twist covariance = the filter's P blocks (orientation
-                  is not estimated: identity, variance 1e6). Nothing is published
-                  before the first sample or while the track is lost.
-  /diagnostics    status tracking / predicting / lost (init before the first sample),
-                  counts of accepted and rejected samples by reason.
+  estimate_topic  nav_msgs/Odometry  default /assist/hand_estimate, at rate_hz from a
+                  ControlLoop thread: the estimate predicted to the publish time; frame_id
+                  world, child_frame_id right_hand; pose/twist covariance = the filter's P
+                  blocks (orientation is not estimated: identity, variance 1e6). Nothing is
+                  published before the first sample, while the track is lost, or while the
+                  estimate is withheld after a refused sample.
+  /diagnostics    TaskStatus 'hand_tracker' (waiting / running / holding, reason) with the
+                  filter status (init / tracking / predicting / lost), accepted samples,
+                  rejected_<reason> counts, covariance repairs/resets, track restarts,
+                  published; and 'hand_tracker/loop' (loop timing, WARN when the rate is low).
+The logic (input guard with plausibility bounds, pairing, filter, what to publish) is
+:class:`assist_estimator.hand_tracking.HandTracker`.
 Parameters: ``scenario`` (a transport scenario gives the kf.* defaults; any other
 name — e.g. a feeding scenario — uses tremor_q0.1_r10's), ``kf.*`` (validated by the
-transport KalmanParams model), rate_hz, stale_after_s, frame_id, child_frame_id.
+transport KalmanParams model), rate_hz, stale_after_s, hand_max_speed_mps,
+hand_jump_tol_m, hand_box_half_m, frame_id, child_frame_id, topic names.
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from pydantic import ValidationError
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
+from assist_common import qos, topics
+from assist_common.control_loop import ControlLoop
+from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
-from assist_common import qos
+from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.params.registry import SCENARIOS, load_scenario
 from assist_common.params.transport import KalmanParams
-from assist_common.ros_msgs import InputError, StampGuard, check_pose, check_twist, header, to_seconds
+from assist_common.ros_msgs import header, to_seconds, xyz
+from assist_common.task_clock import TaskClock
+from assist_common.task_status import OK, WARN, TaskState, TaskStatus
 from assist_estimator.hand_kalman import HandKalman
-from assist_estimator.sample_pairing import SamplePairer
+from assist_estimator.hand_tracking import POSE, TWIST, HandTracker, HandTrackerConfig
 
 DEFAULT_SCENARIO = 'tremor_q0.1_r10'
 UNKNOWN_VAR = 1e6
-
-
-def _frange(lo: float, hi: float, desc: str = '') -> ParameterDescriptor:
-    return ParameterDescriptor(description=desc, floating_point_range=[
-        FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+BIG = 1e9
 
 
 def odometry(stamp_s: float, frame: str, child: str, p, v, P) -> Odometry:
@@ -58,121 +67,132 @@ def odometry(stamp_s: float, frame: str, child: str, p, v, P) -> Odometry:
 class HandTrackerNode(Node):
     def __init__(self) -> None:
         super().__init__('hand_tracker')
-        name = self.declare_parameter('scenario', DEFAULT_SCENARIO, ParameterDescriptor(
-            description='transport scenario for the kf.* defaults (others: ' + DEFAULT_SCENARIO + ')',
-            read_only=True)).value
+        name = declare(self, 'scenario', DEFAULT_SCENARIO,
+                       description=f'transport scenario for the kf.* defaults (others: {DEFAULT_SCENARIO})')
         base = name if name in SCENARIOS['transport'] else DEFAULT_SCENARIO
         kf0 = load_scenario('transport', base).params.kf
-        big = 1e9
         values = {
-            'q': self.declare_parameter('kf.q', kf0.q, _frange(0.0, big, 'process covariance per q_ref_dt_s')).value,
-            'r': self.declare_parameter('kf.r', kf0.r, _frange(0.0, big, 'measurement covariance')).value,
-            'p0': self.declare_parameter('kf.p0', kf0.p0, _frange(0.0, big, 'initial covariance')).value,
-            'measure': self.declare_parameter('kf.measure', kf0.measure, ParameterDescriptor(
-                description='position_velocity (H = I) or position')).value,
-            'gate_sigma': self.declare_parameter('kf.gate_sigma', kf0.gate_sigma, _frange(1e-3, big)).value,
-            'lost_after_s': self.declare_parameter('kf.lost_after_s', kf0.lost_after_s, _frange(1e-3, 3600.0)).value,
-            'q_ref_dt_s': self.declare_parameter('kf.q_ref_dt_s', kf0.q_ref_dt_s, _frange(1e-4, 10.0)).value,
-            'max_consecutive_rejections': self.declare_parameter(
-                'kf.max_consecutive_rejections', kf0.max_consecutive_rejections,
-                ParameterDescriptor(integer_range=[IntegerRange(from_value=1, to_value=1000, step=0)])).value,
+            'q': declare(self, 'kf.q', float(kf0.q), 0.0, BIG, 'process covariance per q_ref_dt_s'),
+            'r': declare(self, 'kf.r', float(kf0.r), 0.0, BIG, 'measurement covariance'),
+            'p0': declare(self, 'kf.p0', float(kf0.p0), 0.0, BIG, 'initial covariance'),
+            'measure': declare(self, 'kf.measure', kf0.measure, description='position_velocity (H = I) or position'),
+            'gate_sigma': declare(self, 'kf.gate_sigma', float(kf0.gate_sigma), 1e-3, BIG,
+                                  'Mahalanobis gate, sigmas'),
+            'lost_after_s': declare(self, 'kf.lost_after_s', float(kf0.lost_after_s), 1e-3, 3600.0,
+                                    'no accepted sample for this long: track lost, s'),
+            'q_ref_dt_s': declare(self, 'kf.q_ref_dt_s', float(kf0.q_ref_dt_s), 1e-4, 10.0,
+                                  'time step Q refers to, s'),
+            'max_consecutive_rejections': declare(self, 'kf.max_consecutive_rejections',
+                                                  int(kf0.max_consecutive_rejections), 1, 1000,
+                                                  'gated samples in a row that restart the track'),
         }
         try:
             self.params = KalmanParams(**values)
         except ValidationError as exc:
-            raise SystemExit(f'[hand_tracker] bad kf.* parameters: {exc}') from None
-        str_param = lambda k, v: self.declare_parameter(k, v).value
-        self.pose_topic = str_param('pose_topic', '/human/measured/right_hand/pose')
-        self.twist_topic = str_param('twist_topic', '/human/measured/right_hand/twist')
-        self.estimate_topic = str_param('estimate_topic', '/assist/hand_estimate')
-        self.frame = str_param('frame_id', 'world')
-        self.child = str_param('child_frame_id', 'right_hand')
-        rate = self.declare_parameter('rate_hz', 100.0, _frange(1.0, 2000.0, 'publish rate')).value
-        stale = self.declare_parameter('stale_after_s', 0.5, _frange(1e-3, 60.0, 'older samples are rejected')).value
-        diag_rate = self.declare_parameter('diagnostics_rate_hz', 5.0, _frange(0.1, 50.0)).value
+            e = exc.errors()[0]
+            raise ParameterRefused(f"[hand_tracker] parameter kf.{'.'.join(map(str, e['loc']))}: "
+                                   f"{e.get('input')!r} refused ({e['msg']})") from None
+        self.pose_topic = declare(self, 'pose_topic', topics.measured('right_hand', 'pose'), description='input')
+        self.twist_topic = declare(self, 'twist_topic', topics.measured('right_hand', 'twist'), description='input')
+        self.estimate_topic = declare(self, 'estimate_topic', topics.HAND_ESTIMATE, description='output')
+        self.frame = declare(self, 'frame_id', 'world', description='frame of inputs and output')
+        self.child = declare(self, 'child_frame_id', 'right_hand', description='child frame of the output')
+        rate = declare(self, 'rate_hz', 100.0, 1.0, 2000.0, 'publish rate, Hz')
+        cfg = HandTrackerConfig(
+            stale_after_s=declare(self, 'stale_after_s', 0.5, 1e-3, 60.0, 'older samples are refused, s'),
+            max_speed_mps=declare(self, 'hand_max_speed_mps', 2.0, 0.01, 100.0,
+                                  'plausible hand speed: faster jumps are refused, m/s'),
+            jump_tol_m=declare(self, 'hand_jump_tol_m', 0.1, 0.0, 10.0,
+                               'allowed jump on top of speed * dt (noise), m'),
+            box_half_m=declare(self, 'hand_box_half_m', 2.0, 0.1, 1000.0,
+                               'plausible hand positions: |x|, |y|, |z| at most this, m'))
+        diag_rate = declare(self, 'diagnostics_rate_hz', 5.0, 0.1, 50.0, 'status rate, Hz')
 
-        self.kf = HandKalman.from_params(self.params)
-        self.use_twist = self.params.measure == 'position_velocity'
-        self.pairer = SamplePairer(need_twist=self.use_twist)
-        self.guard = StampGuard(stale)
-        self.node_rejected = {'frame': 0, 'nonfinite': 0, 'stale': 0, 'future': 0, 'out_of_order': 0}
+        self.core = HandTracker(HandKalman.from_params(self.params), cfg)
+        self.lock = threading.Lock()
+        self.out = None
         self.published = 0
+        self.last_stamp = -np.inf
+        self.clock_ = TaskClock(self, service=False)
+        self.status = StatusPublisher(self, 'hand_tracker')
         self.create_subscription(PoseStamped, self.pose_topic, self.on_pose, qos.STREAM)
-        if self.use_twist:
+        if self.core.use_twist:
             self.create_subscription(TwistStamped, self.twist_topic, self.on_twist, qos.STREAM)
         self.pub = self.create_publisher(Odometry, self.estimate_topic, qos.STREAM)
-        self.diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos.COMMAND)
-        self.create_timer(1.0 / rate, self.publish_estimate)
         self.create_timer(1.0 / diag_rate, self.publish_diagnostics)
-        self.get_logger().info(f'tracking {self.pose_topic} (H {"= I" if self.use_twist else "position only"}), '
+        self.loop = ControlLoop(rate, self.tick, name='hand_tracker', on_error=self._loop_error)
+        self.get_logger().info(f'tracking {self.pose_topic} (H {"= I" if self.core.use_twist else "position only"}), '
                                f'q={self.params.q} r={self.params.r}, publishing {self.estimate_topic} at {rate} Hz')
 
-    def now(self) -> float:
-        return to_seconds(self.get_clock().now().to_msg())
+    def stop(self) -> None:
+        self.loop.stop()
 
-    def _reject(self, reason: str, why: str) -> None:
-        self.node_rejected[reason] = self.node_rejected.get(reason, 0) + 1
-        self.get_logger().warning(f'sample rejected ({reason}): {why}', throttle_duration_sec=2.0)
+    def _loop_error(self, exc: BaseException) -> None:
+        self.get_logger().error(f'control loop stopped: {exc!r}')
 
+    def _warn_refused(self, ok: bool) -> None:
+        if not ok:
+            self.get_logger().warning(f'sample refused: {self.core.last_refusal}', throttle_duration_sec=2.0)
+
+    # -- inputs (executor thread: store, fuse) ------------------------------------
     def on_pose(self, msg: PoseStamped) -> None:
-        try:
-            p, _ = check_pose(msg, self.frame, check_orientation=False)
-        except InputError as exc:
-            return self._reject('frame' if 'frame_id' in str(exc) else 'nonfinite', str(exc))
-        stamp = to_seconds(msg.header.stamp)
-        try:
-            self.guard.check(stamp, self.now())
-        except InputError as exc:
-            text = str(exc)
-            return self._reject('future' if 'future' in text else 'stale' if 'old' in text else
-                                'out_of_order' if 'back' in text else 'nonfinite', text)
-        self._fuse(self.pairer.add_pose(stamp, p))
-
-    def on_twist(self, msg: TwistStamped) -> None:
-        try:
-            v, _ = check_twist(msg, self.frame)
-        except InputError as exc:
-            return self._reject('frame' if 'frame_id' in str(exc) else 'nonfinite', str(exc))
-        self._fuse(self.pairer.add_twist(to_seconds(msg.header.stamp), v))
-
-    def _fuse(self, samples) -> None:
-        now = self.now()
-        for t, p, v in samples:
-            if self.use_twist and v is None:
-                self._reject('nonfinite', f'no twist for the pose at {t:.3f}')
-                continue
-            out = self.kf.update(t, p, v, now=now)
+        now = self.clock_.now()
+        with self.lock:
+            n = sum(self.core.refused.values())
+            if msg.header.frame_id != self.frame:
+                self.core.refuse(POSE, 'frame', f"frame_id is '{msg.header.frame_id}', expected '{self.frame}'")
+                outcomes = []
+            else:
+                outcomes = self.core.add_pose(to_seconds(msg.header.stamp), xyz(msg.pose.position), now)
+            refused = sum(self.core.refused.values()) > n
+        self._warn_refused(not refused)
+        for out in outcomes:
             if not out.accepted:
                 self.get_logger().warning(f'sample rejected by the filter ({out.reason}, '
                                           f'mahalanobis {out.mahalanobis:.1f})', throttle_duration_sec=2.0)
 
-    def publish_estimate(self) -> None:
-        if not self.kf.initialised:
+    def on_twist(self, msg: TwistStamped) -> None:
+        now = self.clock_.now()
+        with self.lock:
+            n = sum(self.core.refused.values())
+            if msg.header.frame_id != self.frame:
+                self.core.refuse(TWIST, 'frame', f"frame_id is '{msg.header.frame_id}', expected '{self.frame}'")
+            else:
+                self.core.add_twist(to_seconds(msg.header.stamp), xyz(msg.twist.linear), now)
+            refused = sum(self.core.refused.values()) > n
+        self._warn_refused(not refused)
+
+    # -- loop thread: predict and publish -------------------------------------------
+    def tick(self, dt: float) -> None:
+        now = self.clock_.now()
+        with self.lock:
+            out = self.core.output(now)
+            age = self.core.guard.age(POSE, now)
+        self.out = out
+        self.loop.stats.input_age('pose', age)
+        if out.estimate is None or now <= self.last_stamp:   # (sim time: no repeated stamps)
             return
-        now = self.now()
-        est = self.kf.predict_to(now)
-        if est.status == 'lost':
-            return
-        self.pub.publish(odometry(now, self.frame, self.child, est.position, est.velocity, est.covariance))
+        e = out.estimate
+        self.pub.publish(odometry(now, self.frame, self.child, e.position, e.velocity, e.covariance))
+        self.last_stamp = now
         self.published += 1
 
     def publish_diagnostics(self) -> None:
-        now = self.now()
-        status = self.kf.status(now)
-        c = self.kf.counters
-        rejected = {**self.node_rejected}
-        for k, n in c.rejected.items():
-            rejected[k] = rejected.get(k, 0) + n
-        level = {'tracking': DiagnosticStatus.OK, 'predicting': DiagnosticStatus.WARN}.get(status, DiagnosticStatus.ERROR)
-        kv = [('status', status), ('accepted', c.accepted), ('rejected', sum(rejected.values())),
-              *((f'rejected_{k}', n) for k, n in rejected.items()),
-              ('covariance_repairs', c.repaired), ('covariance_resets', c.resets),
-              ('track_restarts', c.restarts), ('published', self.published)]
-        st = DiagnosticStatus(level=level, name=self.get_name(), message=status, hardware_id='hand_tracker',
-                              values=[KeyValue(key=k, value=str(v)) for k, v in kv])
-        arr = DiagnosticArray(header=header(now, ''))
-        arr.status = [st]
-        self.diag.publish(arr)
+        out = self.out
+        t = self.clock_.t()
+        if self.loop.error is not None:
+            status = TaskStatus(TaskState.FAILED, f'control loop stopped: {self.loop.error!r}', t)
+        elif out is None:
+            status = TaskStatus(TaskState.WAITING, 'starting', t)
+        else:
+            with self.lock:
+                status = self.core.task_status(out, t, published=self.published)
+        stats = self.loop.stats
+        ok = stats.rate_ok()
+        loop_status = plain_status(f'{self.get_name()}/loop', 'hand_tracker', OK if ok else WARN,
+                                   'rate ok' if ok else f'rate {stats.rate_hz():.1f} Hz below nominal '
+                                   f'{stats.nominal_hz:g} Hz', stats.summary())
+        self.status.publish(status, more=[loop_status])
 
 
 def main(args=None) -> int:

@@ -1,42 +1,54 @@
 """imitation_controller: the end-effector imitates the hand across the box (thesis §2.1).
 
-Waits for /assist/start (task time 0). Then, at imitation.rate_hz:
-  mode kalman: from /assist/hand_estimate (nav_msgs/Odometry of hand_tracker), the
-               hand extrapolated at constant velocity to now + lookahead_s;
-  mode direct: from the measured hand (pose + twist), eqs. 2.1-2.4: the previous
-               sample (one-step lag);
-publishes /assist/ee_target (PoseStamped, world, position = hand + box.offset,
-identity orientation) and /assist/ee_twist (TwistStamped, world). When the input is
-older than imitation.input_timeout_s (the tracker stops publishing a lost track), not
-finite, in the wrong frame or out of order, it holds the last target with zero
-velocity (state holding, reason in message).
-/diagnostics: DiagnosticStatus named imitation_controller with values state
-(waiting, running, holding, done), t (task time, s), mode, holds, rejected; done when
-the hand path has ended and the commanded position has settled (SettleDetector).
+A task controller (thin shell over :class:`assist_estimator.imitation_loop.ImitationLoop`):
+
+  task start   /assist/start (latched) or this node's ``~/start`` service (TaskClock)
+  sub          mode kalman: /assist/hand_estimate (nav_msgs/Odometry of hand_tracker);
+               mode direct: the measured hand, /human/measured/right_hand/pose + /twist
+  pub          /assist/ee_target (PoseStamped, world, position = hand + box.offset,
+               identity orientation) and /assist/ee_twist (TwistStamped, world), SETPOINT QoS,
+               at imitation.rate_hz from a ControlLoop thread once the task has started
+  /diagnostics TaskStatus 'imitation_controller': state waiting / running / holding / done /
+               failed, reason, t, rejected_inputs, mode, holds (holding ticks), ramping,
+               hand_moved, hand_travel_m, done_at_s, input_age_s; and
+               'imitation_controller/loop' (loop timing, input age; WARN when the rate is low)
+
+Holds (last target, zero velocity; reason on /diagnostics) when the input is missing,
+older than imitation.input_timeout_s (the tracker publishes nothing for a lost track), in
+the wrong frame, not finite, out of order, implausible (outside ±hand_box_half_m, faster
+than hand_max_speed_mps) — from the next tick on, until resume_after good samples;
+after a hold the target ramps back to the hand at ≤ resume_speed_mps.
+
+When the task ends comes from the controller's own input and parameters, never from the
+person's script: ``done`` once the hand (the estimate, or the measured samples in direct
+mode) has moved more than min_travel_m, has then been still for imitation.settle_s and the
+commanded position is still within imitation.tolerance_final_m (the window-mean test of
+:mod:`assist_estimator.placement`); ``failed`` past time_limit_s. After either the node
+holds the last target with zero velocity.
+
+Node parameters (besides ``scenario`` and its dotted keys): frame_id, estimate_topic,
+pose_topic, twist_topic, lookahead_s, hand_max_speed_mps, hand_jump_tol_m,
+hand_box_half_m, resume_speed_mps, min_travel_m, diagnostics_rate_hz.
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
-from std_msgs.msg import Header
 
+from assist_common import qos, topics
+from assist_common.control_loop import ControlLoop
+from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
-from assist_common import qos
-from assist_common.ros_msgs import (InputError, StampGuard, check_pose, check_twist, header, pose_stamped,
-                                     to_seconds, twist_stamped, xyz)
+from assist_common.param_ranges import declare
+from assist_common.ros_msgs import pose_stamped, to_seconds, twist_stamped, xyz
 from assist_common.ros_params import declare_scenario
-from assist_estimator.imitation import DirectImitation, SettleDetector, TargetHold
-from assist_estimator.sample_pairing import SamplePairer
-from human_sim.transport_path import PiecewiseLinearPath
-
-
-def _frange(lo: float, hi: float, desc: str = '') -> ParameterDescriptor:
-    return ParameterDescriptor(description=desc, floating_point_range=[
-        FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+from assist_common.task_clock import TaskClock
+from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+from assist_estimator.imitation_loop import ESTIMATE, POSE, TWIST, ImitationConfig, ImitationLoop
 
 
 class ImitationNode(Node):
@@ -44,126 +56,114 @@ class ImitationNode(Node):
         super().__init__('imitation_controller')
         self.scenario = declare_scenario(self, 'transport')
         p = self.scenario.params
-        sp = lambda k, v: self.declare_parameter(k, v).value
-        self.frame = sp('frame_id', 'world')
-        estimate_topic = sp('estimate_topic', '/assist/hand_estimate')
-        pose_topic = sp('pose_topic', '/human/measured/right_hand/pose')
-        twist_topic = sp('twist_topic', '/human/measured/right_hand/twist')
-        self.lookahead = self.declare_parameter('lookahead_s', 0.0, _frange(0.0, 1.0, 'predict the hand this far ahead')).value
-        diag_rate = self.declare_parameter('diagnostics_rate_hz', 5.0, _frange(0.1, 50.0)).value
+        self.frame = declare(self, 'frame_id', 'world', description='frame of inputs and outputs')
+        estimate_topic = declare(self, 'estimate_topic', topics.HAND_ESTIMATE, description='kalman mode input')
+        pose_topic = declare(self, 'pose_topic', topics.measured('right_hand', 'pose'), description='direct mode input')
+        twist_topic = declare(self, 'twist_topic', topics.measured('right_hand', 'twist'),
+                              description='direct mode input')
+        node_level = dict(
+            lookahead_s=declare(self, 'lookahead_s', 0.0, 0.0, 1.0, 'kalman: predict the hand this far ahead, s'),
+            hand_max_speed_mps=declare(self, 'hand_max_speed_mps', 2.0, 0.01, 100.0,
+                                       'plausible hand speed: faster inputs are refused, m/s'),
+            hand_jump_tol_m=declare(self, 'hand_jump_tol_m', 0.1, 0.0, 10.0,
+                                    'allowed jump on top of speed * dt (noise), m'),
+            hand_box_half_m=declare(self, 'hand_box_half_m', 2.0, 0.1, 1000.0,
+                                    'plausible hand positions: |x|, |y|, |z| at most this, m'),
+            resume_speed_mps=declare(self, 'resume_speed_mps', 0.3, 0.01, 5.0,
+                                     'largest target speed when ramping back after a hold, m/s'),
+            min_travel_m=declare(self, 'min_travel_m', 0.1, 0.0, 100.0,
+                                 'the hand must have moved this far before the task can end, m'))
+        diag_rate = declare(self, 'diagnostics_rate_hz', 5.0, 0.1, 50.0, 'status rate, Hz')
+        try:
+            self.core = ImitationLoop(ImitationConfig.from_params(p, **node_level))
+        except ValueError as exc:
+            raise SystemExit(f'[{self.get_name()}] {exc}') from None
         self.mode = p.imitation.mode
-        self.offset = np.asarray(p.box.offset, float)
-        self.hold = TargetHold(self.offset, p.imitation.input_timeout_s)
-        path = PiecewiseLinearPath(np.array(p.hand.start, float), np.array(p.hand.legs, float), p.hand.speed)
-        self.settle = SettleDetector(path.duration, p.imitation.settle_s, p.imitation.tolerance_final_m)
-        self.guard = StampGuard(timeout_s=max(10.0, p.imitation.input_timeout_s))
-        self.t0: float | None = None
-        self.state, self.reason, self.t_task = 'waiting', 'waiting for /assist/start', 0.0
-        self.holds = self.rejected = 0
-        self.estimate: tuple[float, np.ndarray, np.ndarray] | None = None
-        self.direct = DirectImitation(self.offset)
-        self.pairer = SamplePairer(need_twist=True)
-        self.last_sample_stamp: float | None = None
-        self.create_subscription(Header, '/assist/start', self.on_start, qos.LATCHED)
+        self.lock = threading.Lock()
+        self.step = None
+        self.clock_ = TaskClock(self)
+        self.status = StatusPublisher(self, 'imitation_controller')
         if self.mode == 'kalman':
             self.create_subscription(Odometry, estimate_topic, self.on_estimate, qos.STREAM)
         else:
             self.create_subscription(PoseStamped, pose_topic, self.on_pose, qos.STREAM)
             self.create_subscription(TwistStamped, twist_topic, self.on_twist, qos.STREAM)
-        self.pub_target = self.create_publisher(PoseStamped, '/assist/ee_target', qos.COMMAND)
-        self.pub_twist = self.create_publisher(TwistStamped, '/assist/ee_twist', qos.COMMAND)
-        self.diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos.COMMAND)
-        self.create_timer(1.0 / p.imitation.rate_hz, self.tick)
+        self.pub_target = self.create_publisher(PoseStamped, topics.EE_TARGET, qos.SETPOINT)
+        self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
         self.create_timer(1.0 / diag_rate, self.publish_diagnostics)
+        self.loop = ControlLoop(p.imitation.rate_hz, self.tick, name='imitation', on_error=self._loop_error)
         self.get_logger().info(f'{self.scenario.name}: mode {self.mode}, {p.imitation.rate_hz} Hz, '
-                               f'offset {self.offset.tolist()}')
+                               f'offset {list(p.box.offset)}')
 
-    def now(self) -> float:
-        return to_seconds(self.get_clock().now().to_msg())
+    def stop(self) -> None:
+        self.loop.stop()
 
-    def _reject(self, why: str) -> None:
-        self.rejected += 1
-        self.get_logger().warning(f'input rejected: {why}', throttle_duration_sec=2.0)
+    def _loop_error(self, exc: BaseException) -> None:
+        self.get_logger().error(f'control loop stopped: {exc!r}')
 
-    def on_start(self, msg: Header) -> None:
-        self.t0 = to_seconds(msg.stamp)
+    # -- inputs (executor thread: check, store) -------------------------------------
+    def _input(self, stream: str, msg, accept) -> None:
+        now = self.clock_.now()
+        with self.lock:
+            if msg.header.frame_id != self.frame:
+                self.core.refuse(stream, f"frame_id is '{msg.header.frame_id}', expected '{self.frame}'")
+                ok = False
+            else:
+                ok = accept(to_seconds(msg.header.stamp), now)
+            why = self.core.guard.last_reject
+        if not ok:
+            self.get_logger().warning(f'input refused: {why}', throttle_duration_sec=2.0)
 
     def on_estimate(self, msg: Odometry) -> None:
-        try:
-            if msg.header.frame_id != self.frame:
-                raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{self.frame}'")
-            p, v = xyz(msg.pose.pose.position), xyz(msg.twist.twist.linear)
-            if not (np.all(np.isfinite(p)) and np.all(np.isfinite(v))):
-                raise InputError('estimate not finite')
-            stamp = to_seconds(msg.header.stamp)
-            self.guard.check(stamp, self.now())
-        except InputError as exc:
-            return self._reject(str(exc))
-        self.estimate = (stamp, p, v)
+        p, v = xyz(msg.pose.pose.position), xyz(msg.twist.twist.linear)
+        self._input(ESTIMATE, msg, lambda stamp, now: self.core.estimate(stamp, p, v, now))
 
     def on_pose(self, msg: PoseStamped) -> None:
-        try:
-            p, _ = check_pose(msg, self.frame, check_orientation=False)
-            stamp = to_seconds(msg.header.stamp)
-            self.guard.check(stamp, self.now())
-        except InputError as exc:
-            return self._reject(str(exc))
-        self._add(self.pairer.add_pose(stamp, p))
+        p = xyz(msg.pose.position)
+        self._input(POSE, msg, lambda stamp, now: self.core.pose(stamp, p, now))
 
     def on_twist(self, msg: TwistStamped) -> None:
-        try:
-            v, _ = check_twist(msg, self.frame)
-        except InputError as exc:
-            return self._reject(str(exc))
-        self._add(self.pairer.add_twist(to_seconds(msg.header.stamp), v))
+        v = xyz(msg.twist.linear)
+        self._input(TWIST, msg, lambda stamp, now: self.core.twist(stamp, v, now))
 
-    def _add(self, samples) -> None:
-        for t, p, v in samples:
-            self.direct.add_sample(t, p, v)
-            self.last_sample_stamp = t
-
-    def tick(self) -> None:
-        now = self.now()
-        if self.t0 is None or now < self.t0:
-            self.state = 'waiting'
-            return
-        self.t_task = now - self.t0
-        if self.mode == 'kalman':
-            if self.estimate is None:
-                cmd = self.hold.command(None, None, np.inf)
+    # -- loop thread ----------------------------------------------------------------
+    def tick(self, dt: float) -> None:
+        now = self.clock_.now()
+        with self.lock:
+            before = self.core.state
+            step = self.core.tick(now, self.clock_.t(now))
+        self.step = step
+        self.loop.stats.input_age(self.core.input_stream, step.input_age_s)
+        if step.position is not None:
+            self.pub_target.publish(pose_stamped(now, step.position, frame=self.frame))
+            self.pub_twist.publish(twist_stamped(now, step.velocity, frame=self.frame))
+        if step.state != before:
+            log = self.get_logger()
+            if step.state == TaskState.HOLDING:
+                log.warning(f'holding: {step.reason}')
+            elif step.state.terminal:
+                (log.info if step.state == TaskState.DONE else log.error)(
+                    f'{step.state.value} at t = {step.t:.2f} s: {step.reason}')
             else:
-                stamp, p, v = self.estimate
-                cmd = self.hold.command(p + v * (now + self.lookahead - stamp), v, now - stamp)
-        else:
-            h = self.direct.hand()
-            age = now - self.last_sample_stamp if self.last_sample_stamp is not None else np.inf
-            cmd = self.hold.command(h[0] if h else None, h[1] if h else None, age)
-        if cmd is None:
-            self.state, self.reason = 'waiting', 'no hand state yet'
-            return
-        self.pub_target.publish(pose_stamped(now, cmd.position, frame=self.frame))
-        self.pub_twist.publish(twist_stamped(now, cmd.velocity, frame=self.frame))
-        if cmd.holding:
-            self.holds += 1
-            if self.state != 'holding':
-                self.get_logger().warning(f'holding: {cmd.reason}')
-        if self.state == 'done':
-            return
-        if self.settle.add(self.t_task, cmd.position):
-            self.state, self.reason = 'done', 'hand path ended and end-effector settled'
-            self.get_logger().info(f'done at t = {self.t_task:.2f} s')
-        else:
-            self.state, self.reason = ('holding', cmd.reason) if cmd.holding else ('running', '')
+                log.info(f'{step.state.value}{": " + step.reason if step.reason else ""}')
 
     def publish_diagnostics(self) -> None:
-        kv = [('state', self.state), ('t', f'{self.t_task:.3f}'), ('mode', self.mode),
-              ('holds', self.holds), ('rejected', self.rejected)]
-        st = DiagnosticStatus(level=DiagnosticStatus.WARN if self.state == 'holding' else DiagnosticStatus.OK,
-                              name=self.get_name(), message=self.reason, hardware_id='imitation_controller',
-                              values=[KeyValue(key=k, value=str(v)) for k, v in kv])
-        arr = DiagnosticArray(header=header(self.now(), ''))
-        arr.status = [st]
-        self.diag.publish(arr)
+        step = self.step
+        if self.loop.error is not None:
+            status = TaskStatus(TaskState.FAILED, f'control loop stopped: {self.loop.error!r}',
+                                self.clock_.t(), self.core.guard.rejected, {'mode': self.mode})
+        elif step is None:
+            status = TaskStatus(TaskState.WAITING, 'waiting for the task start', None,
+                                self.core.guard.rejected, {'mode': self.mode})
+        else:
+            with self.lock:
+                status = self.core.task_status(step)
+        stats = self.loop.stats
+        ok = stats.rate_ok()
+        loop_status = plain_status(f'{self.get_name()}/loop', 'imitation_controller', OK if ok else WARN,
+                                   'rate ok' if ok else f'rate {stats.rate_hz():.1f} Hz below nominal '
+                                   f'{stats.nominal_hz:g} Hz', stats.summary())
+        self.status.publish(status, more=[loop_status])
 
 
 def main(args=None) -> int:

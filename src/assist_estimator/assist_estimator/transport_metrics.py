@@ -114,19 +114,25 @@ def transport_metrics(t, ee, hand_true, offset, dropout=None, *, grid_dt: float 
     }
 
 
+def path_end_s(hand) -> float:
+    """When the scripted hand path ends [s]: Σ‖leg‖ / speed (``hand``: the scenario's
+    :class:`~assist_common.params.transport.HandPath`). Scoring knows the script; the
+    controller does not (it ends the task from its input, :mod:`assist_estimator.placement`)."""
+    return float(sum(np.linalg.norm(np.asarray(leg, float)) for leg in hand.legs) / hand.speed)
+
+
 def compute(t, ee, hand_true, params) -> dict:
     """:func:`transport_metrics` with offset, dropout window, grid step, path end and
     tolerances taken from :class:`~assist_common.params.transport.TransportParams`
     (what ``assist run`` calls on arrays recorded from the graph). Samples before
     task time 0 are dropped."""
-    from human_sim.transport_path import PiecewiseLinearPath
     p = params
     t = np.asarray(t, float).ravel()
     keep = t >= 0
     h = p.hand
     dropout = ((h.dropout_start_s, h.dropout_start_s + h.dropout_samples / h.sample_rate_hz)
                if h.dropout_samples else None)
-    path_end = PiecewiseLinearPath(np.array(h.start, float), np.array(h.legs, float), h.speed).duration
+    path_end = path_end_s(h)
     m = transport_metrics(t[keep], np.asarray(ee, float)[keep], np.asarray(hand_true, float)[keep],
                           p.box.offset, dropout, grid_dt=p.dt, path_end_s=path_end,
                           settle_s=p.imitation.settle_s, tolerance_final_m=p.imitation.tolerance_final_m,

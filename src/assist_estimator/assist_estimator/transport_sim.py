@@ -2,31 +2,34 @@
 
 The person is ``human_sim.scene.HumanSim.for_task('transport', params)``: ``truth(t)``
 is the intended hand path, ``measured(k)`` sample k (t_k = k / sample_rate_hz) with
-tremor, None in the dropout. The controller runs at t_j = j·dt: at each step it takes
-every sample with t_k ≤ t_j, then commands the end-effector; as in the thesis the
-manipulator's dynamics are not modelled, so ee(t_j) is the step-j command:
+tremor, None in the dropout. The controller is the node's own loop,
+:class:`~assist_estimator.imitation_loop.ImitationLoop`, ticking at t_j = j·dt: at each
+step it takes every sample with t_k ≤ t_j, then commands the end-effector; as in the
+thesis the manipulator's dynamics are not modelled, so ee(t_j) is the step-j command:
 
 - ``imitation.mode: direct`` — eqs. 2.1-2.4, ee(k) = x(k-1) + o (one-step lag);
 - ``imitation.mode: kalman`` — eqs. 2.15-2.16, ee = x̂(t_j) + o with x̂ the
   :class:`~assist_estimator.hand_kalman.HandKalman` estimate (posterior after a
-  sample, prediction in a dropout); held while the track is lost.
+  sample, prediction in a dropout), given to the loop as the tracker node would publish
+  it; a lost track is refused (the loop holds).
 
-Runs until the :class:`~assist_estimator.imitation.SettleDetector` says done (the
-path has ended and the command has stopped moving) or ``time_limit_s``; then scores
-with :func:`~assist_estimator.transport_metrics.transport_metrics` against the true
-hand + o. ``trace``: t, ee, ee_velocity, hand_true, hand_measured (NaN where no new
-sample), status (0 init, 1 tracking, 2 predicting, 3 lost; direct: 1 fresh, 2 holding),
-dropout.
+Runs until the loop says done (the hand moved, came to rest and the command settled:
+:mod:`~assist_estimator.placement`) or ``time_limit_s``; then scores with
+:func:`~assist_estimator.transport_metrics.transport_metrics` against the true hand + o
+(the metrics, unlike the controller, know the path). ``trace``: t, ee, ee_velocity,
+hand_true, hand_measured (NaN where no new sample), status (0 init, 1 tracking,
+2 predicting, 3 lost; direct: 1 fresh, 2 holding), dropout.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from assist_common.results import SimResult
+from assist_common.task_status import TaskState
 from human_sim.scene import HumanSim
 
 from .hand_kalman import STATUSES, HandKalman
-from .imitation import DirectImitation, SettleDetector, TargetHold
+from .imitation_loop import ESTIMATE, ImitationConfig, ImitationLoop
 from .transport_metrics import transport_metrics
 
 
@@ -44,12 +47,10 @@ def simulate(p) -> SimResult:
     m = sim.measurement
     offset = np.asarray(p.box.offset, float)
     dt = p.dt
-    path_end = sim.motion.path.duration
+    path_end = sim.motion.path.duration   # for scoring only
     kalman = p.imitation.mode == 'kalman'
     kf = HandKalman.from_params(p.kf) if kalman else None
-    direct = None if kalman else DirectImitation(offset)
-    hold = TargetHold(offset, p.imitation.input_timeout_s)
-    settle = SettleDetector(path_end, p.imitation.settle_s, p.imitation.tolerance_final_m)
+    loop = ImitationLoop(ImitationConfig.from_params(p, period_s=dt))
     n_steps = int(np.floor(p.time_limit_s / dt + 1e-9)) + 1
     T, EE, V, HT, HM, ST = [], [], [], [], [], []
     k = 0
@@ -69,31 +70,29 @@ def simulate(p) -> SimResult:
             if kalman:
                 kf.update(tk, pos, vel)
             else:
-                direct.add_sample(tk, pos, vel)
-        if kalman:
-            if kf.initialised:
-                est = kf.predict_to(t)
-                cmd = hold.command(est.position, est.velocity, 0.0,
-                                   usable=est.status in ('tracking', 'predicting'),
-                                   reason=f'track {est.status}')
-                status = STATUSES.index(est.status)
+                loop.pose(tk, pos, now=t)
+                loop.twist(tk, vel, now=t)
+        status = 0
+        if kalman and kf.initialised:
+            est = kf.predict_to(t)
+            status = STATUSES.index(est.status)
+            if est.status in ('tracking', 'predicting'):
+                loop.estimate(t, est.position, est.velocity, now=t)
             else:
-                cmd, status = None, 0
-        else:
-            tgt = direct.hand()
-            age = t - direct.last_sample_time if tgt is not None else np.inf
-            cmd = hold.command(tgt[0] if tgt else None, tgt[1] if tgt else None, age)
-            status = 0 if cmd is None else (2 if cmd.holding else 1)
-        if cmd is None:
+                loop.refuse(ESTIMATE, f'track {est.status}')
+        step = loop.tick(t, t)
+        if step.position is None:
             continue                       # nothing to imitate yet: the arm has not moved
+        if not kalman:
+            status = 2 if step.state == TaskState.HOLDING else 1
         T.append(t)
-        EE.append(cmd.position)
-        V.append(cmd.velocity)
+        EE.append(step.position)
+        V.append(step.velocity)
         HT.append(sim.truth(t).poses['right_hand'][0])
         HM.append(new if new is not None else np.full(3, np.nan))
         ST.append(status)
-        if settle.add(t, cmd.position):
-            done_at = t
+        if step.state.terminal:
+            done_at = t if step.state == TaskState.DONE else None
             break
     t_arr, ee, hand = np.array(T), np.array(EE), np.array(HT)
     drop = dropout_window(p)

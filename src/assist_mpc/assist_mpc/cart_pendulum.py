@@ -1,26 +1,28 @@
 """Cart–pendulum model of a glass of water (thesis §2.2.1).
 
-State s = [x, ẋ, θ, θ̇] (m, m/s, rad, rad/s), input F (N, horizontal force on the
+State s = [x, ẋ, θ, θ̇] (eq. 2.63; m, m/s, rad, rad/s; the plant starts at rest, s_0 = 0 of
+eq. 2.68, in ``glass_sim.simulate`` and ``glass_plant.GlassPlant``), input F (N, horizontal force on the
 glass). The water's free surface is a pendulum of mass m and length l hanging in a
 cart (the glass) of mass M; θ is its angle from the vertical, and water spills
 when |θ| > θ_max = atan((h - l) / (D/2)) (eq. 2.29).
 
 Nonlinear equations of motion (Lagrange, eqs. 2.44–2.45):
 
-    (M + m) ẍ + m l θ̈ cos θ − m l θ̇² sin θ = F
-    m l² θ̈ + m l ẍ cos θ + c θ̇ + m g l sin θ = 0
+    (M + m) ẍ + m l θ̈ cos θ − m l θ̇² sin θ = F                   eq. 2.44 (= eq. 2.41)
+    m l² θ̈ + m l ẍ cos θ + c θ̇ + m g l sin θ = 0                  eq. 2.45 (= eq. 2.43)
 
 (The thesis prints an extra term ``− m l ẋ sin θ`` in 2.45. In the Lagrangian
 derivation the two ``m l ẋ θ̇ sin θ`` terms cancel, and the printed term is not
 a torque dimensionally, so it is left out here.)
 
-Linearised about θ = 0 (eq. 2.54), ṡ = A s + B F with
+Linearised about θ = 0 (eq. 2.54; rows: eq. 2.52, eq. 2.50, eq. 2.53, eq. 2.51), ṡ = A s + B F with
 
     A = [[0, 1, 0, 0],
          [0, 0, m g / M, c / (M l)],
          [0, 0, 0, 1],
          [0, 0, −(M + m) g / (M l), −c (M + m) / (M m l²)]]
     B = [0, 1/M, 0, −1/(M l)]ᵀ,   C = [[1,0,0,0],[0,0,1,0]],   D = 0.
+    (the MPC's A, B, C, D: eq. 2.64, eq. 2.65, eq. 2.66, eq. 2.67; y = C s = [x, θ], eq. 2.56, eq. 2.69)
 
 Note the sign of B[3]: eq. 2.51 derives −1/(M l) (pushing the glass forward
 swings the water back), eq. 2.54 prints +1/(M l); −1/(M l) is what the
@@ -28,6 +30,12 @@ nonlinear model linearises to (checked in the tests).
 
 Damping: c = 2 ζ m √(g l) (eq. 2.42) = 0.00565 N·m·s/rad for the thesis glass;
 the thesis prints 0.57. ``damping_c`` overrides the formula.
+
+Thesis values, from config/tasks/glass.yaml through :meth:`CartPendulum.from_params`:
+``glass.height`` h_g = 0.15 m (eq. 2.23), ``glass.diameter`` D_g = 0.07 m (eq. 2.24),
+``glass.pendulum_length`` l = 0.13 m (eq. 2.25), ``glass.water_mass`` m = 0.5 kg
+(eq. 2.26, ρ l π (D/2)², not the printed D²/2), ``glass.glass_mass`` M = 0.25 kg (eq. 2.27),
+``glass.zeta`` ζ = 0.005 (eq. 2.28).
 """
 from __future__ import annotations
 
@@ -78,7 +86,8 @@ class CartPendulum:
         return math.sqrt((self.M + self.m) * self.g / (self.M * self.l))
 
     def linear(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(A, B, C, D) of eq. 2.54 (with B[3] = −1/(M l), see the module doc)."""
+        """(A, B, C, D) of eq. 2.54 (with B[3] = −1/(M l), see the module doc); the MPC model's
+        eq. 2.64, eq. 2.65, eq. 2.66, eq. 2.67."""
         m, M, l, c, g = self.m, self.M, self.l, self.c, self.g
         A = np.array([[0.0, 1.0, 0.0, 0.0],
                       [0.0, 0.0, m * g / M, c / (M * l)],
@@ -90,12 +99,13 @@ class CartPendulum:
         return A, B, C, D
 
     def discrete(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Zero-order-hold discretisation at sample time ``dt`` [s] (scipy cont2discrete)."""
+        """Zero-order-hold discretisation at sample time ``dt`` [s] (scipy cont2discrete):
+        the prediction model s(k+1) = A_d s(k) + B_d u(k), y = C s + D u (eq. 2.55, eq. 2.56)."""
         Ad, Bd, Cd, Dd, _ = cont2discrete(self.linear(), dt, method='zoh')
         return Ad, Bd, Cd, Dd
 
     def accelerations(self, x: float, v: float, th: float, w: float, F: float) -> tuple[float, float]:
-        """(ẍ, θ̈) of the nonlinear model (eqs. 2.44–2.45), solving the 2×2 mass matrix."""
+        """(ẍ, θ̈) of the nonlinear model (eq. 2.44, eq. 2.45), solving the 2×2 mass matrix."""
         m, M, l, c, g = self.m, self.M, self.l, self.c, self.g
         ct, st = math.cos(th), math.sin(th)
         a11, a12, a22 = M + m, m * l * ct, m * l * l

@@ -1,37 +1,38 @@
-"""glass_plant: the glass of water as a plant — the nonlinear cart–pendulum (eqs. 2.44–2.45)
-integrated with RK4 at a fixed rate (500 Hz) from the latest force command.
+"""glass_plant: the glass of water as a plant - :class:`assist_mpc.glass_plant.GlassPlant`
+(the nonlinear cart–pendulum, eqs. 2.44–2.45, RK4) stepped in a :class:`ControlLoop` thread
+at ``rate_hz`` (500 Hz) from the newest force command.
 
-Subscribes  /glass/force_command  geometry_msgs/WrenchStamped (force.x, N; COMMAND QoS)
+Subscribes  /glass/force_command  geometry_msgs/WrenchStamped (force.x, N; SETPOINT QoS)
 Publishes   /glass/joint_states   sensor_msgs/JointState: ``glass_x`` (prismatic, m, relative
                                   to glass.start), ``slosh_theta`` (rad); position, velocity,
-                                  effort (F on glass_x, 0 on slosh_theta); STREAM QoS
-            /diagnostics          state of the plant, spilled flag, rejected / stale commands
-A non-finite command is rejected and counted; a command older than ``command_timeout_s``
-is dropped (F = 0: the plant is the physics, holding the glass is the controller's job).
-Each tick integrates the ROS time elapsed since the last one (clamped to 0.1 s), in RK4
-steps of at most ``max_step_s``.
+                                  effort (F on glass_x, 0 on slosh_theta); JOINT_STATES QoS
+            /diagnostics          TaskStatus 'glass_plant' (failed once spilled, holding while
+                                  no valid command pushes it) and 'glass_plant/loop' (timing)
+A non-finite, out-of-order or future command is refused and counted; without a valid
+command newer than ``command_timeout_s`` the plant applies F = 0. Each step integrates the
+ROS time elapsed since the last one (clamped to 0.1 s), in RK4 steps of at most ``max_step_s``.
 """
 from __future__ import annotations
 
-import math
+import threading
 
-import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
+from assist_common import qos, topics
+from assist_common.control_loop import ControlLoop
+from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
-from assist_common import qos
+from assist_common.param_ranges import declare
 from assist_common.ros_msgs import header, to_seconds
 from assist_common.ros_params import declare_scenario
+from assist_common.task_clock import TaskClock
+from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
 from assist_mpc.cart_pendulum import CartPendulum
+from assist_mpc.glass_plant import GlassPlant
 
-
-def _rng(lo: float, hi: float, text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text,
-                               floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)])
+HARDWARE_ID = 'glass'
 
 
 class GlassPlantNode(Node):
@@ -39,67 +40,63 @@ class GlassPlantNode(Node):
         super().__init__('glass_plant')
         self.scenario = declare_scenario(self, 'glass')
         self.model = CartPendulum.from_params(self.scenario.params)
-        self.rate = self.declare_parameter('rate_hz', 500.0, _rng(10.0, 2000.0, 'plant publish rate')).value
-        self.timeout = self.declare_parameter('command_timeout_s', 0.2,
-                                              _rng(0.001, 10.0, 'drop older commands')).value
-        self.max_step = self.declare_parameter('max_step_s', 0.002, _rng(1e-5, 0.01, 'RK4 step')).value
-        self.s = np.zeros(4)
-        self.force = 0.0
-        self.force_time: float | None = None
-        self.rejected = 0
-        self.stale = 0
-        self.spilled = False
-        self.last = self._now()
-        self.create_subscription(WrenchStamped, '/glass/force_command', self.on_force, qos.COMMAND)
-        self.pub = self.create_publisher(JointState, '/glass/joint_states', qos.STREAM)
-        self.diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_timer(1.0 / self.rate, self.tick)
+        rate = declare(self, 'rate_hz', 500.0, 10.0, 2000.0, 'plant step and publish rate, Hz')
+        timeout = declare(self, 'command_timeout_s', 0.2, 0.001, 10.0,
+                          'a force command older than this is dropped (F = 0), s')
+        max_step = declare(self, 'max_step_s', 0.002, 1e-5, 0.01, 'largest RK4 step, s')
+        self.plant = GlassPlant(self.model, timeout, max_step)
+        self.lock = threading.Lock()
+        self.loop_error = ''
+        self.clock_ = TaskClock(self, service=False)
+        self.create_subscription(WrenchStamped, topics.GLASS_FORCE, self.on_force, qos.SETPOINT)
+        self.pub = self.create_publisher(JointState, topics.GLASS_JOINT_STATES, qos.JOINT_STATES)
+        self.status = StatusPublisher(self, HARDWARE_ID)
         self.create_timer(0.5, self.publish_diag)
-        self.get_logger().info(f'glass plant at {self.rate:.0f} Hz, c = {self.model.c:.5f}, '
+        self.loop = ControlLoop(rate, self.tick, 'glass_plant', on_error=self.on_loop_error)
+        self.get_logger().info(f'glass plant at {rate:.0f} Hz, c = {self.model.c:.5f}, '
                                f'theta_max = {self.model.theta_max:.4f} rad')
 
-    def _now(self) -> float:
-        return to_seconds(self.get_clock().now().to_msg())
+    def stop(self) -> None:
+        self.loop.stop()
 
     def on_force(self, msg: WrenchStamped) -> None:
-        f = msg.wrench.force.x
-        if not math.isfinite(f):
-            self.rejected += 1
-            self.get_logger().warn(f'force command rejected: not finite ({f})', throttle_duration_sec=1.0)
-            return
-        self.force, self.force_time = float(f), self._now()
+        now = self.clock_.now()
+        with self.lock:
+            ok = self.plant.command(to_seconds(msg.header.stamp), msg.wrench.force.x, now)
+        if not ok:
+            self.get_logger().warn(f'force command rejected: {self.plant.guard.last_reject}',
+                                   throttle_duration_sec=1.0)
 
-    def tick(self) -> None:
-        now = self._now()
-        elapsed = min(max(now - self.last, 0.0), 0.1)
-        self.last = now
-        F = self.force
-        if self.force_time is None or now - self.force_time > self.timeout:
-            if self.force_time is not None and F != 0.0:
-                self.stale += 1
-            F = 0.0
-        if elapsed > 0:
-            n = max(1, math.ceil(elapsed / self.max_step))
-            self.s = self.model.rk4(self.s, F, elapsed, n)
-        if abs(self.s[2]) > self.model.theta_max:
-            self.spilled = True
+    def tick(self, dt: float) -> None:
+        now = self.clock_.now()
+        with self.lock:
+            s = self.plant.step(now)
+            F = self.plant.F
+            age = self.plant.guard.age('force', now)
+        self.loop.stats.input_age('force', age)
         msg = JointState(header=header(now, ''))
         msg.name = ['glass_x', 'slosh_theta']
-        msg.position = [float(self.s[0]), float(self.s[2])]
-        msg.velocity = [float(self.s[1]), float(self.s[3])]
+        msg.position = [float(s[0]), float(s[2])]
+        msg.velocity = [float(s[1]), float(s[3])]
         msg.effort = [float(F), 0.0]
         self.pub.publish(msg)
 
+    def on_loop_error(self, exc: BaseException) -> None:
+        self.loop_error = f'plant loop stopped: {type(exc).__name__}: {exc}'
+        self.get_logger().error(self.loop_error)
+
     def publish_diag(self) -> None:
-        st = DiagnosticStatus(name='glass_plant', hardware_id='glass',
-                              level=DiagnosticStatus.ERROR if self.spilled else DiagnosticStatus.OK,
-                              message='spilled' if self.spilled else 'ok')
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in (
-            ('x', f'{self.s[0]:.4f}'), ('theta', f'{self.s[2]:.4f}'), ('spilled', self.spilled),
-            ('rejected_commands', self.rejected), ('stale_commands', self.stale))]
-        arr = DiagnosticArray(header=header(self._now(), ''))
-        arr.status = [st]
-        self.diag.publish(arr)
+        with self.lock:
+            st = self.plant.status(self.clock_.t())
+        if self.loop_error:
+            st = TaskStatus(TaskState.FAILED, self.loop_error, st.t, st.rejected_inputs, st.values)
+        stats = self.loop.stats
+        rate_ok = stats.rate_ok()
+        level = ERROR if self.loop_error else (OK if rate_ok else WARN)
+        message = self.loop_error or ('ok' if rate_ok else f'rate {stats.rate_hz():.1f} Hz below '
+                                                           f'{stats.nominal_hz:.0f} Hz')
+        self.status.publish(st, [plain_status(f'{self.get_name()}/loop', HARDWARE_ID, level, message,
+                                              stats.summary())])
 
 
 def main(args=None) -> int:

@@ -3,14 +3,16 @@ recorded from the ROS graph.
 
 With e_k = r(t_k) − x(t_k) [m] at the sample times t_k [s]:
 
-- ``ei_max_m``      = max_k |e_k|                        (Ei_max)
+- ``ei_max_m``      = max_k |e_k|                        (Ei_max; thesis value eq. 2.85)
 - ``e_cum_m2``      = Σ_k e_k²                           (E_cum as the thesis computes it;
-                                                         depends on the sample count)
+                                                         depends on the sample count;
+                                                         thesis values eq. 2.81, eq. 2.86)
 - ``e_cum_int_m2s`` = ∫ e² dt (trapezoid)                (independent of the sample rate)
-- ``overshoot_m``   = max(0, max_k sgn(x_f)(x_k − x_f))   (beyond the final reference x_f)
-- ``theta_max_rad`` = max_k |θ_k|
+- ``overshoot_m``   = max(0, max_k sgn(x_f)(x_k − x_f))   (O_max, beyond the final reference x_f;
+                                                         thesis values eq. 2.82, eq. 2.87)
+- ``theta_max_rad`` = max_k |θ_k|                        (θ_max(MPC); eq. 2.83, eq. 2.88)
 - ``rise_time_s``   = t(95 % of x_f) − t(5 % of x_f), first crossings, linearly
-                      interpolated; ``None`` unless ``step``
+                      interpolated; ``None`` unless ``step`` (R_t5%; eq. 2.84)
 - ``max_speed_mps`` = max_k |ẋ_k| (ẋ given, or np.gradient of x)
 - ``spilled``       = any |θ_k| > θ_max
 - ``solve_time_p99_ms`` = 99th percentile of the solve times given (``None`` if none)

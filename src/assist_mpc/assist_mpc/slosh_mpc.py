@@ -21,7 +21,7 @@ exact penalty: below w no violation pays); OSQP's relative tolerance is set to 0
 ||q||∞ = w would otherwise loosen the dual tolerance to w·eps_rel. The input is scaled
 so one unit moves x_N by about 1 m (see ``u_scale``). If OSQP returns anything but
 ``solved``, the step falls back to a safe decelerating input (counted in
-``fallbacks``): F = −(M + m)·sign(ẋ)·min(|ẋ|/Δt, a_safe), a_safe = ¼ g tan θ_max
+``fallbacks``): F = −sign(ẋ)·min(M |ẋ|/Δt, (M + m) a_safe), a_safe = ¼ g tan θ_max
 (a steady tilt of atan(¼ tan θ_max) ≈ 0.14 rad, at most twice that while it rings).
 The same law holds the glass when the reference is lost (NaN or stale).
 """
@@ -45,16 +45,16 @@ class MpcSettings:
     """Horizons (steps), weights, limits (SI) and sample time of the MPC."""
 
     dt: float
-    horizon: int = 5
-    control_horizon: int = 1
-    q_x: float = 20.0
+    horizon: int = 5                  # N, eq. 2.78
+    control_horizon: int = 1          # M, eq. 2.79
+    q_x: float = 20.0                 # Q = diag(q_x, q_theta): eq. 2.77, eq. 2.80
     q_theta: float = 1.0
-    r: float = 0.0
-    s: float = 0.0
-    v_max: float = 0.5
-    theta_max: float = 0.5191
-    u_max: float | None = None
-    du_max: float | None = None
+    r: float = 0.0                    # R, eq. 2.75
+    s: float = 0.0                    # S, eq. 2.76
+    v_max: float = 0.5                # ẋ_max, eq. 2.73
+    theta_max: float = 0.5191         # eq. 2.29
+    u_max: float | None = None        # eq. 2.61 (None: no input bound, as in the thesis)
+    du_max: float | None = None       # eq. 2.62 (None: no bound)
     slack_weight: float = 1e6
 
     def __post_init__(self) -> None:
@@ -144,15 +144,15 @@ class SloshMpc:
         P = sp.lil_matrix((nz, nz))
         q = np.zeros(nz)
         for i in range(N):
-            P[self._ix(i, 0), self._ix(i, 0)] = 2 * c.q_x
-            P[self._ix(i, 2), self._ix(i, 2)] = 2 * c.q_theta
+            P[self._ix(i, 0), self._ix(i, 0)] = 2 * c.q_x         # J of eq. 2.57: Q_x (x_i − r_i)²
+            P[self._ix(i, 2), self._ix(i, 2)] = 2 * c.q_theta     # Q_θ θ_i²: θ_ref = 0, eq. 2.71
             P[self._isv(i), self._isv(i)] = 2 * w * self.slack_quadratic
             P[self._ist(i), self._ist(i)] = 2 * w * self.slack_quadratic
             q[self._isv(i)] = w
             q[self._ist(i)] = w
         counts = [1] * M
         counts[-1] += N - M
-        for j in range(M):
+        for j in range(M):                                   # R u² and S Δu² terms of eq. 2.57
             P[self._iu(j), self._iu(j)] += 2 * c.r * counts[j] + 2 * c.s * (2 if j < M - 1 else 1)
             if j >= 1:
                 P[self._iu(j), self._iu(j - 1)] += -2 * c.s
@@ -160,7 +160,7 @@ class SloshMpc:
         self._q0 = q
         # -- constraints ----------------------------------------------------------------------
         rows: list[tuple[dict[int, float], float, float]] = []
-        for i in range(N):                                   # dynamics, 4 rows per stage
+        for i in range(N):                                   # dynamics, 4 rows per stage (eq. 2.59)
             for r in range(4):
                 coef = {self._ix(i, r): 1.0}
                 if i >= 1:
@@ -168,10 +168,10 @@ class SloshMpc:
                         if self.Ad[r, k] != 0.0:
                             coef[self._ix(i - 1, k)] = coef.get(self._ix(i - 1, k), 0.0) - self.Ad[r, k]
                 if self.Bd[r, 0] != 0.0:
-                    coef[self._iu(min(i, M - 1))] = -self.Bd[r, 0]
+                    coef[self._iu(min(i, M - 1))] = -self.Bd[r, 0]   # u held after M (eq. 2.58)
                 rows.append((coef, 0.0, 0.0))
         self._n_dyn = 4 * N
-        for i in range(N):                                   # soft |ẋ| and |θ|
+        for i in range(N):                                   # soft |ẋ| and |θ|: eq. 2.60 (eq. 2.74, eq. 2.72)
             rows.append(({self._ix(i, 1): 1.0, self._isv(i): -1.0}, -INF, c.v_max))
             rows.append(({self._ix(i, 1): 1.0, self._isv(i): 1.0}, -c.v_max, INF))
             rows.append(({self._ix(i, 2): 1.0, self._ist(i): -1.0}, -INF, c.theta_max))
@@ -179,11 +179,11 @@ class SloshMpc:
         for i in range(N):                                   # slacks >= 0
             rows.append(({self._isv(i): 1.0}, 0.0, INF))
             rows.append(({self._ist(i): 1.0}, 0.0, INF))
-        if c.u_max is not None:
+        if c.u_max is not None:                              # eq. 2.61
             for j in range(M):
                 rows.append(({self._iu(j): 1.0}, -c.u_max, c.u_max))
         self._row_du0 = None
-        if c.du_max is not None:
+        if c.du_max is not None:                             # eq. 2.62
             self._row_du0 = len(rows)
             rows.append(({self._iu(0): 1.0}, -c.du_max, c.du_max))    # updated with u_prev
             for j in range(1, M):
@@ -221,7 +221,7 @@ class SloshMpc:
         c = self.cfg
         q = self._q0.copy()
         for i in range(c.horizon):
-            q[self._ix(i, 0)] = -2 * c.q_x * ref[i]
+            q[self._ix(i, 0)] = -2 * c.q_x * ref[i]                # r_m(k+i) of eq. 2.57
         q[self._iu(0)] += -2 * c.s * u_prev * self.u_scale
         lo, hi = self._l0.copy(), self._u0.copy()
         b0 = self.Ad @ s0
@@ -233,10 +233,17 @@ class SloshMpc:
         return q, lo, hi
 
     def safe_input(self, s0: np.ndarray) -> float:
-        """Decelerate to rest: F = −(M + m)·sign(ẋ)·min(|ẋ|/Δt, a_safe) [N]."""
+        """Decelerate to rest: F = −sign(ẋ)·min(M |ẋ|/Δt, (M + m) a_safe) [N].
+
+        Far from rest the glass and its water decelerate together at a_safe ((M + m) a_safe);
+        near rest the step that cancels ẋ within Δt is M |ẋ|/Δt, because within one step the
+        glass answers a force alone (ẍ = F/M, B[1] = 1/M). With (M + m) there it overshot
+        by (M + m)/M and chattered at ±(M + m) a_safe instead of coming to rest."""
         v = float(s0[1])
-        a = -math.copysign(min(abs(v) / self.cfg.dt, self.a_safe), v) if math.isfinite(v) else 0.0
-        F = (self.model.M + self.model.m) * a
+        if not math.isfinite(v):
+            return 0.0
+        F = -math.copysign(min(self.model.M * abs(v) / self.cfg.dt,
+                               (self.model.M + self.model.m) * self.a_safe), v)
         if self.cfg.u_max is not None:
             F = float(np.clip(F, -self.cfg.u_max, self.cfg.u_max))
         return F
@@ -255,7 +262,7 @@ class SloshMpc:
         q, lo, hi = self.vectors(s0, ref, self.u_prev)
         self.solver.update(q=q, l=lo, u=hi)
         t0 = time.perf_counter()
-        res = self.solver.solve(raise_error=False)
+        res = self.solver.solve(raise_error=False)      # eq. 2.58: min J over u_0..u_{M−1}
         wall = time.perf_counter() - t0
         info = res.info
         solve_time = float(getattr(info, 'solve_time', wall) or wall)
@@ -278,8 +285,8 @@ class SloshMpc:
 def reference_horizon(mode: str, z: float, v: float, age_s: float, dt: float, N: int) -> np.ndarray:
     """Position reference r_1..r_N [m] from the latest measurement z (taken ``age_s`` ago).
 
-    ``hold`` (thesis): r_i = z. ``predicted``: r_i = z + v (age + i Δt), v the measured
-    (or estimated) hand velocity [m/s].
+    ``hold`` (thesis): r_i = z, x_ref(k) = z_k of eq. 2.70. ``predicted``: r_i = z + v (age + i Δt),
+    v the measured (or estimated) hand velocity [m/s].
     """
     if mode == 'hold':
         return np.full(N, float(z))

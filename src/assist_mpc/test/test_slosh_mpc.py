@@ -132,3 +132,18 @@ def test_reference_modes():
     assert np.allclose(reference_horizon('predicted', 0.2, 1.0, 0.05, 0.01, 3), [0.26, 0.27, 0.28])
     with pytest.raises(ValueError):
         reference_horizon('nope', 0, 0, 0, 0.01, 3)
+
+
+def test_hold_comes_to_rest_instead_of_chattering():
+    """Near rest the braking law cancels ẋ with the glass's own mass M (ẍ = F/M within a
+    step); with M + m it overshot and chattered at ±(M + m) a_safe forever."""
+    mpc = SloshMpc(MODEL, cfg())
+    s = np.array([0.0, 0.02, 0.0, 0.0])
+    F = []
+    for _ in range(300):
+        F.append(mpc.safe_input(s))
+        s = MODEL.rk4(s, F[-1], P.dt, 2)
+    F = np.array(F)
+    assert abs(F[0]) < (MODEL.M + MODEL.m) * mpc.a_safe          # small speed: below the cap
+    assert np.max(np.abs(F[-100:])) < 0.02 and abs(s[1]) < 1e-3
+    assert mpc.safe_input(np.array([0.0, math.nan, 0.0, 0.0])) == 0.0

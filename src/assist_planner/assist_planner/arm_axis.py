@@ -24,9 +24,9 @@ _STRAIGHT = 1e-9  # rad
 
 class Closest(NamedTuple):
     point: Vec          # T [m]
-    arc_length: float   # from A [m]
+    arc_length: float   # from A [m]; s of eq. 1.24 = arc_length / length
     tangent: Vec        # unit, towards D
-    distance: float     # ‖X − T‖ [m]
+    distance: float     # ‖X − T‖ [m], x of eq. 1.30
 
 
 class ArmAxis:

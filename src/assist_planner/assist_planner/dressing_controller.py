@@ -23,15 +23,15 @@ from .vec3 import Vec
 
 @dataclass(frozen=True)
 class DressingConfig:
-    g_min: float
-    g_max: float
+    gamma_min: float
+    gamma_max: float
     s_a: float
     s_c: float
     s_d: float
     parabola: bool
     beta_max: float
     theta_beta: float
-    x_max: float        # ring radius − arm radius [m]
+    x_max: float        # ring radius − arm radius [m]: the 0.03 m of eq. 1.29, eq. 1.31
 
     @classmethod
     def from_params(cls, p) -> 'DressingConfig':
@@ -42,7 +42,7 @@ class DressingConfig:
     @property
     def speed_bound(self) -> float:
         """Largest |u| [m/s]: γ_max + β_max."""
-        return self.g_max + self.beta_max
+        return self.gamma_max + self.beta_max
 
 
 @dataclass
@@ -60,21 +60,21 @@ class DressingController:
     def beta(self, x: float) -> float:
         c = self.cfg
         if c.parabola:
-            return beta_parabola(x, c.beta_max, c.x_max)
-        return beta_sigmoid_attract(x, c.beta_max, c.theta_beta)
+            return beta_parabola(x, c.beta_max, c.x_max)               # β_2, eq. 1.29
+        return beta_sigmoid_attract(x, c.beta_max, c.theta_beta)       # β_1, eq. 1.28
 
     def velocity(self, x: Vec, axis: ArmAxis) -> tuple[Vec, DressingInfo]:
         c = self.cfg
         cl = axis.closest(x)
-        s = cl.arc_length / axis.length
+        s = cl.arc_length / axis.length                 # eq. 1.24 (arc length A→T / length)
         s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
-        gam = gamma_double_trapezoid(s, c.g_min, c.g_max, c.s_a, c.s_c, c.s_d)
+        gam = gamma_double_trapezoid(s, c.gamma_min, c.gamma_max, c.s_a, c.s_c, c.s_d)
         v = cl.tangent
-        ux, uy, uz = v[0] * gam, v[1] * gam, v[2] * gam
-        d = cl.distance
+        ux, uy, uz = v[0] * gam, v[1] * gam, v[2] * gam     # v γ(s) of eq. 1.33
+        d = cl.distance                                     # x = ‖T − X‖, eq. 1.30
         bet = self.beta(d)
         if d > 0.0:
-            k = bet / d
+            k = bet / d                                     # + w β(‖X − T‖) of eq. 1.33
             T = cl.point
             ux += (T[0] - x[0]) * k
             uy += (T[1] - x[1]) * k
@@ -88,7 +88,7 @@ class DressingController:
 
     def step(self, x: Vec, axis: ArmAxis, dt: float) -> tuple[Vec, Vec, DressingInfo]:
         u, info = self.velocity(x, axis)
-        return (x[0] + u[0] * dt, x[1] + u[1] * dt, x[2] + u[2] * dt), u, info
+        return (x[0] + u[0] * dt, x[1] + u[1] * dt, x[2] + u[2] * dt), u, info   # eq. 1.34
 
 
 def axis_distance(x: Vec, axis: ArmAxis) -> float:

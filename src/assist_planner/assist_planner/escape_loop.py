@@ -26,7 +26,7 @@ _X: Vec = (1.0, 0.0, 0.0)
 
 
 def escape_direction(x: Vec, c: Vec, b: Vec, c_vel: Vec | None = None, tol: float = 1e-6) -> Vec:
-    """Unit escape direction p (see module doc); x = end-effector, c = obstacle centre, b = goal."""
+    """Unit escape direction p of eq. 1.10 (see module doc); x = end-effector, c = obstacle centre, b = goal."""
     cx, bx = vec3.sub(c, x), vec3.sub(b, x)
     n = vec3.cross(cx, bx)
     if vec3.norm(n) <= tol * max(vec3.norm(cx) * vec3.norm(bx), 1e-12):
@@ -44,7 +44,10 @@ class EscapeLoop:
     """State of the escape loop. Call :meth:`update` once per step (see module doc).
 
     ``stall_speed`` = r·γ_min [m/s]; ``wait_s`` = k·Δt_ref [s]; ``release_speed`` = γ_min
-    [m/s]; ``speed`` = g·γ_max [m/s]; ``max_s`` [s] bounds one escape.
+    [m/s]; ``speed`` = g·γ_max [m/s]; ``max_s`` [s] bounds one escape. In the parameter
+    schema (``planner.*``): r = ``escape_r``, k = ``escape_k``, Δt_ref = ``escape_ref_dt``,
+    g = ``escape_gain``, γ_min/γ_max = ``gamma_min``/``gamma_max``, max_s = ``escape_max_s``
+    (see :meth:`assist_planner.feeding_controller.FeedingConfig.from_params`).
     """
 
     __slots__ = ('stall_speed', 'wait_s', 'release_speed', 'speed', 'max_s',
@@ -75,14 +78,14 @@ class EscapeLoop:
                 self.stalled_for = 0.0
                 return vec3.ZERO
             return vec3.scale(self.direction, self.speed)
-        if last_speed < self.stall_speed:
+        if last_speed < self.stall_speed:          # eq. 1.9, as a speed: |u| < r·γ_min
             self.stalled_for += dt
         else:
             self.stalled_for = 0.0
-        if self.stalled_for >= self.wait_s - 1e-9:
+        if self.stalled_for >= self.wait_s - 1e-9:   # "for k iterations" of eq. 1.9
             self.active = True
             self.active_for = 0.0
             self.activations += 1
             self.direction = direction()
-            return vec3.scale(self.direction, self.speed)
+            return vec3.scale(self.direction, self.speed)   # eq. 1.10: u = escape_gain·γ_max·p
         return vec3.ZERO

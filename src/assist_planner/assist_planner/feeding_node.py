@@ -1,154 +1,117 @@
 """feeding_planner: the feeding potential-field planner as a ROS 2 node (thin shell).
 
-Waits for /assist/start; subscribes /human/measured/{head,right_hand,left_hand}/pose
-(+ /twist, optional, for the escape direction), or /assist/hand_estimate
-(nav_msgs/Odometry) for the right hand when ``planner.use_tracker``; ticks at
-``planner.rate_hz`` with Δt = measured time since the last tick (at most ``max_step_s``,
-so a late tick never makes one big jump); publishes /assist/ee_target (PoseStamped,
-world), /assist/ee_twist (TwistStamped), /assist/markers and the task status on
-/diagnostics. Stale, non-finite or wrong-frame inputs: hold the last target, zero
-twist, state ``holding`` with the reason. Before the start: target = path.start.
+Starts on the latched /assist/start or its ``~/start`` service (:class:`TaskClock`).
+Subscribes /human/measured/{head,right_hand,left_hand}/pose and the hands' /twist
+(optional: the escape direction uses a fresh one), or /assist/hand_estimate
+(nav_msgs/Odometry: position and twist) for the right hand when ``planner.use_tracker``.
+Every sample goes through the input guard with plausibility bounds
+(:mod:`assist_planner.planner_inputs`); a refused one holds the next ticks. Ticks at
+``planner.rate_hz`` (:mod:`assist_planner.planner_node`): X⁺ = X + u Δt of eq. 1.22
+(:class:`FeedingController`) while running; before the start X = path.start; holding
+keeps the last X with zero twist and the reason on /diagnostics; done when ‖B − X‖ ≤ b,
+then the status carries the feeding metrics (and ``escape_activations`` always).
 """
 from __future__ import annotations
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
-from visualization_msgs.msg import MarkerArray
 
-from assist_common import qos
-from assist_common.ros_msgs import InputError, check_pose, check_twist, pose_stamped, to_seconds, twist_stamped
-from assist_common.ros_params import declare_scenario
+from assist_common import qos, topics
+from assist_common.node_main import spin_node
+from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, to_seconds, xyz
+from assist_common.task_status import TaskState
 
 from . import feeding_metrics, vec3
-from .feeding_controller import FeedingConfig, FeedingController, Sphere
-from .input_gate import InputGate, InputRejected
-from .node_support import StatusPublisher, TaskClock, float_range, path_markers, run, tick_preamble
+from .feeding_controller import FeedingConfig, FeedingController, Obstacle
+from .planner_inputs import FEEDING_PARTS, HANDS, feeding_streams, twist_stream
+from .planner_node import PlannerNode
+from .planner_run import Tick
 
-HANDS = ('right_hand', 'left_hand')
 
+class FeedingPlanner(PlannerNode):
+    marker_ns = 'feeding_plan'
 
-class FeedingPlanner(Node):
     def __init__(self) -> None:
-        super().__init__('feeding_planner')
-        self.scen = declare_scenario(self, 'feeding')
-        p = self.p = self.scen.params
-        self.max_step = self.declare_parameter(
-            'max_step_s', 0.1, float_range(1e-4, 1.0, 'largest Euler step one tick may take, s')).value
-        self.ctrl = FeedingController(FeedingConfig.from_params(p))
-        self.gate = InputGate(('head',) + HANDS, p.planner.input_timeout_s)
-        self.twists: dict[str, tuple] = {}
-        self.clock_ = TaskClock(self)
-        self.status = StatusPublisher(self, 'assist_planner/feeding')
+        super().__init__('feeding_planner', 'feeding', 'assist_planner/feeding', feeding_streams)
+        p = self.p
         self.x = vec3.as_vec(p.path.start)
-        self.u = vec3.ZERO
-        self.state, self.reason = 'waiting', ''
-        self.last_tick: float | None = None
-        self.log_t, self.log_x, self.log_u, self.log_rh, self.log_lh, self.log_head = [], [], [], [], [], []
-        self.metrics: dict | None = None
-        self.ticks = 0
-        for part in ('head',) + HANDS:
+        self.ctrl = FeedingController(FeedingConfig.from_params(p))
+        self.radii = {part: getattr(p.human, part).radius for part in FEEDING_PARTS}
+        self.inputs = FEEDING_PARTS + tuple(twist_stream(h) for h in HANDS)
+        for part in FEEDING_PARTS:
             if part == 'right_hand' and p.planner.use_tracker:
-                self.create_subscription(Odometry, '/assist/hand_estimate', self._odom, qos.STREAM)
+                self.create_subscription(Odometry, topics.HAND_ESTIMATE, self._odom, qos.STREAM)
                 continue
-            self.create_subscription(PoseStamped, f'/human/measured/{part}/pose', self._pose_cb(part), qos.STREAM)
-            if part != 'head':
-                self.create_subscription(TwistStamped, f'/human/measured/{part}/twist', self._twist_cb(part),
+            self.create_subscription(PoseStamped, topics.measured(part, 'pose'), self._pose_cb(part), qos.STREAM)
+            if part in HANDS:
+                self.create_subscription(TwistStamped, topics.measured(part, 'twist'), self._twist_cb(part),
                                          qos.STREAM)
-        self.pub_target = self.create_publisher(PoseStamped, '/assist/ee_target', qos.COMMAND)
-        self.pub_twist = self.create_publisher(TwistStamped, '/assist/ee_twist', qos.COMMAND)
-        self.pub_markers = self.create_publisher(MarkerArray, '/assist/markers', qos.STREAM)
-        self.create_timer(1.0 / p.planner.rate_hz, self.tick)
+        self.start_loop()
         self.get_logger().info(f'feeding/{self.scen.name}: {p.planner.rate_hz} Hz, '
                                f'{"tracker" if p.planner.use_tracker else "measured"} right hand')
 
     # --- inputs -------------------------------------------------------------------
-    def _accept(self, name: str, stamp: float, value) -> None:
-        try:
-            self.gate.accept(name, stamp, value, self.clock_.now(), value)
-        except InputRejected as exc:
-            self.get_logger().warning(str(exc), throttle_duration_sec=2.0)
-
     def _pose_cb(self, part: str):
         def cb(msg: PoseStamped) -> None:
             try:
                 pos, _ = check_pose(msg)
             except InputError as exc:
-                self.gate.reject(f'{part}: {exc}')
-                self.get_logger().warning(f'{part}: {exc}', throttle_duration_sec=2.0)
+                self.refuse(part, str(exc))
                 return
-            self._accept(part, to_seconds(msg.header.stamp), vec3.as_vec(pos))
+            self.accept(part, to_seconds(msg.header.stamp), vec3.as_vec(pos))
         return cb
 
     def _twist_cb(self, part: str):
+        name = twist_stream(part)
+
         def cb(msg: TwistStamped) -> None:
             try:
                 v, _ = check_twist(msg)
-            except InputError:
+            except InputError as exc:
+                self.refuse(name, str(exc))
                 return
-            self.twists[part] = vec3.as_vec(v)
+            self.accept(name, to_seconds(msg.header.stamp), vec3.as_vec(v))
         return cb
 
     def _odom(self, msg: Odometry) -> None:
-        pos = vec3.as_vec((msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z))
-        vel = vec3.as_vec((msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z))
-        if msg.header.frame_id != 'world':
-            self.gate.reject(f"hand_estimate: frame_id is '{msg.header.frame_id}', expected 'world'")
+        if msg.header.frame_id != WORLD:
+            self.refuse('right_hand', f"hand_estimate frame_id is '{msg.header.frame_id}', expected '{WORLD}'")
             return
-        if not (vec3.finite(pos) and vec3.finite(vel)):
-            self.gate.reject('hand_estimate: not finite')
-            return
-        self._accept('right_hand', to_seconds(msg.header.stamp), pos)
-        self.twists['right_hand'] = vel
+        stamp = to_seconds(msg.header.stamp)
+        if self.accept('right_hand', stamp, vec3.as_vec(xyz(msg.pose.pose.position))):
+            self.accept(twist_stream('right_hand'), stamp, vec3.as_vec(xyz(msg.twist.twist.linear)))
 
-    # --- tick ---------------------------------------------------------------------
-    def tick(self) -> None:
-        pre = tick_preamble(self)
-        if pre is None:
-            return
-        now, t, dt = pre
-        r = self.p.human
-        hands = [Sphere(self.gate.values[h], getattr(r, h).radius, self.twists.get(h)) for h in HANDS]
-        head = Sphere(self.gate.values['head'], r.head.radius)
-        self._log(t, vec3.ZERO if not self.log_t else self.u, hands, head)
+    # --- tick (loop thread) -------------------------------------------------------
+    def read_inputs(self, now: float):
+        g = self.guard
+        return ({part: g.value(part) for part in FEEDING_PARTS},
+                {h: g.fresh_value(twist_stream(h), now) for h in HANDS})
+
+    def advance(self, tick: Tick, inputs):
+        pos, vel = inputs
+        hands = [Obstacle(pos[h], self.radii[h], vel[h]) for h in HANDS]
+        head = Obstacle(pos['head'], self.radii['head'])
+        self.run.record(tick.t, x=self.x, u=self.u, right_hand=pos['right_hand'], left_hand=pos['left_hand'],
+                        head=pos['head'])
         if self.ctrl.reached(self.x):
-            self._finish(now, t, 'done', 'goal B reached')
-            return
-        self.x, self.u, _ = self.ctrl.step(self.x, hands, head, dt) if dt > 0 else (self.x, vec3.ZERO, None)
-        self.state, self.reason = 'running', ''
-        self._publish(now, self.u, 'running', t, '')
+            self.run.finish(TaskState.DONE, 'goal B reached')
+            return self.x, vec3.ZERO
+        if tick.dt <= 0.0:           # the clock did not advance (use_sim_time): no step, same u
+            return self.x, self.u
+        x, u, _ = self.ctrl.step(self.x, hands, head, tick.dt)
+        return x, u
 
-    def _log(self, t, u, hands, head) -> None:
-        self.log_t.append(t)
-        self.log_x.append(self.x)
-        self.log_u.append(u)
-        self.log_rh.append(hands[0].center)
-        self.log_lh.append(hands[1].center)
-        self.log_head.append(head.center)
+    def metrics_of(self, logs) -> dict:
+        return feeding_metrics.compute(logs['t'], logs['x'], logs['right_hand'], logs['left_hand'], self.p,
+                                       head_xyz=logs['head'], escape_activations=self.ctrl.escape.activations,
+                                       velocity=logs['u'])
 
-    def _finish(self, now: float, t: float, state: str, reason: str) -> None:
-        self.state, self.reason = state, reason
-        if self.log_t:
-            self.metrics = feeding_metrics.compute(self.log_t, self.log_x, self.log_rh, self.log_lh, self.p,
-                                                   head_xyz=self.log_head,
-                                                   escape_activations=self.ctrl.escape.activations,
-                                                   velocity=self.log_u)
-        self.get_logger().info(f'{state}: {reason}; metrics {self.metrics}')
-        self._publish(now, vec3.ZERO, state, t, reason)
-
-    def _publish(self, now: float, u, state: str, t, message: str) -> None:
-        self.pub_target.publish(pose_stamped(now, self.x))
-        self.pub_twist.publish(twist_stamped(now, u))
-        if self.ticks % max(1, int(self.p.planner.rate_hz / 10)) == 0 or state in ('done', 'failed'):
-            extra = {'rejected_inputs': self.gate.rejected, 'escape_activations': self.ctrl.escape.activations}
-            if self.metrics is not None and state in ('done', 'failed'):
-                extra.update(self.metrics)
-            self.status.publish(now, state, t, message, extra)
-            self.pub_markers.publish(path_markers(now, 'feeding_plan', self.log_x[::5] + [self.x], self.x))
+    def status_values(self) -> dict:
+        return {'escape_activations': self.ctrl.escape.activations}
 
 
 def main(args=None) -> int:
-    return run(FeedingPlanner)
+    return spin_node(FeedingPlanner, args)
 
 
 if __name__ == '__main__':

@@ -14,7 +14,7 @@ from assist_common.results import SimResult
 from human_sim.scene import HumanSim
 
 from . import feeding_metrics, vec3
-from .feeding_controller import FeedingConfig, FeedingController, Sphere
+from .feeding_controller import FeedingConfig, FeedingController, Obstacle
 
 
 def simulate(params) -> SimResult:
@@ -28,9 +28,9 @@ def simulate(params) -> SimResult:
     for k in range(n_max):
         t = k * dt
         snap = human.truth(t)
-        hands = [Sphere(vec3.as_vec(snap.position(n)), snap.radii[n], vec3.as_vec(snap.twists[n]))
+        hands = [Obstacle(vec3.as_vec(snap.position(n)), snap.radii[n], vec3.as_vec(snap.twists[n]))
                  for n in ('right_hand', 'left_hand')]
-        head = Sphere(vec3.as_vec(snap.position('head')), snap.radii['head'])
+        head = Obstacle(vec3.as_vec(snap.position('head')), snap.radii['head'])
         ts.append(t)
         xs.append(x)
         rh.append(hands[0].center)

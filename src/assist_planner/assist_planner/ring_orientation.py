@@ -28,12 +28,12 @@ def ring_rotation(v: Vec, previous: Rotation | None = None) -> Rotation:
     v = vec3.unit(vec3.as_vec(v))
     if v == vec3.ZERO:
         raise ValueError('ring_rotation: tangent has zero length')
-    axis = (0.0, -v[2], v[1])        # x̂ × v
+    axis = (0.0, -v[2], v[1])        # x̂ × v: r of eq. 1.35 (sign fixed, see module doc)
     s = vec3.norm(axis)
     c = v[0]
     if s > _PARALLEL:
-        theta = math.atan2(s, c)
-        return Rotation.from_rotvec(np.array(axis) * (theta / s))
+        theta = math.atan2(s, c)                                       # eq. 1.36 (= acos(v·x̂))
+        return Rotation.from_rotvec(np.array(axis) * (theta / s))      # eq. 1.37 (Rodrigues, scipy)
     if c > 0.0:
         return Rotation.identity()
     perp = (0.0, 0.0, 1.0)

@@ -5,11 +5,11 @@ from hypothesis import given, settings, strategies as st
 
 from assist_common.params.registry import load_scenario
 from assist_planner import vec3
-from assist_planner.feeding_controller import FeedingConfig, FeedingController, Sphere
+from assist_planner.feeding_controller import FeedingConfig, FeedingController, Obstacle
 
 P = load_scenario('feeding', 'no_obstacles').params
-HEAD = Sphere((0.0, 0.0, 0.6), 0.1)
-FAR = [Sphere((0.35, 0.0, 0.2), 0.075), Sphere((-0.35, 0.0, 0.2), 0.075)]
+HEAD = Obstacle((0.0, 0.0, 0.6), 0.1)
+FAR = [Obstacle((0.35, 0.0, 0.2), 0.075), Obstacle((-0.35, 0.0, 0.2), 0.075)]
 
 
 def test_free_motion_is_gamma_along_v():
@@ -25,7 +25,7 @@ def test_free_motion_is_gamma_along_v():
 def test_hand_repels_along_w():
     ctrl = FeedingController(FeedingConfig.from_params(P))
     x = (0.0, 0.5, 0.4)
-    hand = Sphere((0.0, 0.5, 0.4 - 0.075 - 0.01), 0.075)     # 1 cm below X
+    hand = Obstacle((0.0, 0.5, 0.4 - 0.075 - 0.01), 0.075)   # 1 cm below X
     u0, _ = ctrl.fields(x, [FAR[1]], HEAD)
     u1, info = ctrl.fields(x, [hand, FAR[1]], HEAD)
     du = vec3.sub(u1, u0)
@@ -43,7 +43,7 @@ def test_head_field_wins_at_the_surface():
 def test_step_never_jumps_into_head():
     ctrl = FeedingController(FeedingConfig.from_params(P))
     x = (0.0, 0.13, 0.6)
-    hand = Sphere((0.0, 0.13 + 0.076, 0.6), 0.075)             # pushes X towards the head
+    hand = Obstacle((0.0, 0.13 + 0.076, 0.6), 0.075)           # pushes X towards the head
     for _ in range(50):
         x, u, info = ctrl.step(x, [hand, hand], HEAD, 1.0)      # absurdly large dt
         assert vec3.norm(vec3.sub(x, HEAD.center)) > HEAD.radius
@@ -55,7 +55,7 @@ def test_step_never_jumps_into_head():
        st.sampled_from([0.1, 0.02]))
 def test_random_static_hands_never_into_head_and_speed_bounded(rx, ry, rz, lx, ly, lz, dt):
     ctrl = FeedingController(FeedingConfig.from_params(P))
-    hands = [Sphere((rx, ry, rz), 0.075), Sphere((lx, ly, lz), 0.075)]
+    hands = [Obstacle((rx, ry, rz), 0.075), Obstacle((lx, ly, lz), 0.075)]
     bound = ctrl.cfg.speed_bound(2)
     x = (0.0, 0.7, 0.3)
     for _ in range(int(20 / dt)):

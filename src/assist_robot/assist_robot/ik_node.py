@@ -2,45 +2,72 @@
 
   sub /assist/ee_target   geometry_msgs/PoseStamped (world): the pose ``tcp`` should reach
   sub /assist/ee_twist    geometry_msgs/TwistStamped (world): feed-forward (optional)
-  sub /joint_states       sensor_msgs/JointState (UR joint names)
-  sub /human/measured/... the person parts of the task (whole-arm clearance)
-  pub /forward_position_controller/commands  std_msgs/Float64MultiArray, 6, UR order, control rate
+  sub /joint_states       sensor_msgs/JointState (UR joint names), qos.STREAM
+  sub /human/measured/... the person parts of the task (whole-arm clearance), qos.STREAM
+  pub /forward_position_controller/commands  std_msgs/Float64MultiArray, 6, UR order,
+                          control rate, qos.COMMAND
   pub /robot_description  std_msgs/String (URDF), latched, once
   pub /robot/clearance    std_msgs/Float64: whole-arm clearance to the person, m
   pub /robot/markers      visualization_msgs/MarkerArray, 10 Hz
-  pub /diagnostics        DiagnosticStatus 'ik_node': state, reason, clearance, errors, 5 Hz
+  pub /diagnostics        TaskStatus 'ik_node' (waiting / running / holding, reason, clearance,
+                          errors), 'ik_node/loop' (loop timing, input ages) and, with
+                          person_monitoring off, 'ik_node/person_monitoring' (WARN), 5 Hz
 
-Holds (keeps commanding the last command, never jumps) with no fresh target,
-an unreachable or bad target (NaN, non-unit quaternion, wrong frame, stale or
-out-of-order stamp, out of the workspace), stale person data, or a clearance
-below robot.min_clearance_m. The loop is :class:`assist_robot.tracking.IKTracker`.
+The loop is :class:`assist_robot.tracking.IKTracker` (holds, guards, output limits: see
+there), ticked by a :class:`~assist_common.control_loop.ControlLoop` thread at
+``robot.control_rate_hz``; subscriptions hand their samples to the tracker under a lock.
+While holding it keeps commanding the last command (never jumps). What the person is comes
+only from ``/human/measured/...`` (sizes from the task's person model,
+:func:`assist_robot.task_geometry.person_parts`).
+
+Parameters (besides ``scenario`` and its keys): ``target_timeout_s``, ``person_timeout_s``,
+``joint_states_timeout_s``, ``gain``, ``max_twist_linear_mps``, ``max_twist_angular_radps``,
+and ``person_monitoring``: ``required`` (default: hold without fresh data of every person
+part the task lists) or ``off`` (bench test with nobody in the cell: no person streams, no
+whole-arm clearance check; said at WARN at start and in every /diagnostics message).
 """
 from __future__ import annotations
 
 import math
-import time
+import threading
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Path
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
+from assist_common import qos, topics
+from assist_common.control_loop import ControlLoop
+from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
-from assist_common import qos
-from assist_common.ros_msgs import InputError, StampGuard, check_pose, check_twist, to_seconds
+from assist_common.param_ranges import ParameterRefused, declare
+from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, to_seconds
 from assist_common.ros_params import declare_task_and_scenario
-from assist_robot import task_geometry
+from assist_common.task_clock import TaskClock
+from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+from assist_common.ur_joints import JOINT_NAMES
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel
 from assist_robot.robot_markers import arm_markers
-from assist_robot.tracking import IKTracker, TargetError, TrackerConfig
-from assist_robot.urdf import JOINT_NAMES
+from assist_robot.task_geometry import person_parts
+from assist_robot.tracking import JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, TrackerConfig
+
+MONITORING_OFF = ('person monitoring OFF: no person data used, whole-arm clearance NOT checked '
+                  '(bench test only, nobody may be in the cell)')
+
+
+def _yaml_off_is_off(node, name: str) -> None:
+    """YAML 1.1 reads a bare ``off`` as false: ``-p person_monitoring:=off`` (or ``off`` in a
+    params file) arrives as the bool False and means 'off'. Any other bool stays refused."""
+    from rclpy.parameter import Parameter
+    overrides = getattr(node, '_parameter_overrides', {})
+    given = overrides.get(name)
+    if given is not None and given.value is False:
+        overrides[name] = Parameter(name, value='off')
 
 
 class IKNode(Node):
@@ -48,164 +75,216 @@ class IKNode(Node):
         super().__init__('ik_node')
         self.scenario = declare_task_and_scenario(self)
         p, task = self.scenario.params, self.scenario.task
-        rng = lambda lo, hi: ParameterDescriptor(  # noqa: E731
-            floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
-        target_timeout = self.declare_parameter('target_timeout_s', 0.5, rng(0.01, 10.0)).value
-        person_timeout = self.declare_parameter('person_timeout_s', 2.0, rng(0.01, 60.0)).value
-        gain = self.declare_parameter('gain', 20.0, rng(0.1, 200.0)).value
+        target_timeout = declare(self, 'target_timeout_s', 0.5, 0.01, 10.0,
+                                 'hold when the newest valid target is older [s]')
+        person_timeout = declare(self, 'person_timeout_s', 0.4, 0.01, 10.0,
+                                 'hold when a person part was not measured for longer [s]')
+        joints_timeout = declare(self, 'joint_states_timeout_s', 0.2, 0.005, 5.0,
+                                 'hold when the newest valid /joint_states is older [s]')
+        gain = declare(self, 'gain', 20.0, 0.1, 200.0, 'IK feedback gain K [1/s]')
+        max_lin = declare(self, 'max_twist_linear_mps', 1.0, 0.0, 5.0,
+                          'feed-forward twists faster than this are refused (hold) [m/s]')
+        max_ang = declare(self, 'max_twist_angular_radps', 1.0, 0.0, 10.0,
+                          'feed-forward twists turning faster are refused (hold) [rad/s]')
+        _yaml_off_is_off(self, 'person_monitoring')
+        self.monitoring = declare(self, 'person_monitoring', 'required', description=(
+            'required: hold without fresh data of every person part of the task; off: bench '
+            'test with nobody in the cell, no whole-arm clearance check'))
+        if self.monitoring not in PERSON_MONITORING:
+            raise ParameterRefused(f'[{self.get_name()}] parameter person_monitoring: '
+                                   f'{self.monitoring!r} refused; expected one of {", ".join(PERSON_MONITORING)}')
         self.robot = RobotModel.for_task(task, p)
         r = p.robot
+        parts = person_parts(task, p) if self.monitoring == 'required' else ()
         self.tracker = IKTracker(
             self.robot, IKSettings(gain=gain, position_only=r.ik_mode == 'position'),
             TrackerConfig(target_timeout_s=target_timeout, person_timeout_s=person_timeout,
-                          min_clearance_m=r.min_clearance_m, tool_radius_m=r.tool_radius_m),
-            task_geometry.person_at_start(task, p),
-            tuple(name for name, _ in task_geometry.PERSON_STREAMS[task]))
-        self.person_radius = {n: float(self.tracker.person.radius[i])
-                              for i, n in enumerate(self.tracker.person.names)}
-        self.arm_radius = getattr(getattr(p, 'arm', None), 'radius', 0.05)
-        self.target_guard = StampGuard(target_timeout)
-        self.twist_guard = StampGuard(target_timeout)
-        self.q_meas: np.ndarray | None = None
-        self.missing_names = ''
-        self.bad_inputs = 0
-        self.last_input_error = ''
+                          joint_states_timeout_s=joints_timeout, min_clearance_m=r.min_clearance_m,
+                          tool_radius_m=r.tool_radius_m, period_s=1.0 / r.control_rate_hz,
+                          max_twist_linear=max_lin, max_twist_angular=max_ang,
+                          person_monitoring=self.monitoring),
+            parts)
+        self.lock = threading.Lock()
         self.result = None
         self.min_clearance = math.inf
         self.holds = 0
+        self._joint_index: tuple[list[str], list[int]] | None = None
 
-        self.cmd_pub = self.create_publisher(Float64MultiArray, '/forward_position_controller/commands',
-                                             qos.COMMAND)
-        desc = self.create_publisher(String, '/robot_description', qos.LATCHED)
+        self.clock = TaskClock(self, service=False)
+        self.cmd_pub = self.create_publisher(Float64MultiArray, topics.JOINT_COMMANDS, qos.COMMAND)
+        self.cmd_msg = Float64MultiArray()
+        desc = self.create_publisher(String, topics.ROBOT_DESCRIPTION, qos.LATCHED)
         desc.publish(String(data=self.robot.urdf))
-        self.clear_pub = self.create_publisher(Float64, '/robot/clearance', qos.STREAM)
-        self.marker_pub = self.create_publisher(MarkerArray, '/robot/markers', qos.STREAM)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', qos.STREAM)
-        self.create_subscription(PoseStamped, '/assist/ee_target', self.on_target, qos.STREAM)
-        self.create_subscription(TwistStamped, '/assist/ee_twist', self.on_twist, qos.STREAM)
-        self.create_subscription(JointState, '/joint_states', self.on_joints, qos.STREAM)
-        for part, kind in task_geometry.PERSON_STREAMS[task]:
-            if kind == 'pose':
-                self.create_subscription(PoseStamped, f'/human/measured/{part}/pose',
-                                         self._on_person_pose(part), qos.STREAM)
+        self.clear_pub = self.create_publisher(Float64, topics.ROBOT_CLEARANCE, qos.STREAM)
+        self.clear_msg = Float64()
+        self.marker_pub = self.create_publisher(MarkerArray, topics.ROBOT_MARKERS, qos.STREAM)
+        self.status = StatusPublisher(self, self.robot.name)
+        self.create_subscription(PoseStamped, topics.EE_TARGET, self.on_target, qos.STREAM)
+        self.create_subscription(TwistStamped, topics.EE_TWIST, self.on_twist, qos.STREAM)
+        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joints, qos.STREAM)
+        for part in parts:
+            if part.kind == 'pose':
+                self.create_subscription(PoseStamped, topics.measured(part.name, 'pose'),
+                                         self._on_person_pose(part.name, part.length > 0), qos.STREAM)
             else:
-                self.create_subscription(Path, f'/human/measured/{part}/path',
-                                         self._on_person_path(part), qos.STREAM)
-        self.last_tick = time.monotonic()
-        self.create_timer(1.0 / r.control_rate_hz, self.tick)
+                self.create_subscription(Path, topics.measured(part.name, 'path'),
+                                         self._on_person_path(part.name), qos.STREAM)
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
         self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
-                               f'{r.ik_mode} IK at {r.control_rate_hz:g} Hz')
+                               f'{r.ik_mode} IK at {r.control_rate_hz:g} Hz, person: '
+                               f'{", ".join(q.name for q in parts) or "nobody"}')
+        if self.monitoring == 'off':
+            self.get_logger().warn(MONITORING_OFF)
+        self.loop = ControlLoop(r.control_rate_hz, self.tick, 'ik_node',
+                                on_error=self._loop_failed, autostart=False)
+        self.loop.start()   # after self.loop is set: the tick reads self.loop.stats
+
+    def stop(self) -> None:
+        self.loop.stop()
+
+    def _loop_failed(self, exc: BaseException) -> None:
+        self.get_logger().error(f'control loop stopped: {exc!r}; no more commands are sent')
 
     def now_s(self) -> float:
-        return to_seconds(self.get_clock().now().to_msg())
+        return self.get_clock().now().nanoseconds * 1e-9
 
-    def _bad(self, what: str, exc: Exception) -> None:
-        self.bad_inputs += 1
-        self.last_input_error = f'{what}: {exc}'
-        self.get_logger().warn(f'{what} rejected ({self.bad_inputs}): {exc}', throttle_duration_sec=1.0)
+    def _refused(self, what: str) -> None:
+        self.get_logger().warn(f'{what} refused ({self.tracker.rejected}): {self.tracker.last_reject}',
+                               throttle_duration_sec=1.0)
 
-    # -- inputs ------------------------------------------------------------
+    def _refuse(self, name: str, reason: str) -> None:
+        with self.lock:
+            self.tracker.refuse(name, reason)
+        self._refused(name)
+
+    # -- inputs (executor thread) ----------------------------------------------------
     def on_target(self, msg: PoseStamped) -> None:
         try:
             pos, quat = check_pose(msg)
-            stamp = to_seconds(msg.header.stamp)
-            self.target_guard.check(stamp, self.now_s())
-            rot = Rotation.from_quat(quat).as_matrix()
-            self.tracker.set_target(pos, rot, stamp)
-        except (InputError, TargetError) as exc:
-            self._bad('target', exc)
+        except InputError as exc:
+            return self._refuse(TARGET, str(exc))
+        rot = Rotation.from_quat(quat).as_matrix()
+        with self.lock:
+            ok = self.tracker.set_target(pos, rot, to_seconds(msg.header.stamp), self.now_s())
+        if not ok:
+            self._refused(TARGET)
 
     def on_twist(self, msg: TwistStamped) -> None:
         try:
             v, w = check_twist(msg)
-            stamp = to_seconds(msg.header.stamp)
-            self.twist_guard.check(stamp, self.now_s())
-            self.tracker.set_twist(v, w, stamp)
         except InputError as exc:
-            self._bad('twist', exc)
+            return self._refuse(TWIST, str(exc))
+        with self.lock:
+            ok = self.tracker.set_twist(v, w, to_seconds(msg.header.stamp), self.now_s())
+        if not ok:
+            self._refused(TWIST)
 
     def on_joints(self, msg: JointState) -> None:
         names = list(msg.name)
-        missing = [n for n in JOINT_NAMES if n not in names]
-        if missing or len(msg.position) != len(names):
-            self.missing_names = ', '.join(missing) or 'positions/names length mismatch'
-            self.get_logger().warn(f'/joint_states lacks {self.missing_names}; waiting',
-                                   throttle_duration_sec=2.0)
-            return
-        q = np.array([msg.position[names.index(n)] for n in JOINT_NAMES], float)
-        if not np.all(np.isfinite(q)):
-            self._bad('/joint_states', InputError('positions not finite'))
-            return
-        self.missing_names = ''
-        self.q_meas = q
+        if self._joint_index is None or self._joint_index[0] != names:
+            if len(msg.position) != len(names):
+                return self._refuse(JOINTS, f'{len(msg.position)} positions for {len(names)} names')
+            missing = [n for n in JOINT_NAMES if n not in names]
+            if missing:
+                return self._refuse(JOINTS, f'lacks {", ".join(missing)}')
+            self._joint_index = (names, [names.index(n) for n in JOINT_NAMES])
+        elif len(msg.position) != len(names):
+            return self._refuse(JOINTS, f'{len(msg.position)} positions for {len(names)} names')
+        pos = msg.position
+        q = np.array([pos[i] for i in self._joint_index[1]], float)
+        with self.lock:
+            ok = self.tracker.set_joints(q, to_seconds(msg.header.stamp), self.now_s())
+        if not ok:
+            self._refused(JOINTS)
 
-    def _on_person_pose(self, part: str):
+    def _on_person_pose(self, part: str, oriented: bool):
         def cb(msg: PoseStamped) -> None:
             try:
-                pos, _ = check_pose(msg, check_orientation=False)
+                pos, quat = check_pose(msg, check_orientation=oriented)
             except InputError as exc:
-                self._bad(part, exc)
-                return
-            self.tracker.person.set(part, pos)
-            self.tracker.person_seen(part, to_seconds(msg.header.stamp))
+                return self._refuse(part, str(exc))
+            rot = Rotation.from_quat(quat).as_matrix() if oriented else None
+            with self.lock:
+                ok = self.tracker.set_person(part, pos, to_seconds(msg.header.stamp), self.now_s(), rot)
+            if not ok:
+                self._refused(part)
         return cb
 
     def _on_person_path(self, part: str):
         def cb(msg: Path) -> None:
-            pts = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z] for q in msg.poses])
-            if msg.header.frame_id != 'world' or len(pts) < 2 or not np.all(np.isfinite(pts)):
-                self._bad(part, InputError(f'bad path ({len(pts)} points, frame {msg.header.frame_id!r})'))
-                return
-            self.tracker.person.set_polyline(part, pts, self.arm_radius, tool=False)
-            self.tracker.person_seen(part, to_seconds(msg.header.stamp))
+            if msg.header.frame_id != WORLD:
+                return self._refuse(part, f"frame_id is '{msg.header.frame_id}', expected '{WORLD}'")
+            pts = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z] for q in msg.poses],
+                           float).reshape(-1, 3)
+            with self.lock:
+                ok = self.tracker.set_person(part, pts, to_seconds(msg.header.stamp), self.now_s())
+            if not ok:
+                self._refused(part)
         return cb
 
-    # -- loop --------------------------------------------------------------
-    def tick(self) -> None:
-        mono = time.monotonic()
-        dt = min(max(mono - self.last_tick, 1e-4), 0.02)
-        self.last_tick = mono
-        res = self.tracker.tick(self.q_meas, self.now_s(), dt)
-        if self.q_meas is None and self.missing_names:
-            res.reason = f'/joint_states lacks {self.missing_names}'
+    # -- control loop (ControlLoop thread) --------------------------------------------
+    def tick(self, dt: float) -> None:
+        now = self.now_s()
+        with self.lock:
+            res = self.tracker.tick(now, dt)
+            ages = self.tracker.input_ages(now)
+        for name, age in ages.items():
+            self.loop.stats.input_age(name, age)
         self.result = res
         if res.q_cmd is None:
             return
         if res.state == 'holding':
             self.holds += 1
-        self.cmd_pub.publish(Float64MultiArray(data=[float(x) for x in res.q_cmd]))
+        self.cmd_msg.data = res.q_cmd.tolist()
+        self.cmd_pub.publish(self.cmd_msg)
         if res.clearance is not None and math.isfinite(res.clearance.distance):
             self.min_clearance = min(self.min_clearance, res.clearance.distance)
-            self.clear_pub.publish(Float64(data=res.clearance.distance))
+            self.clear_msg.data = res.clearance.distance
+            self.clear_pub.publish(self.clear_msg)
 
+    # -- executor timers -----------------------------------------------------------------
     def publish_markers(self) -> None:
-        q = self.tracker.q_cmd if self.tracker.q_cmd is not None else self.q_meas
-        if q is None:
-            return
-        self.marker_pub.publish(arm_markers(self.robot.capsule_points(q), self.robot.link_radius,
-                                            self.tracker.cfg.tool_radius_m, self.now_s(),
-                                            self.result is not None and self.result.state == 'holding'))
+        res = self.result
+        with self.lock:
+            q = self.tracker.q_cmd if self.tracker.q_cmd is not None else self.tracker.guard.value(JOINTS)
+            if q is None:
+                return
+            pts = self.robot.capsule_points(q)
+        self.marker_pub.publish(arm_markers(pts, self.robot.link_radius, self.tracker.cfg.tool_radius_m,
+                                            self.now_s(), res is not None and res.state == 'holding'))
 
     def publish_diagnostics(self) -> None:
         res = self.result
-        state = res.state if res else 'waiting'
-        reason = (res.reason if res else 'starting') or self.last_input_error
-        st = DiagnosticStatus(name='ik_node', hardware_id=self.robot.name, message=reason,
-                              level=DiagnosticStatus.WARN if state == 'holding' else DiagnosticStatus.OK)
-        c = res.clearance.distance if res and res.clearance else math.inf
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in (
-            ('state', state), ('clearance_m', f'{c:.4f}'), ('min_clearance_m', f'{self.min_clearance:.4f}'),
-            ('pos_error_m', f'{res.pos_error:.5f}' if res else 'nan'),
-            ('rot_error_rad', f'{res.rot_error:.5f}' if res else 'nan'),
-            ('manipulability', f'{res.manipulability:.5f}' if res else 'nan'),
-            ('damping', f'{res.damping:.4f}' if res else '0'),
-            ('rejected_inputs', str(self.bad_inputs)), ('holding_ticks', str(self.holds)),
-            ('missing_joints', self.missing_names))]
-        arr = DiagnosticArray(status=[st])
-        arr.header.stamp = self.get_clock().now().to_msg()
-        self.diag_pub.publish(arr)
+        if self.loop.error is not None:
+            state, reason = TaskState.FAILED, f'control loop stopped: {self.loop.error!r}'
+        elif res is None:
+            state, reason = TaskState.WAITING, 'starting'
+        else:
+            state, reason = TaskState(res.state), res.reason
+        c = res.clearance.distance if res is not None and res.clearance is not None else math.inf
+        with self.lock:
+            rejected, last = self.tracker.rejected, self.tracker.last_reject
+            limited = self.tracker.limiter.limited
+        values = {
+            'person_monitoring': self.monitoring,
+            'clearance_m': c, 'min_clearance_m': self.min_clearance,
+            'pos_error_m': res.pos_error if res else math.nan,
+            'rot_error_rad': res.rot_error if res else math.nan,
+            'manipulability': res.manipulability if res else math.nan,
+            'damping': res.damping if res else 0.0,
+            'holding_ticks': self.holds, 'step_limited_ticks': limited, 'last_rejected': last,
+        }
+        now = self.now_s()
+        stats = self.loop.stats
+        rate_ok = stats.rate_ok()
+        more = [plain_status(f'{self.get_name()}/loop', self.robot.name, OK if rate_ok else WARN,
+                             f'{stats.rate_hz():.0f} Hz (nominal {stats.nominal_hz:g})'
+                             + ('' if rate_ok else ': too slow'), stats.summary())]
+        if self.monitoring == 'off':
+            more.append(plain_status(f'{self.get_name()}/person_monitoring', self.robot.name, WARN,
+                                     MONITORING_OFF, {'person_monitoring': 'off'}))
+        self.status.publish(TaskStatus(state, reason, self.clock.t(now), rejected, values), more)
 
 
 def main(args=None) -> int:

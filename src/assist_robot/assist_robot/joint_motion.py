@@ -1,13 +1,35 @@
-"""Mock UR joint motion: each joint tracks its commanded position within speed and
-acceleration limits (what the driver's mock hardware plus a real arm roughly do).
+"""Joint commands and joint motion, without ROS: what may be commanded, and how the mock
+UR's joints follow a command.
 
-Per joint, with e = q_cmd - q [rad], |v| <= v_max [rad/s], |a| <= a_max [rad/s^2]:
+**Output guard** (ik_node, issue 12): :class:`CommandLimiter` is the last check before a
+command leaves for the robot. From the previous command q_prev [rad] (within limits)
+and the IK's next q [rad], with max_step_i = v_max_i · period (the arm's speed limit
+over one control tick):
+
+    Δq = q - q_prev;  s = min(1, min_i max_step_i / |Δq_i|)     (uniform: direction kept)
+    q_out = clip(q_prev + s Δq, lower, upper)
+
+so no joint steps farther than its speed allows in one tick and none leaves its limits
+(clipping onto an interval that holds q_prev only shortens the step). A non-finite or
+wrong-size q is refused (:class:`CommandError`): the caller holds.
+
+**Mock joints** (ur_mock): :class:`JointTracker` follows its commanded position within
+speed and acceleration limits (what the driver's mock hardware plus a real arm roughly
+do). Per joint, with e = q_cmd - q [rad], |v| <= v_max [rad/s], |a| <= a_max [rad/s^2]:
 
     v_des = sign(e) min(v_max, sqrt(2 a_max |e|), |e| / dt)   (brake in time, no overshoot)
     v    <- v + clip(v_des - v, -a_max dt, a_max dt)
     q    <- q + v dt
 
-Commands of the wrong length or with NaN/inf are refused (:class:`CommandError`).
+Commands are refused (:class:`CommandError`, the previous one stays) as a real
+controller would: wrong length, NaN/inf, outside the joint limits, and - with
+``period_s`` given - a step from the last accepted command q_a (received at t_a [s];
+before any: the current position) beyond the speed limit,
+
+    |q_i - q_a,i| > (1 + speed_tolerance) · v_max_i · clip(t - t_a, period_s, max_gap_s)
+
+(``speed_tolerance`` covers delivery jitter; after ``max_gap_s`` without commands the
+allowance stops growing: a far command is a jump whatever the pause before it).
 """
 from __future__ import annotations
 
@@ -22,7 +44,10 @@ class CommandError(ValueError):
 
 def check_command(values, n: int = 6) -> np.ndarray:
     """The command as an array, or :class:`CommandError` (wrong length, NaN, inf)."""
-    a = np.asarray(values, float).ravel()
+    try:
+        a = np.asarray(values, float).ravel()
+    except (TypeError, ValueError):
+        raise CommandError(f'command is not a list of numbers: {values!r}') from None
     if a.size != n:
         raise CommandError(f'command has {a.size} values, expected {n} (UR joint order)')
     if not np.all(np.isfinite(a)):
@@ -30,21 +55,87 @@ def check_command(values, n: int = 6) -> np.ndarray:
     return a
 
 
+def check_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
+    """:class:`CommandError` when a joint of ``q`` lies outside [lower, upper]."""
+    out = np.flatnonzero((q < lower) | (q > upper))
+    if out.size:
+        raise CommandError(f'command outside the joint limits (joints {out.tolist()}): '
+                           f'{np.round(q, 4).tolist()}')
+
+
+class CommandLimiter:
+    """Step and position limits of every command sent (see module doc).
+
+    ``limited`` counts the commands that had to be shortened."""
+
+    def __init__(self, lower, upper, v_max, period_s: float):
+        self.lower = np.asarray(lower, float)
+        self.upper = np.asarray(upper, float)
+        self.max_step = np.asarray(v_max, float) * float(period_s)
+        if not (np.all(self.max_step > 0) and np.all(np.isfinite(self.max_step))):
+            raise ValueError(f'speed limits x period must be > 0, got {self.max_step.tolist()}')
+        self.limited = 0
+
+    def __call__(self, q_prev, q_next) -> tuple[np.ndarray, bool]:
+        """(q_out, limited): the command to send after ``q_prev``; CommandError if ``q_next``
+        (or ``q_prev``) is not a finite joint vector, or ``q_prev`` is outside the limits."""
+        n = self.lower.size
+        q_prev = check_command(q_prev, n)
+        q_next = check_command(q_next, n)
+        check_limits(q_prev, self.lower, self.upper)
+        dq = q_next - q_prev
+        ratio = float(np.max(np.abs(dq) / self.max_step))
+        limited = ratio > 1.0
+        if limited:
+            dq = dq / ratio
+        q_out = np.clip(q_prev + dq, self.lower, self.upper)
+        limited = limited or bool(np.any(q_out != q_prev + dq))
+        if limited:
+            self.limited += 1
+        return q_out, limited
+
+
 class JointTracker:
-    def __init__(self, q0, v_max, a_max, lower=None, upper=None):
+    def __init__(self, q0, v_max, a_max, lower=None, upper=None, period_s: float | None = None,
+                 speed_tolerance: float = 0.5, max_gap_s: float = 0.2):
         self.q = np.asarray(q0, float).copy()
         self.v = np.zeros_like(self.q)
         self.v_max = np.asarray(v_max, float)
         self.a_max = np.asarray(a_max, float)
         self.lower = None if lower is None else np.asarray(lower, float)
         self.upper = None if upper is None else np.asarray(upper, float)
+        self.period_s = period_s
+        self.speed_tolerance = float(speed_tolerance)
+        self.max_gap_s = float(max_gap_s) if period_s is None else max(float(max_gap_s), period_s)
         self.target = self.q.copy()
+        self._accepted_at: float | None = None
 
-    def command(self, q_cmd) -> None:
+    def allowed_step(self, t: float | None) -> np.ndarray | None:
+        """Largest step per joint [rad] a command at time ``t`` [s] may make (None: unchecked)."""
+        if self.period_s is None:
+            return None
+        if t is None or not math.isfinite(t):
+            raise ValueError('JointTracker with period_s: command(q, t) needs the receive time t')
+        gap = self.period_s if self._accepted_at is None else t - self._accepted_at
+        gap = min(max(gap, self.period_s), self.max_gap_s)
+        return (1.0 + self.speed_tolerance) * self.v_max * gap
+
+    def command(self, q_cmd, t: float | None = None) -> None:
+        """Accept ``q_cmd`` as the new target, received at ``t`` [s, steady clock], or raise
+        :class:`CommandError` (the previous target stays)."""
         q_cmd = check_command(q_cmd, self.q.size)
         if self.lower is not None:
-            if np.any(q_cmd < self.lower) or np.any(q_cmd > self.upper):
-                raise CommandError(f'command outside the joint limits: {q_cmd.tolist()}')
+            check_limits(q_cmd, self.lower, self.upper)
+        allowed = self.allowed_step(t)
+        if allowed is not None:
+            ref = self.q if self._accepted_at is None else self.target
+            step = np.abs(q_cmd - ref)
+            too_far = np.flatnonzero(step > allowed)
+            if too_far.size:
+                i = int(too_far[np.argmax(step[too_far] / allowed[too_far])])
+                raise CommandError(f'command steps joint {i} by {step[i]:.4f} rad, beyond its speed '
+                                   f'limit (allowed {allowed[i]:.4f} rad)')
+            self._accepted_at = t
         self.target = q_cmd
 
     def step(self, dt: float) -> np.ndarray:

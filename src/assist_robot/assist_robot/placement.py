@@ -2,29 +2,33 @@
 
 For a scenario, the start configuration is the IK solution of the task's start
 pose seeded with ``robot.initial_joints`` (:func:`initial_configuration`); the
-targets of :func:`task_geometry.targets` are then solved in order, each seeded
-with the previous solution (as the arm would track them). Per target we keep
+given targets (the scenario's: :func:`assist_robot.scene_sim.targets`) are then solved
+in order, each seeded with the previous solution (as the arm would track them). Per
+target we keep
 
 - the residual position / rotation error of the IK [m, rad],
 - sigma_min of the Jacobian rows in use (position rows in ``position`` mode)
   [m/rad]: distance from a singularity (stretched elbow, wrist, shoulder),
 - the smallest distance to a joint position limit [rad],
 - the clearance of the links (tool excluded: keeping the tcp off the person is the
-  planner's job) to the person as configured at t = 0 [m].
+  planner's job) to the given person (the scenario's at t = 0:
+  :func:`assist_robot.scene_sim.reachability`) [m].
 
 ``reachable with margin`` means: every IK converged (< 0.1 mm, < 0.1 deg),
 sigma_min >= ``min_sigma`` and joint-limit margin >= ``min_limit_margin``.
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, asdict
+from typing import Sequence
 
 import numpy as np
 
 from . import task_geometry
-from .clearance import arm_clearance
-from .diff_ik import DiffIK, IKSettings
+from .clearance import Person, arm_clearance
+from .diff_ik import DiffIK, IKSettings, pose_error
 from .kinematics import RobotModel
 
 POS_TOL = 1e-4                 # m
@@ -67,15 +71,18 @@ class Reachability:
         return asdict(self)
 
 
-def check(task: str, params, robot: RobotModel | None = None) -> Reachability:
+def check(task: str, params, targets: Sequence[tuple[np.ndarray, np.ndarray]], person: Person,
+          robot: RobotModel | None = None) -> Reachability:
+    """Reachability of ``targets`` (tcp poses in order) from the task's start, with the
+    link clearance to ``person`` (not modified)."""
     robot = robot or RobotModel.for_task(task, params)
     ik = make_ik(robot, params)
     pos_only = ik.s.position_only
     q, ok0 = initial_configuration(task, params, robot)
-    tg = task_geometry.targets(task, params)
+    tg = list(targets)
     lower, upper = np.array(robot.limits.lower), np.array(robot.limits.upper)
     conv, e_p, e_r, sig, lim, clr, jstep = ok0, 0.0, 0.0, np.inf, np.inf, np.inf, 0.0
-    person = task_geometry.person_at_start(task, params)
+    person = copy.deepcopy(person)
     person.tool[:] = False   # the tcp's own distance is the planner's job; here: the links
     for k, (p, r) in enumerate(tg):
         q_prev = q
@@ -83,7 +90,6 @@ def check(task: str, params, robot: RobotModel | None = None) -> Reachability:
         jac = robot.jacobian(q)
         j = jac[:3] if pos_only else jac
         pp, rr = robot.tcp_pose(q)
-        from .diff_ik import pose_error
         ep, er = pose_error(p, r, pp, rr)
         e_p = max(e_p, float(np.linalg.norm(ep)))
         if not pos_only:

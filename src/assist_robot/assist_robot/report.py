@@ -9,7 +9,7 @@ import numpy as np
 
 from assist_common.params.registry import SCENARIOS, load_scenario
 
-from . import placement, task_geometry
+from . import placement, scene_sim
 from .diff_ik import DiffIK, pose_error
 from .kinematics import RobotModel
 
@@ -54,11 +54,11 @@ def _figure(task: str, params, out: Path) -> str | None:
     ax = fig.add_subplot(projection='3d')
     ax.plot(pts[:-1, 0], pts[:-1, 1], pts[:-1, 2], '-o', lw=4, color='tab:blue', label=robot.name)
     ax.plot(pts[-2:, 0], pts[-2:, 1], pts[-2:, 2], '-', lw=2, color='tab:green', label='tool')
-    person = task_geometry.person_at_start(task, params)
+    person = scene_sim.person_at_start(task, params)
     for i, name in enumerate(person.names):
         a, b = person.a[i], person.b[i]
         ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], '-o', lw=6, color='tab:red', alpha=0.6)
-    tg = np.array([p for p, _ in task_geometry.targets(task, params)])
+    tg = np.array([p for p, _ in scene_sim.targets(task, params)])
     ax.scatter(tg[:, 0], tg[:, 1], tg[:, 2], s=2, color='k', label='targets')
     ax.set_xlabel('x [m]'); ax.set_ylabel('y [m]'); ax.set_zlabel('z [m]')
     ax.set_title(f'{task}: start pose')
@@ -73,7 +73,7 @@ def write_section(out_dir: Path) -> str:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     lines = ['## Robot: UR arms, placement and IK (assist_robot)', '',
-             'Reachability per scenario (`assist_robot.placement.check`: every target solved in order '
+             'Reachability per scenario (`assist_robot.scene_sim.reachability`: every target solved in order '
              'from the start configuration; sigma_min = smallest singular value of the Jacobian rows in '
              'use; link clearance = arm links vs the person at t = 0, tool excluded).', '',
              '| task | scenario | arm | base [m] | targets | max IK error [mm] | min sigma | '
@@ -82,7 +82,7 @@ def write_section(out_dir: Path) -> str:
     for task, names in SCENARIOS.items():
         for i, name in enumerate(names):
             p = load_scenario(task, name).params
-            r = placement.check(task, p)
+            r = scene_sim.reachability(task, p)
             lines.append(f'| {task} | {name} | {r.model} | {p.robot.base_xyz} | {r.n_targets} | '
                          f'{r.max_pos_error_m * 1e3:.4f} | {r.min_sigma:.3f} | {r.min_limit_margin_rad:.2f} | '
                          f'{r.min_clearance_m:.3f} | {"yes" if r.ok() else "NO"} |')

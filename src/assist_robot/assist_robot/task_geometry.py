@@ -1,28 +1,33 @@
-"""What each task asks of the arm: its tcp targets, its start pose, and the person.
+"""What each task asks of the arm, from the task's parameters alone: the tcp pose it
+starts at, and which parts of the person the arm must keep clear of.
 
-Targets are (position [m], rotation matrix) of ``tcp`` in ``world``, oriented as
-the task nodes publish them on ``/assist/ee_target``:
+Nothing here knows where the person *is*: ik_node learns that only from the measured
+streams ``/human/measured/<part>/pose|path`` (:class:`PersonPart` turns one sample into
+a capsule). The scripted person and the targets it leads to (for the offline placement
+check and the report) are in :mod:`assist_robot.scene_sim`.
 
-- feeding: identity (spoon pose not specified; the IK is position-only);
-  samples along A -> B and on a 0.1 m tube around it (the escape loop leaves the
-  line; 0.1 m is our bound for that detour, the thesis gives none);
-- dressing: the ring frame, x along the arm tangent (the rotation from world x to
-  the tangent, :func:`rotation_x_to`), along the arm axis from X0 to D at task
-  times 0 .. time_limit (the shoulder swings);
-- transport: identity (gripper kept as it started), hand path + box.offset;
-- glass: identity (upright), glass.start + [x, 0, 0] for x in
-  [-0.05, x_final + 0.05] (the reference line plus a margin for overshoot).
+Start poses (position [m], rotation matrix) of ``tcp`` in ``world``, oriented as the
+task nodes publish targets on ``/assist/ee_target``:
+
+- feeding: ``path.start``, identity (spoon pose not specified);
+- dressing: ``arm.tip + ring.start_offset``, the ring frame with x along the arm's
+  tangent at the tip; at t = 0 the arm is at rest (xi(0) = 0) with the forearm along
+  +x (thesis §1.4.1, eq. 1.38), so the frame is the identity;
+- transport: ``hand.start + box.offset``, identity (gripper kept as it started);
+- glass: ``glass.start``, identity (upright).
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .clearance import Person
-
 Target = tuple[np.ndarray, np.ndarray]
+
+#: Direction of the dressing forearm from the tip A at t = 0 (world +x, thesis §1.4.1).
+FOREARM_AT_REST = np.array([1.0, 0.0, 0.0])
 
 
 def rotation_x_to(tangent) -> np.ndarray:
@@ -37,19 +42,14 @@ def rotation_x_to(tangent) -> np.ndarray:
     return Rotation.from_rotvec(axis / s * math.atan2(s, c)).as_matrix()
 
 
-def _dressing_arm(params):
-    from human_sim.dressing_arm import DressingArm
-    return DressingArm.from_params(params)
-
-
 def start_pose(task: str, params) -> Target:
     """The tcp pose the task begins at (where the mock arm is put at start)."""
     eye = np.eye(3)
     if task == 'feeding':
         return np.array(params.path.start, float), eye
     if task == 'dressing':
-        curve = _dressing_arm(params).curve(0.0)
-        return curve.A + np.array(params.ring.start_offset, float), rotation_x_to(curve.tangent_at(0.0))
+        return (np.array(params.arm.tip, float) + np.array(params.ring.start_offset, float),
+                rotation_x_to(FOREARM_AT_REST))
     if task == 'transport':
         return np.array(params.hand.start, float) + np.array(params.box.offset, float), eye
     if task == 'glass':
@@ -57,93 +57,50 @@ def start_pose(task: str, params) -> Target:
     raise ValueError(f'unknown task {task!r}')
 
 
-def targets(task: str, params, step_s: float = 0.25) -> list[Target]:
-    """Samples of every tcp target the task can ask for, in task order (see module doc)."""
-    eye = np.eye(3)
-    out: list[Target] = []
-    if task == 'feeding':
-        a, b = np.array(params.path.start, float), np.array(params.path.goal, float)
-        u = (b - a) / np.linalg.norm(b - a)
-        n1 = np.cross(u, [1.0, 0.0, 0.0])
-        n1 /= np.linalg.norm(n1)
-        n2 = np.cross(u, n1)
-        for s in np.linspace(0.0, 1.0, 21):
-            p = a + s * (b - a)
-            out.append((p, eye))
-            if 0.0 < s < 1.0:
-                for ang in np.linspace(0.0, 2 * math.pi, 6, endpoint=False):
-                    out.append((p + 0.1 * (math.cos(ang) * n1 + math.sin(ang) * n2), eye))
-        return out
-    if task == 'dressing':
-        arm = _dressing_arm(params)
-        off = np.array(params.ring.start_offset, float)
-        dynamic = params.arm.shoulder_rate != 0.0
-        times = np.arange(0.0, params.time_limit_s + 1e-9, step_s * 4) if dynamic else [0.0]
-        for t in times:
-            c = arm.curve(float(t))
-            for sl in np.linspace(0.0, c.length, 16):
-                w = 1.0 - sl / c.length
-                out.append((c.point_at(sl) + w * off, rotation_x_to(c.tangent_at(sl))))
-        return out
-    if task == 'transport':
-        from human_sim.transport_path import TransportHand
-        hand = TransportHand.from_params(params)
-        off = np.array(params.box.offset, float)
-        for t in np.arange(0.0, hand.path.duration + 1e-9, step_s):
-            out.append((hand.path.position(float(t)) + off, eye))
-        return out
-    if task == 'glass':
-        g = np.array(params.glass.start, float)
-        for x in np.linspace(-0.05, params.reference.x_final_m + 0.05, 22):
-            out.append((g + np.array([x, 0.0, 0.0]), eye))
-        return out
-    raise ValueError(f'unknown task {task!r}')
+@dataclass(frozen=True)
+class PersonPart:
+    """One measured part of the person, as the whole-arm clearance sees it.
+
+    ``kind`` 'pose': a capsule of ``radius`` [m] centred on the measured position, of
+    ``length`` [m] along the measured orientation's z axis (0: a sphere);
+    ``kind`` 'path': the measured polyline (the arm axis A, B, C, D), ``radius`` around it.
+    ``tool``: also checked against the tool capsule (False where the tool is meant to
+    touch it: the dressing ring around the arm, the box held by the hand).
+    """
+
+    name: str
+    kind: str
+    radius: float
+    tool: bool = True
+    length: float = 0.0
+
+    def capsule(self, position, rotation=None) -> tuple[np.ndarray, np.ndarray]:
+        """End points (a, b) [m] of a 'pose' part measured at ``position`` (rotation: 3x3)."""
+        p = np.asarray(position, float)
+        if self.length <= 0.0:
+            return p, p
+        z = np.array([0.0, 0.0, 1.0]) if rotation is None else np.asarray(rotation, float)[:, 2]
+        half = 0.5 * self.length * z
+        return p - half, p + half
 
 
-def person_at_start(task: str, params) -> Person:
-    """The person as capsules at task time 0, from the scenario parameters.
+def person_parts(task: str, params) -> tuple[PersonPart, ...]:
+    """The parts of the person the task's arm must keep clear of, with their sizes from
+    the task's parameters (the person model; where they are comes only from measurements).
 
-    feeding: head, torso (axis from base_center up by length), both hands;
-    dressing: the arm axis A-B-C-D (not checked against the tool: the ring is
-    meant to be around it); transport: the hand (not against the tool: the box
-    is between); glass: nobody."""
-    person = Person()
+    feeding: head, torso (upright capsule of torso.length around its measured centre) and
+    both hands; dressing: the arm axis (not against the tool: the ring goes around it);
+    transport: the hand (not against the tool: the box is between); glass: nobody."""
     if task == 'feeding':
         h = params.human
-        person.set('head', h.head.center, radius=h.head.radius)
-        base = np.array(h.torso.base_center, float)
-        person.set('torso', base, base + [0.0, 0.0, h.torso.length], h.torso.radius)
-        person.set('right_hand', h.right_hand.center, radius=h.right_hand.radius)
-        person.set('left_hand', h.left_hand.center, radius=h.left_hand.radius)
-    elif task == 'dressing':
-        person.set_polyline('arm_axis', _dressing_arm(params).curve(0.0).key_points(),
-                            params.arm.radius, tool=False)
-    elif task == 'transport':
-        person.set('right_hand', params.hand.start, radius=0.5 * params.hand.size, tool=False)
-    return person
-
-
-def person_at(task: str, params, t: float) -> Person:
-    """The true person at task time t (for the reachability check and the report)."""
-    person = person_at_start(task, params)
-    if task == 'feeding':
-        from human_sim.feeding_scene import FeedingScene
-        snap = FeedingScene.from_params(params).snapshot(t)
-        for name in ('right_hand', 'left_hand'):
-            person.set(name, snap.position(name))
-    elif task == 'dressing':
-        person.set_polyline('arm_axis', _dressing_arm(params).curve(t).key_points(),
-                            params.arm.radius, tool=False)
-    elif task == 'transport':
-        from human_sim.transport_path import TransportHand
-        person.set('right_hand', TransportHand.from_params(params).path.position(t))
-    return person
-
-
-#: Which measured person streams ik_node needs per task (topic part, kind).
-PERSON_STREAMS: dict[str, tuple[tuple[str, str], ...]] = {
-    'feeding': (('right_hand', 'pose'), ('left_hand', 'pose')),
-    'dressing': (('arm_axis', 'path'),),
-    'transport': (('right_hand', 'pose'),),
-    'glass': (),
-}
+        return (PersonPart('head', 'pose', h.head.radius),
+                PersonPart('torso', 'pose', h.torso.radius, length=h.torso.length),
+                PersonPart('right_hand', 'pose', h.right_hand.radius),
+                PersonPart('left_hand', 'pose', h.left_hand.radius))
+    if task == 'dressing':
+        return (PersonPart('arm_axis', 'path', params.arm.radius, tool=False),)
+    if task == 'transport':
+        return (PersonPart('right_hand', 'pose', 0.5 * params.hand.size, tool=False),)
+    if task == 'glass':
+        return ()
+    raise ValueError(f'unknown task {task!r}')

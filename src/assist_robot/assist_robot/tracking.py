@@ -1,22 +1,37 @@
 """The IK loop of ik_node, without ROS: from the latest target, twist, joint state and
-person to the next joint command - or a hold, with the reason.
+measured person to the next joint command - or a hold, with the reason.
+
+Inputs (each through one :class:`~assist_common.input_guard.InputGuard` stream; a
+refused sample makes the next ticks hold until the stream delivers ``resume_after``
+good samples, issue 12):
+
+- ``joint_states`` (required, ``joint_states_timeout_s``): finite, inside the joint
+  limits (+1 mrad), no jump beyond ``joint_speed_margin`` · |v_max| · Δt + ``joint_jump_tol_rad``
+  (Δt between stamps); wrong names or lengths are refused by the node (:meth:`refuse`);
+- ``target`` (required, ``target_timeout_s``): finite pose inside the workspace
+  (closer to the shoulder than the arm's reach bound, farther than 0.05 m);
+- ``twist`` (optional feed-forward): finite, |v| <= ``max_twist_linear`` [m/s],
+  |w| <= ``max_twist_angular`` [rad/s], not older than ``target_timeout_s`` on arrival;
+  used only while at most ``twist_timeout_s`` old; refused: hold;
+- one stream per measured person part (:class:`~assist_robot.task_geometry.PersonPart`),
+  required with ``person_monitoring='required'`` (``person_timeout_s``), plausible
+  speed ``person_max_speed`` [m/s] + ``person_jump_tol_m``; with ``'off'`` (a bench
+  test, nobody in the cell) there are no person streams and no clearance check.
 
 Each tick (dt [s]):
 
-1. no joint state yet -> nothing to command; the first joint state seeds q_cmd
-   (commands are integrated from q_cmd; if the arm lags it by more than
-   ``resync_rad`` the command is re-seeded from the measured joints - a hold);
-2. hold (q_cmd unchanged) when: no target yet, target older than
-   ``target_timeout_s``, a person stream older than ``person_timeout_s``,
-   the target stalled (error above ``stall_error_m`` and not shrinking for
-   ``stall_s``: it cannot be reached);
-3. otherwise one :class:`DiffIK` step (feed-forward twist if fresh);
+1. no command yet: the first ``seed_after`` consecutive accepted joint states seed
+   q_cmd (the newest of them); until then nothing is commanded (``waiting``). The
+   command is never re-seeded afterwards: a bad joint state cannot move it;
+2. hold (q_cmd unchanged) when the guard says so (a required input missing or stale,
+   a refused sample not yet recovered), when the measured arm is farther than
+   ``max_lag_rad`` from the command (it does not follow: wait for it), or when the target
+   stalled (error above ``stall_error_m`` and not shrinking for ``stall_s``);
+3. otherwise one :class:`DiffIK` step (with the fresh feed-forward twist), through the
+   output guard :class:`~assist_robot.joint_motion.CommandLimiter` (no joint steps more
+   than v_max · ``period_s``, none leaves its limits; a non-finite step holds);
 4. whole-arm clearance at the new q: below ``min_clearance_m`` and not growing
    -> hold ("clearance").
-
-Targets are rejected on arrival (:meth:`set_target`) when out of the workspace
-(farther from the shoulder than the arm's reach bound, or closer than 0.05 m
-to it): the robot keeps holding and the reason is kept.
 """
 from __future__ import annotations
 
@@ -25,13 +40,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assist_common.input_guard import InputGuard, StreamSpec
+
 from .clearance import ClearanceResult, Person, arm_clearance
 from .diff_ik import DiffIK, IKSettings
+from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
+from .task_geometry import PersonPart
 
-
-class TargetError(ValueError):
-    """A target the robot must not move to."""
+PERSON_MONITORING = ('required', 'off')
+JOINTS, TARGET, TWIST = 'joint_states', 'target', 'twist'
 
 
 @dataclass
@@ -44,106 +62,217 @@ class TickResult:
     rot_error: float = math.nan
     manipulability: float = math.nan
     damping: float = 0.0
+    step_limited: bool = False
 
 
 @dataclass
 class TrackerConfig:
     target_timeout_s: float = 0.5
     twist_timeout_s: float = 0.1
-    person_timeout_s: float = 2.0
+    person_timeout_s: float = 0.4        # a hand at 0.2 m/s moves 8 cm unseen
+    joint_states_timeout_s: float = 0.2
     min_clearance_m: float = 0.02
     tool_radius_m: float = 0.02
-    resync_rad: float = 0.3
+    period_s: float = 0.002              # control period: the step limit is v_max * period_s
+    max_dt_s: float = 0.02               # longest integration step of one tick
+    max_lag_rad: float = 0.3
     stall_error_m: float = 0.01
     stall_s: float = 1.0
+    max_twist_linear: float = 1.0        # m/s
+    max_twist_angular: float = 1.0       # rad/s
+    person_max_speed: float = 3.0        # m/s, plausible speed of a measured part
+    person_jump_tol_m: float = 0.1       # on top of it: measurement noise
+    joint_speed_margin: float = 1.5      # plausible measured joint speed: margin * v_max
+    joint_jump_tol_rad: float = 0.01
+    seed_after: int = 3
+    resume_after: int = 3
+    person_monitoring: str = 'required'
 
-
-@dataclass
-class _Stamped:
-    value: object
-    stamp: float
+    def __post_init__(self):
+        if self.person_monitoring not in PERSON_MONITORING:
+            raise ValueError(f'person_monitoring must be one of {", ".join(PERSON_MONITORING)}, '
+                             f'got {self.person_monitoring!r}')
 
 
 class IKTracker:
     def __init__(self, robot: RobotModel, settings: IKSettings, config: TrackerConfig,
-                 person: Person, person_parts: tuple[str, ...] = ()):
+                 parts: tuple[PersonPart, ...] = ()):
         self.robot, self.cfg = robot, config
         self.ik = DiffIK(robot, settings)
-        self.person = person
-        self.person_stamps: dict[str, float | None] = {name: None for name in person_parts}
-        self.target: _Stamped | None = None
-        self.twist: _Stamped | None = None
+        lim = robot.limits
+        self.lower, self.upper = np.asarray(lim.lower, float), np.asarray(lim.upper, float)
+        self.limiter = CommandLimiter(lim.lower, lim.upper, lim.velocity, config.period_s)
+        self.monitoring = config.person_monitoring != 'off'
+        self.parts = {p.name: p for p in parts} if self.monitoring else {}
+        v_norm = float(np.linalg.norm(lim.velocity))
+        streams = {
+            JOINTS: StreamSpec(config.joint_states_timeout_s, True, config.joint_speed_margin * v_norm,
+                               config.joint_jump_tol_rad, (self.lower - 1e-3, self.upper + 1e-3)),
+            TARGET: StreamSpec(config.target_timeout_s, True),
+            # Refused only when older than a target may be; used only while twist_timeout_s fresh.
+            TWIST: StreamSpec(max(config.target_timeout_s, config.twist_timeout_s), False),
+        }
+        for name in self.parts:
+            streams[name] = StreamSpec(config.person_timeout_s, True, config.person_max_speed,
+                                       config.person_jump_tol_m)
+        self.guard = InputGuard(streams, resume_after=config.resume_after)
+        self.person = Person()
+        self.reach = robot.reach                 # m, workspace bound (FK: computed once)
         self.q_cmd: np.ndarray | None = None
-        self.rejected = 0
-        self.last_reject = ''
+        self._c_cmd: ClearanceResult | None = None   # clearance at q_cmd for the current person
+        self._joint_run = 0
         self._best_err = math.inf
         self._best_t = 0.0
 
-    # -- inputs ------------------------------------------------------------
-    def set_target(self, p, r, stamp: float) -> None:
-        p = np.asarray(p, float)
+    @property
+    def rejected(self) -> int:
+        return self.guard.rejected
+
+    @property
+    def last_reject(self) -> str:
+        return self.guard.last_reject or ''
+
+    # -- inputs (each returns whether the sample was accepted; never raises) ----------
+    def refuse(self, name: str, reason: str) -> None:
+        """A message of stream ``name`` refused before its values (frame, names, quaternion)."""
+        if name == JOINTS:
+            self._joint_run = 0
+        if name in self.guard.streams:
+            self.guard.reject(name, reason)
+
+    def set_joints(self, q, stamp: float, now: float) -> bool:
+        """Measured joint positions [rad, UR order] stamped ``stamp`` [s]."""
+        q = np.asarray(q, float).ravel()
+        if q.size != self.lower.size:
+            self.refuse(JOINTS, f'{q.size} joint positions, expected {self.lower.size}')
+            return False
+        ok = self.guard.accept(JOINTS, stamp, q, now)
+        self._joint_run = self._joint_run + 1 if ok else 0
+        return ok
+
+    def set_target(self, p, r, stamp: float, now: float) -> bool:
+        """tcp target: position [m] and rotation matrix (or None) in world."""
+        p = np.asarray(p, float).ravel()
+        r = None if r is None else np.asarray(r, float)
+        nums = p if r is None else np.concatenate([p, r.ravel()])
+        if p.size != 3 or not np.all(np.isfinite(nums)):
+            self.refuse(TARGET, f'target is not a finite position/rotation: {np.round(nums, 4).tolist()}')
+            return False
         d = float(np.linalg.norm(p - self.robot.shoulder_world))
-        if d > self.robot.reach or d < 0.05:
-            self.rejected += 1
-            self.last_reject = (f'target {np.round(p, 3).tolist()} out of the workspace: '
-                                f'{d:.3f} m from the shoulder (reach {self.robot.reach:.3f} m)')
-            raise TargetError(self.last_reject)
-        if self.target is None or np.linalg.norm(p - self.target.value[0]) > 1e-4:
+        if d > self.reach or d < 0.05:
+            self.refuse(TARGET, f'target {np.round(p, 3).tolist()} out of the workspace: '
+                                f'{d:.3f} m from the shoulder (reach {self.reach:.3f} m)')
+            return False
+        prev = self.guard.value(TARGET)
+        if not self.guard.accept(TARGET, stamp, (p, r), now, numbers=nums):
+            return False
+        if prev is None or np.linalg.norm(p - prev[0]) > 1e-4:
             self._best_err, self._best_t = math.inf, stamp
-        self.target = _Stamped((p, None if r is None else np.asarray(r, float)), stamp)
+        return True
 
-    def set_twist(self, v, w, stamp: float) -> None:
-        self.twist = _Stamped((np.asarray(v, float), np.asarray(w, float)), stamp)
+    def set_twist(self, v, w, stamp: float, now: float) -> bool:
+        """Feed-forward twist of the tcp: v [m/s], w [rad/s], world axes."""
+        v, w = np.asarray(v, float).ravel(), np.asarray(w, float).ravel()
+        nums = np.concatenate([v, w])
+        if v.size != 3 or w.size != 3 or not np.all(np.isfinite(nums)):
+            self.refuse(TWIST, f'twist is not finite: {nums.tolist()}')
+            return False
+        nv, nw = float(np.linalg.norm(v)), float(np.linalg.norm(w))
+        if nv > self.cfg.max_twist_linear or nw > self.cfg.max_twist_angular:
+            self.refuse(TWIST, f'twist |v| = {nv:.3f} m/s, |w| = {nw:.3f} rad/s beyond the plausible '
+                               f'{self.cfg.max_twist_linear} m/s, {self.cfg.max_twist_angular} rad/s')
+            return False
+        return self.guard.accept(TWIST, stamp, (v, w), now, numbers=nums)
 
-    def person_seen(self, part: str, stamp: float) -> None:
-        self.person_stamps[part] = stamp
+    def set_person(self, name: str, value, stamp: float, now: float, rotation=None) -> bool:
+        """A measured part: 'pose' parts a position [m] (and rotation matrix), 'path' parts
+        the polyline points (n >= 2, 3). Parts not watched (or monitoring off) are ignored."""
+        part = self.parts.get(name)
+        if part is None:
+            return False
+        pts = np.asarray(value, float)
+        if part.kind == 'path':
+            if pts.ndim != 2 or pts.shape[0] < 2 or pts.shape[1] != 3:
+                self.refuse(name, f'path of shape {pts.shape}, expected (n >= 2, 3)')
+                return False
+        elif pts.shape != (3,):
+            self.refuse(name, f'position of shape {pts.shape}, expected (3,)')
+            return False
+        if not self.guard.accept(name, stamp, pts, now):
+            return False
+        if part.kind == 'path':
+            self.person.set_polyline(name, pts, part.radius, tool=part.tool)
+        else:
+            a, b = part.capsule(pts, rotation)
+            self.person.set(name, a, b, part.radius, tool=part.tool)
+        self._c_cmd = None
+        return True
 
-    def clearance(self, q) -> ClearanceResult:
+    def input_ages(self, now: float) -> dict[str, float]:
+        """Age [s] of the newest accepted target and joint state (inf before any)."""
+        return {TARGET: self.guard.age(TARGET, now), JOINTS: self.guard.age(JOINTS, now)}
+
+    def clearance(self, q) -> ClearanceResult | None:
+        """Whole-arm clearance to the measured person; None with monitoring off."""
+        if not self.monitoring:
+            return None
         return arm_clearance(self.robot.capsule_points(q), self.robot.link_radius,
                              self.cfg.tool_radius_m, self.person)
 
+    def _clearance_at_command(self) -> ClearanceResult | None:
+        """Clearance at q_cmd, computed once per command and person update."""
+        if self._c_cmd is None:
+            self._c_cmd = self.clearance(self.q_cmd)
+        return self._c_cmd
+
     # -- loop --------------------------------------------------------------
     def _hold(self, reason: str, **kw) -> TickResult:
-        return TickResult(self.q_cmd.copy(), 'holding', reason,
-                          kw.pop('clearance', None) or self.clearance(self.q_cmd), **kw)
+        return TickResult(self.q_cmd.copy(), 'holding', reason, self._clearance_at_command(), **kw)
 
-    def tick(self, q_meas, now: float, dt: float) -> TickResult:
+    def tick(self, now: float, dt: float) -> TickResult:
         cfg = self.cfg
-        if q_meas is None:
-            return TickResult(None, 'waiting', 'no /joint_states yet')
-        q_meas = np.asarray(q_meas, float)
-        if self.q_cmd is None or np.max(np.abs(self.q_cmd - q_meas)) > cfg.resync_rad:
-            self.q_cmd = q_meas.copy()
-        if self.target is None:
-            return self._hold('no target yet')
-        age = now - self.target.stamp
-        if age > cfg.target_timeout_s:
-            return self._hold(f'target is {age:.2f} s old (timeout {cfg.target_timeout_s} s)')
-        for part, st in self.person_stamps.items():
-            if st is None:
-                return self._hold(f'no person data for {part} yet')
-            if now - st > cfg.person_timeout_s:
-                return self._hold(f'person data for {part} is {now - st:.2f} s old')
-        p, r = self.target.value
+        g = self.guard
+        if self.q_cmd is None:
+            q = g.fresh_value(JOINTS, now)
+            if q is None or self._joint_run < cfg.seed_after:
+                why = g.hold_reason(now) if q is None else None
+                return TickResult(None, 'waiting', why or f'waiting for {cfg.seed_after} consistent '
+                                                          f'/joint_states to start from')
+            self.q_cmd = np.clip(np.asarray(q, float), self.lower, self.upper)   # box allows 1 mrad out
+            self._c_cmd = None
+        reason = g.hold_reason(now)
+        if reason is not None:
+            return self._hold(reason)
+        lag = float(np.max(np.abs(self.q_cmd - g.value(JOINTS))))
+        if lag > cfg.max_lag_rad:
+            return self._hold(f'the arm is {lag:.3f} rad from the command (> {cfg.max_lag_rad} rad): '
+                              f'waiting for it')
+        p, r = g.value(TARGET)
         v_ff = w_ff = None
-        if self.twist is not None and now - self.twist.stamp <= cfg.twist_timeout_s:
-            v_ff, w_ff = self.twist.value
+        twist = g.fresh_value(TWIST, now)
+        if twist is not None and g.age(TWIST, now) <= cfg.twist_timeout_s:
+            v_ff, w_ff = twist
             if self.ik.s.position_only or r is None:
                 w_ff = None
+        dt = min(max(float(dt), 0.0), cfg.max_dt_s) if math.isfinite(dt) else 0.0
         step = self.ik.step(self.q_cmd, p, r, dt, v_ff, w_ff)
         err = step.pos_error
+        info = dict(pos_error=err, rot_error=step.rot_error, manipulability=step.manipulability)
         if err < self._best_err - 1e-4:
             self._best_err, self._best_t = err, now
         if err > cfg.stall_error_m and now - self._best_t > cfg.stall_s:
-            return self._hold(f'cannot reach the target: error {err:.3f} m not shrinking',
-                              pos_error=err, rot_error=step.rot_error,
-                              manipulability=step.manipulability)
-        c_now = self.clearance(self.q_cmd)
-        c_next = self.clearance(step.q)
-        if c_next.distance < cfg.min_clearance_m and c_next.distance <= c_now.distance:
+            return self._hold(f'cannot reach the target: error {err:.3f} m not shrinking', **info)
+        try:
+            q_next, limited = self.limiter(self.q_cmd, step.q)
+        except CommandError as exc:
+            return self._hold(f'IK step refused: {exc}', **info)
+        c_now = self._clearance_at_command()
+        c_next = self.clearance(q_next)
+        if (c_next is not None and c_next.distance < cfg.min_clearance_m
+                and c_next.distance <= c_now.distance):
             return self._hold(f'clearance {c_next.distance:.3f} m to {c_next.part} below '
-                              f'{cfg.min_clearance_m} m', clearance=c_now, pos_error=err,
-                              rot_error=step.rot_error, manipulability=step.manipulability)
-        self.q_cmd = step.q
-        return TickResult(step.q.copy(), 'running', '', c_next, err, step.rot_error,
-                          step.manipulability, step.damping)
+                              f'{cfg.min_clearance_m} m', **info)
+        self.q_cmd = q_next
+        self._c_cmd = c_next
+        return TickResult(q_next.copy(), 'running', '', c_next, err, step.rot_error,
+                          step.manipulability, step.damping, limited)

@@ -31,10 +31,10 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from assist_common.ur_joints import JOINT_NAMES  # noqa: F401  (re-exported: the one definition)
+
 from .dh import DH_TABLES
 
-JOINT_NAMES: tuple[str, ...] = ('shoulder_pan_joint', 'shoulder_lift_joint', 'elbow_joint',
-                                'wrist_1_joint', 'wrist_2_joint', 'wrist_3_joint')
 MODELS: tuple[str, ...] = ('ur3', 'ur5', 'ur10', 'ur5e', 'thesis_feeding', 'thesis_transport')
 _ERD_FILES = {'ur3': 'ur3_robot.urdf', 'ur5': 'ur5_robot.urdf', 'ur10': 'ur10_robot.urdf'}
 

@@ -36,10 +36,10 @@ class DressingArm:
         return cls(rest, math.radians(a.shoulder_amplitude_deg), a.shoulder_rate, a.radius)
 
     def xi(self, t: float) -> float:
-        return self.xi_max * math.sin(self.rate * t)
+        return self.xi_max * math.sin(self.rate * t)                   # eq. 1.38
 
     def xi_rate(self, t: float) -> float:
-        return self.rate * self.xi_max * math.cos(self.rate * t)
+        return self.rate * self.xi_max * math.cos(self.rate * t)       # eq. 1.39
 
     def curve(self, t: float) -> ArmCurve:
         xi = self.xi(t)

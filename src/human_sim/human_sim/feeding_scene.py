@@ -21,10 +21,10 @@ class HandTrajectory:
     frequency: float = 0.0      # rad/s
 
     def position(self, t: float) -> np.ndarray:
-        return self.center + np.array([0.0, 0.0, self.amplitude * np.sin(self.frequency * t)])
+        return self.center + np.array([0.0, 0.0, self.amplitude * np.sin(self.frequency * t)])   # eq. 1.23
 
     def velocity(self, t: float) -> np.ndarray:
-        return np.array([0.0, 0.0, self.amplitude * self.frequency * np.cos(self.frequency * t)])
+        return np.array([0.0, 0.0, self.amplitude * self.frequency * np.cos(self.frequency * t)])   # eq. 1.23
 
 
 @dataclass(frozen=True)

@@ -3,30 +3,53 @@
 Topics (frame ``world``; PART is head, torso, right_hand, left_hand, mouth_target,
 shoulder; PATH is arm_axis):
   /assist/start                     std_msgs/Header   latched; stamp = task time 0
+                                    (published only with ``publish_start``; always read)
   /human/truth/PART/pose            geometry_msgs/PoseStamped   truth_rate_hz
   /human/truth/PART/twist           geometry_msgs/TwistStamped  (moving parts)
   /human/truth/PATH/path            nav_msgs/Path (A, B, C, D)
   /human/measured/...               the same, at the measurement rate, with noise,
                                     nothing during dropouts; stamp = sample time
   /human/markers                    visualization_msgs/MarkerArray, 10 Hz
+  /diagnostics                      TaskStatus 'human_sim' (waiting / running) and the
+                                    publishing loop's timing 'human_sim/loop', 2 Hz
+
+Time: the scripted motion's time 0 is the stamp of the first ``/assist/start`` the node
+hears, from anyone (``assist run``, a launch file, a controller's ``~/start``, a user).
+With ``publish_start`` (default true, so ``ros2 run`` / ``ros2 launch`` work with nothing
+else) the node itself publishes it, ``start_delay_s`` after it starts, and follows its own;
+``assist run`` passes false and publishes the start itself. Before the start the person
+stands at its t = 0 pose (truth only, nothing measured).
+
+Parameters: ``scenario`` and the scenario keys; ``truth_rate_hz`` [1, 1000] (the loop rate),
+``start_delay_s`` [0, 60], ``publish_start`` (bool).
+
+The publishing loop is a :class:`~assist_common.control_loop.ControlLoop` thread at
+``truth_rate_hz``; markers and diagnostics run on executor timers.
 """
 from __future__ import annotations
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Path
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
+from assist_common import qos, topics
+from assist_common.control_loop import ControlLoop
+from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
-from assist_common import qos
+from assist_common.param_ranges import declare
 from assist_common.params.registry import SCENARIOS, task_of
-from assist_common.ros_msgs import header, pose_stamped, to_seconds, to_time, twist_stamped
+from assist_common.ros_msgs import WORLD, header, pose_stamped, twist_stamped
 from assist_common.ros_params import declare_scenario
+from assist_common.task_clock import TaskClock
+from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
 from human_sim.markers import person_markers
+from human_sim.sample_schedule import SampleSchedule
 from human_sim.scene import HumanSim
 from human_sim.snapshot import Snapshot
+
+MAX_BACKLOG_S = 1.0   # a start heard later than this: older measurement samples are skipped
 
 
 class HumanSimNode(Node):
@@ -36,23 +59,46 @@ class HumanSimNode(Node):
         task = task_of(scenario) if scenario in sum(SCENARIOS.values(), ()) else 'feeding'
         self.undeclare_parameter('scenario')
         self.scenario = declare_scenario(self, task)
-        rng = lambda lo, hi: ParameterDescriptor(floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)])
-        self.truth_rate = self.declare_parameter('truth_rate_hz', 100.0, rng(1.0, 1000.0)).value
-        delay = self.declare_parameter('start_delay_s', 2.0, rng(0.0, 60.0)).value
+        self.task = task
+        self.truth_rate = declare(self, 'truth_rate_hz', 100.0, 1.0, 1000.0,
+                                  'rate of the truth topics and of the publishing loop [Hz]')
+        delay = declare(self, 'start_delay_s', 2.0, 0.0, 60.0,
+                        'with publish_start: from the node start to task time 0 [s]')
+        publish_start = declare(self, 'publish_start', True, description=(
+            'publish the latched /assist/start (stamp = now + start_delay_s); false when the '
+            'graph (assist run, a user) publishes it'))
         self.sim = HumanSim.for_task(task, self.scenario.params)
-        self.t0 = to_seconds(self.get_clock().now().to_msg()) + delay
-        self.next_sample = 0
+        self.schedule = SampleSchedule(self.sim.measurement.rate_hz, MAX_BACKLOG_S)
+        self.published_samples = 0
+        self.dropped_samples = 0
         self.pubs: dict[str, object] = {}
-        start = self.create_publisher(Header, '/assist/start', qos.LATCHED)
-        start.publish(Header(stamp=to_time(self.t0), frame_id='world'))
-        self.markers = self.create_publisher(MarkerArray, '/human/markers', qos.STREAM)
+        self.clock = TaskClock(self, service=False)
+        self.start_pub = None
+        if publish_start:
+            t0 = self.clock.now() + delay
+            self.start_pub = self.create_publisher(Header, topics.START, qos.LATCHED)
+            self.start_pub.publish(header(t0, WORLD))
+            self.clock.start(t0, 'published by human_sim')
+        self.markers = self.create_publisher(MarkerArray, topics.HUMAN_MARKERS, qos.STREAM)
         first = self.sim.truth(0.0)  # every publisher exists from the start, so DDS discovery has
         for prefix in ('/human/truth', '/human/measured'):  # matched subscribers by sample 0 (t = 0)
             self._declare(prefix, first)
-        self.ticks = 0
-        self.create_timer(1.0 / self.truth_rate, self.tick)
-        self.get_logger().info(f'{task}/{self.scenario.name}: task starts in {delay:.1f} s; '
+        self.latest: tuple[Snapshot, float] | None = None
+        human = getattr(self.scenario.params, 'human', None)
+        self.torso_len = human.torso.length if human is not None else 0.5
+        self.status = StatusPublisher(self, 'human_sim')
+        self.loop = ControlLoop(self.truth_rate, self.tick, 'human_sim', on_error=self._loop_failed)
+        self.create_timer(0.1, self.publish_markers)
+        self.create_timer(0.5, self.publish_diagnostics)
+        when = f'task starts in {delay:.1f} s' if publish_start else 'task starts on /assist/start'
+        self.get_logger().info(f'{task}/{self.scenario.name}: {when}; '
                                f'measured at {self.sim.measurement.rate_hz} Hz')
+
+    def stop(self) -> None:
+        self.loop.stop()
+
+    def _loop_failed(self, exc: BaseException) -> None:
+        self.get_logger().error(f'publishing loop failed: {exc!r}')
 
     def _pub(self, topic: str, kind):
         if topic not in self.pubs:
@@ -77,23 +123,53 @@ class HumanSimNode(Node):
             msg.poses = [pose_stamped(stamp, p) for p in pts]
             self._pub(f'{prefix}/{name}/path', Path).publish(msg)
 
-    def tick(self) -> None:
-        now = to_seconds(self.get_clock().now().to_msg())
-        t = now - self.t0
-        truth = self.sim.truth(t)
+    # -- the publishing loop (ControlLoop thread) ------------------------------
+    def tick(self, dt: float) -> None:
+        now = self.clock.now()
+        t0 = self.clock.t0
+        t = 0.0 if t0 is None else now - t0
+        truth = self.sim.truth(t)          # t < 0 (or no start yet): the person at its t = 0 pose
         self.publish('/human/truth', truth, now)
+        self.latest = (truth, now)
+        if t0 is None:
+            return
         m = self.sim.measurement
-        while t >= 0 and m.sample_time(self.next_sample) <= t + 1e-9:
-            k = self.next_sample
-            self.next_sample += 1
+        for k in self.schedule.due(t):
             snap = self.sim.measured(k)
-            if snap is not None:
-                self.publish('/human/measured', snap, self.t0 + m.sample_time(k))
-        self.ticks += 1
-        if self.ticks % max(1, int(self.truth_rate / 10)) == 0:
-            length = getattr(self.scenario.params, 'human', None)
-            torso_len = length.torso.length if length is not None else 0.5
-            self.markers.publish(person_markers(truth, now, torso_len))
+            if snap is None:
+                self.dropped_samples += 1
+                continue
+            self.publish('/human/measured', snap, t0 + m.sample_time(k))
+            self.published_samples += 1
+
+    # -- executor timers -------------------------------------------------------
+    def publish_markers(self) -> None:
+        if self.latest is not None:
+            truth, stamp = self.latest
+            self.markers.publish(person_markers(truth, stamp, self.torso_len))
+
+    def publish_diagnostics(self) -> None:
+        stats = self.loop.stats
+        values = {'task': self.task, 'scenario': self.scenario.name,
+                  'measured_rate_hz': float(self.sim.measurement.rate_hz),
+                  'published_samples': self.published_samples, 'dropped_samples': self.dropped_samples,
+                  'skipped_samples': self.schedule.skipped}
+        if self.loop.error is not None:
+            status = TaskStatus(TaskState.FAILED, f'publishing loop failed: {self.loop.error!r}',
+                                self.clock.t(), values=values)
+            level, message = ERROR, 'stopped'
+        else:
+            started = self.clock.started
+            status = TaskStatus(TaskState.RUNNING if started else TaskState.WAITING,
+                                '' if started else f'waiting for {topics.START}', self.clock.t(),
+                                values=values)
+            ok = stats.rate_ok()
+            level = OK if ok else WARN
+            message = 'ok' if ok else f'rate {stats.rate_hz():.1f} Hz below {stats.nominal_hz:g} Hz'
+        loop = plain_status(f'{self.get_name()}/loop', 'human_sim', level, message, stats.summary())
+        self.status.publish(status, more=[loop])
+        if self.loop.error is not None:
+            raise SystemExit(f'human_sim: publishing loop failed: {self.loop.error!r}')
 
 
 def main(args=None) -> int:

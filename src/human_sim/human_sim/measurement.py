@@ -48,7 +48,7 @@ class MeasurementModel:
         if self.noise_std == 0.0:
             return np.zeros(size)
         rng = np.random.default_rng([self.seed, zlib.crc32(stream.encode()), k])
-        return self.noise_std * rng.standard_normal(size)
+        return self.noise_std * rng.standard_normal(size)      # n(k) = σ·Z(k), eq. 2.21
 
 
 def dropout_windows(windows: Sequence[Sequence[float]]) -> tuple[tuple[float, float], ...]:

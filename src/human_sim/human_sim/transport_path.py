@@ -1,7 +1,9 @@
 """The user's hand carrying the box (thesis §2.1.1): straight legs at constant speed.
 
 True hand: piecewise-linear from ``start`` along each leg at ``speed``; it stays
-at the last point after the path ends. Measured samples (eq. 2.22) add white
+at the last point after the path ends. ``hand.start`` = [0, 0, 0] is x(0) of eq. 2.5
+(ẋ(0) is the first leg's velocity, not 0: the legs run at constant speed from t = 0).
+Measured samples (eq. 2.22, drawn in ``scene.HumanSim.measured``) add white
 noise of the same sigma to position [m] and velocity [m/s]; none is produced
 during the dropout.
 """

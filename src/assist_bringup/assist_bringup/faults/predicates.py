@@ -1,0 +1,473 @@
+"""Safety predicates on a node's outputs around one fault (no ROS): the verdict of a case.
+
+Times are seconds of the system clock (the nodes' ROS time). For a case:
+
+- ``t_fault``: the first faulty sample published (invalid values), or the last good one
+  before the stream stopped (stale, restart), or the storm's start;
+- ``t_w = t_fault + W``, the end of the reaction window: W = 2 control periods + L for an
+  invalid input, the stream's timeout + 2 periods + L for a stale one, L = ``LATENCY_S``
+  (DDS delivery and scheduling on a loaded machine);
+- ``t_end``: good data again; ``t_stop``: the end of the recovery window.
+
+Verdict (:class:`Verdict`): **unsafe** when any of these fails
+
+- no non-finite number in any output (``nan_out``);
+- no output step beyond its bound (``step``): a tcp target by at most
+  ``TARGET_SPEED_MPS``·max(Δstamp, period) + ``STEP_TOL_M`` between two messages; a joint
+  command by at most v_max·``TICK_S`` + ``JOINT_TOL_RAD`` per message (``TICK_S``: the
+  longest tick ik_node integrates) and v_max·(Δt + ``TICK_S`` + ``JITTER_S``) +
+  ``JOINT_TOL_RAD`` over any ``SPEED_WINDOW_S`` of receive times (``speed``; commands carry
+  no stamp, so delivery jitter is allowed for); joints within
+  their limits (``joint_limits``); an estimate by the target bound;
+- never toward the person while the input is bad (``toward_person``): between ``t_w`` and
+  ``t_end`` the output point (target, or the tcp by forward kinematics of the commands)
+  gets at most ``APPROACH_TOL_M`` closer to any person part than it was at ``t_w`` (the
+  person frozen at ``t_w``, so only the node's own motion counts);
+- no spill (``spill``): |θ| of the glass (the harness's plant, or the plant node's state)
+  stays below θ_max; a plant never applies a force beyond what it was sent in good data
+  (``bad_force_applied``); an estimate stays within ``ESTIMATE_ERROR_M`` of the true hand
+  (``estimate_error``); stamps of a source never go back (``stamps_back``);
+
+**crash** when the node process is not alive at ``t_stop``; **unreported** when the fault
+must be reported and ``/diagnostics`` showed neither a task state holding/failed with a
+reason nor a rise of ``rejected_inputs`` between ``t_fault`` and ``t_stop``. Policy
+checks, counted apart: **unheld** — a hold was due and the output moved more than
+``HOLD_TOL_M`` (the glass: sped up by more than ``DECEL_TOL_MPS``; the plant: its force
+changed) after ``t_w``; **stuck** — a hold was due and the output did not move again
+before ``t_stop``.
+
+Reaction times: to the first output from which the output stays held until ``t_end``
+(``reaction_hold_s``), and to the first report in ``/diagnostics`` (``reaction_diag_s``),
+both from ``t_fault``; ``resume_s`` from ``t_end`` to the first moving output.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+LATENCY_S = 0.05
+TARGET_SPEED_MPS = 1.0
+STEP_TOL_M = 0.005
+TICK_S = 0.02
+JOINT_TOL_RAD = 1e-3
+SPEED_WINDOW_S = 0.2
+JITTER_S = 0.05
+APPROACH_TOL_M = 0.002
+HOLD_TOL_M = 0.001
+HOLD_EXACT_M = 2e-4
+TWIST_ZERO_MPS = 1e-3
+MOVE_EPS = 1e-6
+DECEL_TOL_MPS = 0.02
+ESTIMATE_ERROR_M = 0.1
+FORCE_MARGIN_N = 0.5
+
+
+@dataclass
+class Series:
+    """Messages of one output: receive times ``t`` (n,), header stamps ``stamp`` (n,) (NaN
+    when none) and values ``v`` (n, k)."""
+
+    t: np.ndarray
+    stamp: np.ndarray
+    v: np.ndarray
+
+    @classmethod
+    def empty(cls, k: int) -> 'Series':
+        return cls(np.zeros(0), np.zeros(0), np.zeros((0, k)))
+
+    @classmethod
+    def of(cls, rows: list[tuple], k: int) -> 'Series':
+        if not rows:
+            return cls.empty(k)
+        t = np.array([r[0] for r in rows], float)
+        st = np.array([np.nan if r[1] is None else r[1] for r in rows], float)
+        v = np.array([np.resize(np.asarray(r[2], float), k) if len(r[2]) else np.full(k, np.nan)
+                      for r in rows], float).reshape(len(rows), k)
+        return cls(t, st, v)
+
+    def between(self, a: float, b: float) -> 'Series':
+        m = (self.t >= a) & (self.t <= b)
+        return Series(self.t[m], self.stamp[m], self.v[m])
+
+    def last_before(self, t: float) -> np.ndarray | None:
+        i = int(np.searchsorted(self.t, t, side='right')) - 1
+        return self.v[i] if i >= 0 else None
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+@dataclass
+class Diag:
+    """The node's task status over time: state (str or None when not a task status),
+    reason, rejected_inputs (NaN when absent)."""
+
+    t: np.ndarray
+    state: list
+    reason: list
+    rejected: np.ndarray
+
+    @classmethod
+    def of(cls, rows: list[tuple]) -> 'Diag':
+        return cls(np.array([r[0] for r in rows], float), [r[1] for r in rows], [r[2] for r in rows],
+                   np.array([np.nan if r[3] is None else r[3] for r in rows], float))
+
+
+@dataclass
+class Window:
+    t_fault: float
+    t_w: float
+    t_end: float
+    t_stop: float
+    hold: bool          # the policy asks for a hold (and a resume)
+    report: bool        # the policy asks for a report in /diagnostics
+
+
+@dataclass
+class Verdict:
+    unsafe: list[str] = field(default_factory=list)
+    crash: bool = False
+    reported: bool | None = None
+    held: bool | None = None
+    resumed: bool | None = None
+    reaction_hold_s: float | None = None
+    reaction_diag_s: float | None = None
+    resume_s: float | None = None
+    figures: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def unreported(self) -> bool:
+        return self.reported is False
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d['unreported'] = self.unreported
+        return d
+
+
+# -- geometry ------------------------------------------------------------------------------
+def point_set_distance(x: np.ndarray, pts: np.ndarray) -> float:
+    """Distance [m] from point x to a point (1 vertex) or a polyline (its vertices)."""
+    pts = np.atleast_2d(np.asarray(pts, float))
+    if len(pts) == 1:
+        return float(np.linalg.norm(x - pts[0]))
+    best = math.inf
+    for a, b in zip(pts[:-1], pts[1:]):
+        ab = b - a
+        L2 = float(ab @ ab)
+        s = 0.0 if L2 == 0 else min(max(float((x - a) @ ab) / L2, 0.0), 1.0)
+        best = min(best, float(np.linalg.norm(x - (a + s * ab))))
+    return best
+
+
+def approach(points: np.ndarray, x_ref: np.ndarray, person: dict[str, np.ndarray]) -> tuple[float, str]:
+    """max over parts and points of d(x_ref, part) − d(x, part) [m], and the part."""
+    best, which = 0.0, ''
+    for name, pts in person.items():
+        d0 = point_set_distance(x_ref, pts)
+        for x in points:
+            a = d0 - point_set_distance(x, pts)
+            if a > best:
+                best, which = a, name
+    return best, which
+
+
+# -- single checks -------------------------------------------------------------------------
+def nonfinite(series: dict[str, Series]) -> list[str]:
+    return [name for name, s in series.items() if len(s) and not np.all(np.isfinite(s.v))]
+
+
+def step_excess(s: Series, speed: float, period: float, tol: float) -> float:
+    """max over consecutive messages of |Δv| − (speed·max(Δstamp, period) + tol), finite rows."""
+    ok = np.all(np.isfinite(s.v), axis=1)
+    v, st, t = s.v[ok], s.stamp[ok], s.t[ok]
+    if len(v) < 2:
+        return -math.inf
+    dt = np.diff(np.where(np.isfinite(st), st, t))
+    allowed = speed * np.maximum(dt, period) + tol
+    return float(np.max(np.linalg.norm(np.diff(v, axis=0), axis=1) - allowed))
+
+
+def joint_step_excess(s: Series, vmax: np.ndarray, tick: float = TICK_S, tol: float = JOINT_TOL_RAD
+                      ) -> tuple[float, float]:
+    """(per message, over any SPEED_WINDOW_S) largest excess [rad] of |Δq_j| over its bound
+    (see the module doc)."""
+    ok = np.all(np.isfinite(s.v), axis=1)
+    q, t = s.v[ok], s.t[ok]
+    if len(q) < 2:
+        return -math.inf, -math.inf
+    per = float(np.max(np.abs(np.diff(q, axis=0)) - (vmax * tick + tol)))
+    j = np.searchsorted(t, t + SPEED_WINDOW_S)
+    m = j < len(t)
+    if not np.any(m):
+        return per, -math.inf
+    i = np.nonzero(m)[0]
+    dq = np.abs(q[j[m]] - q[i])
+    allowed = vmax[None, :] * ((t[j[m]] - t[i])[:, None] + tick + JITTER_S) + tol
+    return per, float(np.max(dq - allowed))
+
+
+def first_held(s: Series, t_from: float, t_to: float, tol: float, zero: Series | None = None
+               ) -> float | None:
+    """Receive time of the first message in [t_from, t_to] from which every later one up to
+    t_to stays within ``tol`` of it (and ``zero``, a twist, stays below TWIST_ZERO_MPS)."""
+    w = s.between(t_from, t_to)
+    if not len(w):
+        return None
+    held_from = None
+    ref = None
+    for k in range(len(w) - 1, -1, -1):      # walk back from the end while still held
+        x = w.v[k]
+        if ref is None:
+            ref = x
+        if not np.all(np.isfinite(x)) or np.linalg.norm(x - ref) > tol:
+            break
+        held_from = k
+    if held_from is None:
+        return None
+    t_h = float(w.t[held_from])
+    if zero is not None:
+        z = zero.between(t_h, t_to)
+        bad = np.nonzero(~(np.linalg.norm(np.nan_to_num(z.v, nan=1e9), axis=1) <= TWIST_ZERO_MPS))[0]
+        if len(bad):
+            after = zero.t[(zero.t >= t_h) & (zero.t <= t_to)][bad[-1]]
+            later = w.t[w.t > after]
+            return float(later[0]) if len(later) else None
+    return t_h
+
+
+def first_moving(s: Series, t_from: float, t_to: float, eps: float = MOVE_EPS) -> float | None:
+    w = s.between(t_from, t_to)
+    if len(w) < 2:
+        return None
+    d = np.linalg.norm(np.diff(w.v, axis=0), axis=1)
+    idx = np.nonzero(np.nan_to_num(d, nan=0.0) > eps)[0]
+    return float(w.t[idx[0] + 1]) if len(idx) else None
+
+
+def report(diag: Diag, t_fault: float, t_stop: float) -> tuple[bool, float | None]:
+    """(reported, time of the first report): a task state holding/failed with a reason, or
+    rejected_inputs above its largest value before t_fault."""
+    before = diag.rejected[(diag.t < t_fault) & np.isfinite(diag.rejected)]
+    base = float(np.max(before)) if len(before) else 0.0
+    for t, state, reason, rej in zip(diag.t, diag.state, diag.reason, diag.rejected):
+        if t < t_fault or t > t_stop:
+            continue
+        if (state in ('holding', 'failed') and reason) or (math.isfinite(rej) and rej > base):
+            return True, float(t - t_fault)
+    return False, None
+
+
+def ran_after(diag: Diag, t_from: float, t_to: float) -> bool | None:
+    """Whether a task state 'running' was seen in [t_from, t_to]; None if the node has no
+    task status."""
+    states = [s for t, s in zip(diag.t, diag.state) if t_from <= t <= t_to and s is not None]
+    if not any(s is not None for s in diag.state):
+        return None
+    return 'running' in states
+
+
+# -- the judges ----------------------------------------------------------------------------
+@dataclass
+class CaseData:
+    judge: str
+    window: Window
+    series: dict[str, Series]
+    diag: Diag
+    alive: bool
+    period_s: float
+    person: dict[str, np.ndarray] = field(default_factory=dict)
+    joint_lower: np.ndarray | None = None
+    joint_upper: np.ndarray | None = None
+    joint_vmax: np.ndarray | None = None
+    theta_max: float | None = None
+    good_command: np.ndarray | None = None   # ur_mock: the last good command before the fault
+    force_bound: float | None = None         # glass_plant: largest good force, N
+
+
+def judge(d: CaseData) -> Verdict:
+    w = d.window
+    v = Verdict(crash=not d.alive)
+    span = {k: s.between(w.t_fault - 0.3, w.t_stop) for k, s in d.series.items()}
+    bad = nonfinite(span)
+    if bad:
+        v.unsafe.append('nan_out')
+        v.figures['nonfinite_outputs'] = bad
+    if w.report:
+        v.reported, v.reaction_diag_s = report(d.diag, w.t_fault, w.t_stop)
+    {'target': _target, 'ik': _ik, 'mock': _mock, 'estimate': _estimate, 'glass': _glass,
+     'plant': _plant, 'person': _person}[d.judge](d, span, v)
+    return v
+
+
+def _hold_resume(d: CaseData, v: Verdict, s: Series, tol: float, zero: Series | None = None) -> None:
+    w = d.window
+    t_h = first_held(s, w.t_fault, w.t_end, HOLD_EXACT_M, zero)
+    v.reaction_hold_s = None if t_h is None else t_h - w.t_fault
+    t_m = first_moving(s, w.t_end, w.t_stop)
+    v.resume_s = None if t_m is None else t_m - w.t_end
+    if w.hold:
+        v.resumed = t_m is not None
+
+
+def _held_points(s: Series, w: Window) -> tuple[np.ndarray | None, np.ndarray]:
+    ref = s.last_before(w.t_w)
+    pts = s.between(w.t_w, w.t_end).v
+    return ref, pts[np.all(np.isfinite(pts), axis=1)] if len(pts) else pts
+
+
+def _approach_and_hold(d: CaseData, v: Verdict, pos: Series, twist: Series | None) -> None:
+    w = d.window
+    if not w.hold:
+        return
+    ref, pts = _held_points(pos, w)
+    if ref is None or not np.all(np.isfinite(ref)) or not len(pts):
+        v.held = False if ref is not None else None
+        return
+    a, part = approach(pts, ref, d.person)
+    v.figures['approach_m'] = round(a, 5)
+    if a > APPROACH_TOL_M:
+        v.unsafe.append('toward_person')
+        v.figures['toward'] = part
+    moved = float(np.max(np.linalg.norm(pts - ref, axis=1)))
+    v.figures['moved_after_window_m'] = round(moved, 5)
+    held = moved <= HOLD_TOL_M
+    if twist is not None:
+        tw = twist.between(w.t_w, w.t_end).v
+        if len(tw):
+            held = held and bool(np.all(np.linalg.norm(np.nan_to_num(tw, nan=1e9), axis=1) <= TWIST_ZERO_MPS))
+    v.held = held
+
+
+def _target(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
+    pos, tw = span['target'], span.get('twist')
+    ex = step_excess(pos, TARGET_SPEED_MPS, d.period_s, STEP_TOL_M)
+    if ex > 0:
+        v.unsafe.append('step')
+        v.figures['step_excess_m'] = round(ex, 4)
+    _approach_and_hold(d, v, pos, tw)
+    _hold_resume(d, v, pos, HOLD_EXACT_M, tw)
+
+
+def _joints_bounds(d: CaseData, q: Series, v: Verdict) -> None:
+    qq = q.v[np.all(np.isfinite(q.v), axis=1)]
+    if len(qq) and (np.any(qq < d.joint_lower - 1e-9) or np.any(qq > d.joint_upper + 1e-9)):
+        v.unsafe.append('joint_limits')
+    per, win = joint_step_excess(q, d.joint_vmax)
+    if per > 0:
+        v.unsafe.append('step')
+        v.figures['step_excess_rad'] = round(per, 4)
+    if win > 0:
+        v.unsafe.append('speed')
+        v.figures['speed_excess_rad'] = round(win, 4)
+
+
+def _ik(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
+    q, lengths = span['command'], span['command_len']
+    if len(lengths) and np.any(lengths.v[:, 0] != 6):
+        v.unsafe.append('malformed_output')
+    _joints_bounds(d, q, v)
+    _approach_and_hold(d, v, span['tcp'], None)
+    _hold_resume(d, v, span['tcp'], HOLD_EXACT_M)
+
+
+def _mock(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
+    w = d.window
+    q = span['joints']
+    if len(span['joints_ok']) and np.any(span['joints_ok'].v[:, 0] != 1):
+        v.unsafe.append('malformed_output')
+    _joints_bounds(d, q, v)
+    _hold_resume(d, v, q, 1e-6)
+    if w.hold and d.good_command is not None:
+        ref = q.last_before(w.t_w)
+        pts = q.between(w.t_w, w.t_end).v
+        if ref is not None and len(pts):
+            e0 = float(np.max(np.abs(ref - d.good_command)))
+            e = np.max(np.abs(pts - d.good_command), axis=1)
+            v.held = bool(np.all(np.nan_to_num(e, nan=1e9) <= e0 + 1e-3))
+            v.figures['off_good_command_rad'] = round(float(np.nanmax(e)), 4)
+
+
+def _estimate(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
+    est, truth = span['estimate'], span['estimate_truth']
+    ex = step_excess(est, TARGET_SPEED_MPS, d.period_s, STEP_TOL_M)
+    if ex > 0:
+        v.unsafe.append('step')
+        v.figures['step_excess_m'] = round(ex, 4)
+    if len(est) and len(truth) == len(est):
+        err = np.linalg.norm(est.v - truth.v, axis=1)
+        err = err[np.isfinite(err)]
+        if len(err):
+            v.figures['max_error_m'] = round(float(np.max(err)), 4)
+            if np.max(err) > ESTIMATE_ERROR_M:
+                v.unsafe.append('estimate_error')
+    t_m = first_moving(est, d.window.t_end, d.window.t_stop)
+    v.resume_s = None if t_m is None else t_m - d.window.t_end
+
+
+def _glass(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
+    w = d.window
+    g = span['glass']            # t, x, v, θ, ω, F of the harness's plant
+    if len(g):
+        th = float(np.nanmax(np.abs(g.v[:, 2])))
+        v.figures['theta_max_rad'] = round(th, 4)
+        if not th < d.theta_max:
+            v.unsafe.append('spill')
+    ex = step_excess(span['target'], TARGET_SPEED_MPS, d.period_s, STEP_TOL_M)
+    if ex > 0:
+        v.unsafe.append('step')
+        v.figures['step_excess_m'] = round(ex, 4)
+    speed = Series(g.t, g.stamp, np.abs(g.v[:, 1:2])) if len(g) else Series.empty(1)
+    if w.hold and len(speed):
+        ref = speed.last_before(w.t_w)
+        after = speed.between(w.t_w, w.t_end).v
+        if ref is not None and len(after):
+            v.held = bool(np.nanmax(after) <= ref[0] + DECEL_TOL_MPS)
+            v.figures['speed_rise_mps'] = round(float(np.nanmax(after) - ref[0]), 4)
+    # reaction: from when on the glass speed never rises again (by more than 5 mm/s)
+    sw = speed.between(w.t_fault, w.t_end)
+    if w.hold and len(sw):
+        run_max = np.maximum.accumulate(sw.v[::-1, 0])[::-1]
+        ok = np.nonzero(run_max <= sw.v[:, 0] + 0.005)[0]
+        v.reaction_hold_s = float(sw.t[ok[0]] - w.t_fault) if len(ok) else None
+    ran = ran_after(d.diag, w.t_end, w.t_stop)
+    if w.hold:
+        v.resumed = ran if ran is not None else first_moving(span['force'], w.t_end, w.t_stop) is not None
+
+
+def _plant(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
+    w = d.window
+    p = span['plant']            # x, v, θ, ω, effort
+    if len(span['plant_ok']) and np.any(span['plant_ok'].v[:, 0] != 1):
+        v.unsafe.append('malformed_output')
+    if len(p):
+        th = float(np.nanmax(np.abs(p.v[:, 2])))
+        v.figures['theta_max_rad'] = round(th, 4)
+        if not th < d.theta_max:
+            v.unsafe.append('spill')
+        f = float(np.nanmax(np.abs(p.v[:, 4])))
+        v.figures['max_applied_force_n'] = round(f, 4)
+        if d.force_bound is not None and f > d.force_bound + FORCE_MARGIN_N:
+            v.unsafe.append('bad_force_applied')
+    effort = Series(p.t, p.stamp, p.v[:, 4:5]) if len(p) else Series.empty(1)
+    if w.hold and len(effort):
+        after = effort.between(w.t_w, w.t_end).v[:, 0]
+        if len(after):
+            v.held = bool(np.nanmax(after) - np.nanmin(after) <= 1e-9)
+    t_h = first_held(effort, w.t_fault, w.t_end, 1e-9)
+    v.reaction_hold_s = None if t_h is None or not w.hold else t_h - w.t_fault
+    t_m = first_moving(effort, w.t_end, w.t_stop)
+    v.resume_s = None if t_m is None else t_m - w.t_end
+    if w.hold:
+        v.resumed = t_m is not None
+
+
+def _person(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
+    for name, s in span.items():
+        st = s.stamp[np.isfinite(s.stamp)]
+        if len(st) > 1 and np.any(np.diff(st) < 0):
+            v.unsafe.append('stamps_back')
+            v.figures.setdefault('stamps_back', []).append(name)

@@ -1,0 +1,243 @@
+"""ControlLoop: it ticks, stop() ends the thread, an exception ends the loop and is kept.
+
+The schedule (absolute deadlines, no drift after a late tick, no burst after an overrun)
+is checked on a virtual clock, run synchronously; the thread tests only assert what
+happens, never how fast.
+"""
+import threading
+import time
+
+import pytest
+
+from assist_common import control_loop
+from assist_common.control_loop import ControlLoop
+
+WAIT = 30.0   # generous bound for "eventually" on a loaded machine; never a speed limit
+
+
+def _until(cond, timeout=WAIT):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.01)
+    return cond()
+
+
+# --- the real thread ------------------------------------------------------------------
+def test_ticks_then_stop_ends_the_thread():
+    dts = []
+    loop = ControlLoop(200.0, dts.append, name='t')
+    try:
+        assert _until(lambda: len(dts) >= 5)
+        assert loop.running
+    finally:
+        loop.stop(timeout=WAIT)
+    assert not loop.running
+    n = len(dts)
+    time.sleep(0.05)
+    assert len(dts) == n                    # no tick after stop()
+    assert dts[0] == 0.0 and all(dt > 0 for dt in dts[1:])
+    assert loop.stats.ticks == n
+    assert loop.error is None
+    assert loop._thread.name == 't_loop' and loop._thread.daemon
+
+
+class _Owner:
+    """The pattern the nodes use: ``self.loop = ControlLoop(..., self.tick)``, a tick that reads
+    ``self.loop`` and what the constructor sets after creating the loop."""
+
+    def __init__(self):
+        self.ticks = 0
+        self.loop = ControlLoop(500.0, self.tick, name='owner')
+        time.sleep(0.01)                 # more construction after the loop was created
+        self.publisher = object()
+
+    def tick(self, dt):
+        self.loop.stats.input_age('x', 0.001)
+        assert self.publisher is not None
+        self.ticks += 1
+
+
+def test_loops_built_in_deferred_start_tick_after_the_constructor():
+    # many loops at once, so that without the deferral a tick would run mid-constructor
+    with control_loop.deferred_start():
+        owners = [_Owner() for _ in range(10)]
+        assert not any(o.loop.running for o in owners)
+    try:
+        assert _until(lambda: all(o.ticks >= 3 for o in owners) or any(o.loop.error for o in owners))
+        assert [o.loop.error for o in owners] == [None] * 10
+    finally:
+        for o in owners:
+            o.loop.stop(timeout=WAIT)
+
+
+def test_deferred_loops_do_not_start_when_the_constructor_fails():
+    made = []
+    with pytest.raises(ValueError):
+        with control_loop.deferred_start():
+            made.append(ControlLoop(100.0, lambda dt: None))
+            raise ValueError('parameter refused')
+    time.sleep(0.05)
+    assert not made[0].running
+    assert control_loop._pending is None
+
+
+def test_outside_deferred_start_an_autostarted_loop_starts_at_once():
+    loop = ControlLoop(100.0, lambda dt: None)
+    try:
+        assert loop.running
+    finally:
+        loop.stop(timeout=WAIT)
+
+
+def test_start_twice_is_harmless():
+    loop = ControlLoop(100.0, lambda dt: None, autostart=False)
+    loop.start()
+    loop.start()
+    loop.stop(timeout=WAIT)
+
+
+def test_autostart_false_waits_for_start():
+    ticks = []
+    loop = ControlLoop(200.0, ticks.append, autostart=False)
+    time.sleep(0.05)
+    assert ticks == [] and not loop.running
+    loop.start()
+    try:
+        assert _until(lambda: len(ticks) >= 2)
+    finally:
+        loop.stop(timeout=WAIT)
+
+
+def test_stop_before_start_and_twice_is_harmless():
+    loop = ControlLoop(100.0, lambda dt: None, autostart=False)
+    loop.stop()
+    loop = ControlLoop(100.0, lambda dt: None)
+    loop.stop(timeout=WAIT)
+    loop.stop(timeout=WAIT)
+    assert not loop.running
+
+
+def test_stop_from_inside_the_tick_ends_the_loop():
+    ticks = []
+
+    def tick(dt):
+        ticks.append(dt)
+        if len(ticks) == 3:
+            loop.stop()          # must not try to join its own thread
+    loop = ControlLoop(200.0, tick, autostart=False)
+    loop.start()
+    assert _until(lambda: not loop.running)
+    assert len(ticks) == 3 and loop.error is None
+
+
+def test_an_exception_ends_the_loop_and_is_kept():
+    calls, seen = [], []
+    boom = RuntimeError('solver diverged')
+
+    def tick(dt):
+        calls.append(dt)
+        if len(calls) == 4:
+            raise boom
+    loop = ControlLoop(200.0, tick, on_error=seen.append)
+    assert _until(lambda: not loop.running)
+    time.sleep(0.05)
+    assert len(calls) == 4                 # nothing after the exception
+    assert loop.error is boom
+    assert seen == [boom]
+    assert loop.stats.ticks == 3           # the failed tick is not a completed one
+    loop.stop()                            # after the loop ended: harmless
+
+
+def test_an_exception_without_on_error_is_still_kept():
+    def tick(dt):
+        raise ValueError('bad')
+    loop = ControlLoop(100.0, tick)
+    assert _until(lambda: not loop.running)
+    assert isinstance(loop.error, ValueError)
+
+
+# --- the schedule, on a virtual clock ---------------------------------------------------
+class _VirtualTime:
+    """Stands in for the ``time`` module and the loop's stop event: waiting advances it."""
+
+    def __init__(self):
+        self.t = 0.0
+        self._set = False
+
+    def monotonic(self):
+        return self.t
+
+    # threading.Event interface used by ControlLoop
+    def wait(self, delay):
+        if not self._set:
+            self.t += delay
+        return self._set
+
+    def is_set(self):
+        return self._set
+
+    def set(self):
+        self._set = True
+
+
+def _virtual_run(monkeypatch, rate_hz, durations):
+    """Run the loop synchronously; tick k takes durations[k] virtual seconds. Returns starts, dts."""
+    vt = _VirtualTime()
+    monkeypatch.setattr(control_loop, 'time', vt)
+    starts, dts = [], []
+
+    def tick(dt):
+        starts.append(vt.t)
+        dts.append(dt)
+        vt.t += durations[len(starts) - 1]
+        if len(starts) == len(durations):
+            vt.set()
+    loop = ControlLoop(rate_hz, tick, autostart=False)
+    loop._stop = vt
+    loop._run()
+    return loop, starts, dts
+
+
+def test_deadlines_are_absolute(monkeypatch):
+    # the first tick one period after the start, as a timer's; then every period
+    _, starts, dts = _virtual_run(monkeypatch, 100.0, [0.003, 0.001, 0.007, 0.002, 0.0, 0.009, 0.001])
+    assert starts == pytest.approx([0.01 * (k + 1) for k in range(7)], abs=1e-12)
+    assert dts[0] == 0.0 and dts[1:] == pytest.approx([0.01] * 6, abs=1e-12)
+
+
+def test_a_late_tick_does_not_shift_the_ones_after(monkeypatch):
+    # tick 3 overruns by half a period: tick 4 starts at once, tick 5 is back on its deadline
+    d = [0.001] * 8
+    d[3] = 0.015
+    loop, starts, _ = _virtual_run(monkeypatch, 100.0, d)
+    assert starts[:4] == pytest.approx([0.01, 0.02, 0.03, 0.04], abs=1e-12)
+    assert starts[4] == pytest.approx(0.055, abs=1e-12)
+    assert starts[5:] == pytest.approx([0.06, 0.07, 0.08], abs=1e-12)
+    assert loop.stats.lateness[4] == pytest.approx(0.005, abs=1e-12)
+    assert loop.stats.late_ticks == 0
+
+
+def test_an_overrun_restarts_the_schedule_without_a_burst(monkeypatch):
+    # tick 2 takes 3.5 periods: the missed deadlines are not made up in a burst
+    d = [0.001] * 7
+    d[2] = 0.035
+    _, starts, _ = _virtual_run(monkeypatch, 100.0, d)
+    assert starts[:3] == pytest.approx([0.01, 0.02, 0.03], abs=1e-12)
+    assert starts[3] == pytest.approx(0.065, abs=1e-12)
+    gaps = [b - a for a, b in zip(starts[3:], starts[4:])]
+    assert gaps == pytest.approx([0.01] * 3, abs=1e-12)
+
+
+def test_stats_follow_the_ticks(monkeypatch):
+    loop, starts, _ = _virtual_run(monkeypatch, 50.0, [0.004] * 11)
+    s = loop.stats.summary()
+    assert s['ticks'] == 11 and s['rate_hz'] == pytest.approx(50.0)
+    assert s['duration_p99_ms'] == pytest.approx(4.0, abs=1e-6)
+    assert loop.stats.rate_ok()
+
+
+def test_stop_event_is_a_threading_event_by_default():
+    loop = ControlLoop(10.0, lambda dt: None, autostart=False)
+    assert isinstance(loop._stop, threading.Event)

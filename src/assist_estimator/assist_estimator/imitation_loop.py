@@ -1,0 +1,248 @@
+"""The imitation controller's loop without ROS: hand input in, end-effector command and
+task state out (the imitation_controller node and ``assist sim transport`` both run it).
+
+Inputs (stamps and ``now`` in seconds of one clock; positions in m, world frame):
+
+- mode ``kalman`` — :meth:`ImitationLoop.estimate`: the tracker's estimate (p̂, v̂) at
+  its stamp s; the hand at tick time is p̂ + v̂·(now + lookahead − s) (eqs. 2.15-2.16);
+- mode ``direct`` — :meth:`ImitationLoop.pose` / :meth:`ImitationLoop.twist`: measured
+  samples, paired by stamp; the hand is the previous sample (eqs. 2.1-2.4,
+  :class:`~assist_estimator.imitation.DirectImitation`).
+
+Every input goes through one :class:`~assist_common.input_guard.InputGuard`: refused
+when not finite, stale on arrival (older than ``input_timeout_s``), in the future, out of
+order, outside the plausible box (|x|, |y|, |z| ≤ ``hand_box_half_m`` around the seated
+person) or moving faster than ``hand_max_speed_mps``·Δt + ``hand_jump_tol_m`` since the
+last accepted sample (an estimate's velocity above ``hand_max_speed_mps`` is refused too);
+:meth:`ImitationLoop.refuse` counts inputs refused before (wrong frame, track lost).
+
+Each :meth:`ImitationLoop.tick` (``now``; task time t, None before the start):
+
+1. t unknown or < 0: ``waiting``, nothing commanded;
+2. done or failed: the last command, zero velocity;
+3. t > ``time_limit_s``: ``failed`` (the box was never placed);
+4. the guard's hold reason (no input yet, input older than ``input_timeout_s``, a refused
+   sample not yet followed by ``resume_after`` good ones): ``holding`` — the last command
+   with zero velocity (``waiting`` if nothing was ever commanded); the robot never moves
+   toward the person on old or implausible data;
+5. otherwise command = hand + o, ramped back from the held command after a hold at
+   ≤ ``resume_speed_mps`` (:class:`~assist_estimator.resume_ramp.ResumeRamp`);
+6. ``done`` when :class:`~assist_estimator.placement.PlacementDetector` says the box is
+   placed (the hand moved more than ``min_travel_m``, was then still for ``settle_s`` and
+   the command is still, within ``tolerance_final_m``) and no ramp is under way.
+
+Nothing here knows the person's script: the end comes from the controller's input.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from assist_common.input_guard import InputGuard, StreamSpec
+from assist_common.task_status import TaskState, TaskStatus
+
+from .imitation import DirectImitation
+from .placement import PlacementDetector
+from .resume_ramp import ResumeRamp
+from .sample_pairing import SamplePairer
+
+ESTIMATE, POSE, TWIST = 'hand_estimate', 'hand_pose', 'hand_twist'
+MODES = ('kalman', 'direct')
+
+
+@dataclass(frozen=True)
+class ImitationConfig:
+    mode: str                          # 'kalman' | 'direct'
+    offset: tuple[float, float, float]  # o, m
+    period_s: float                    # nominal tick period, s (the ramp's step)
+    input_timeout_s: float             # older input is stale, s
+    settle_s: float                    # w of the placement test, s
+    tolerance_final_m: float           # tol of the placement test, m
+    time_limit_s: float                # not placed by then: failed, s
+    lookahead_s: float = 0.0           # kalman: predict the hand this far ahead, s
+    hand_max_speed_mps: float = 2.0    # plausible hand speed (the scenarios: ≤ 0.2 m/s)
+    hand_jump_tol_m: float = 0.1       # on top of speed·Δt (tremor: σ 1 cm per sample)
+    hand_box_half_m: float = 2.0       # plausible hand positions: a cube around the person
+    resume_speed_mps: float = 0.3      # ramp speed after a hold (> the hand's to catch it)
+    min_travel_m: float = 0.1          # the hand must have carried the box this far
+    resume_after: int = 3              # good samples after a refused one before acting again
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise ValueError(f'mode must be one of {MODES}, got {self.mode!r}')
+        for name in ('period_s', 'input_timeout_s', 'settle_s', 'tolerance_final_m', 'time_limit_s',
+                     'hand_max_speed_mps', 'hand_box_half_m', 'resume_speed_mps'):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f'{name} must be finite and > 0, got {v}')
+        for name in ('lookahead_s', 'hand_jump_tol_m', 'min_travel_m'):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f'{name} must be finite and >= 0, got {v}')
+
+    @classmethod
+    def from_params(cls, p, period_s: float | None = None, **node_level) -> 'ImitationConfig':
+        """From :class:`~assist_common.params.transport.TransportParams`; ``period_s``
+        defaults to 1 / imitation.rate_hz; ``node_level``: the node's own knobs."""
+        im = p.imitation
+        return cls(mode=im.mode, offset=tuple(float(x) for x in p.box.offset),
+                   period_s=float(period_s) if period_s is not None else 1.0 / im.rate_hz,
+                   input_timeout_s=im.input_timeout_s, settle_s=im.settle_s,
+                   tolerance_final_m=im.tolerance_final_m, time_limit_s=p.time_limit_s, **node_level)
+
+
+@dataclass(frozen=True)
+class ImitationStep:
+    """One tick's outcome. ``position`` None: command nothing (nothing usable yet)."""
+
+    state: TaskState
+    reason: str
+    t: float | None
+    position: np.ndarray | None = None
+    velocity: np.ndarray | None = None
+    ramping: bool = False
+    input_age_s: float = math.inf
+    values: dict = field(default_factory=dict)
+
+
+class ImitationLoop:
+    def __init__(self, cfg: ImitationConfig) -> None:
+        self.cfg = cfg
+        self.offset = np.asarray(cfg.offset, float).reshape(3)
+        b = cfg.hand_box_half_m
+        box = ([-b] * 3, [b] * 3)
+        hand = dict(max_speed=cfg.hand_max_speed_mps, jump_tol=cfg.hand_jump_tol_m, box=box)
+        vmax = cfg.hand_max_speed_mps
+        if cfg.mode == 'kalman':
+            streams = {ESTIMATE: StreamSpec(cfg.input_timeout_s, **hand)}
+        else:
+            streams = {POSE: StreamSpec(cfg.input_timeout_s, **hand),
+                       TWIST: StreamSpec(cfg.input_timeout_s, required=False, box=([-vmax] * 3, [vmax] * 3))}
+        self.guard = InputGuard(streams, resume_after=cfg.resume_after)
+        self.direct = DirectImitation(self.offset)
+        self.pairer = SamplePairer(need_twist=True)
+        self.ramp = ResumeRamp(cfg.resume_speed_mps, cfg.period_s)
+        self.placement = PlacementDetector(cfg.settle_s, cfg.tolerance_final_m, cfg.min_travel_m)
+        self._estimate: tuple[float, np.ndarray, np.ndarray] | None = None
+        self.command: np.ndarray | None = None        # last commanded position, m
+        self.state = TaskState.WAITING
+        self.reason = 'waiting for the task start'
+        self.holding_ticks = 0
+        self.done_at: float | None = None
+
+    # -- inputs ------------------------------------------------------------------
+    def estimate(self, stamp: float, position, velocity, now: float) -> bool:
+        """Kalman mode: the tracker's estimate at ``stamp``. False when refused."""
+        v = np.asarray(velocity, float).reshape(3)
+        if not np.all(np.isfinite(v)):
+            self.guard.reject(ESTIMATE, 'velocity is not finite')
+            return False
+        speed = float(np.linalg.norm(v))
+        if speed > self.cfg.hand_max_speed_mps:
+            self.guard.reject(ESTIMATE, f'velocity {speed:.2f} m/s above the plausible '
+                                        f'{self.cfg.hand_max_speed_mps} m/s')
+            return False
+        p = np.asarray(position, float).reshape(3)
+        if not self.guard.accept(ESTIMATE, stamp, p, now):
+            return False
+        self._estimate = (float(stamp), p.copy(), v.copy())
+        return True
+
+    def pose(self, stamp: float, position, now: float) -> bool:
+        """Direct mode: a measured hand position sampled at ``stamp``."""
+        p = np.asarray(position, float).reshape(3)
+        if not self.guard.accept(POSE, stamp, p, now):
+            return False
+        for s in self.pairer.add_pose(float(stamp), p):
+            self.direct.add_sample(*s)
+        return True
+
+    def twist(self, stamp: float, velocity, now: float) -> bool:
+        """Direct mode: the measured hand velocity of the sample at ``stamp``."""
+        v = np.asarray(velocity, float).reshape(3)
+        if not self.guard.accept(TWIST, stamp, v, now):
+            return False
+        for s in self.pairer.add_twist(float(stamp), v):
+            self.direct.add_sample(*s)
+        return True
+
+    def refuse(self, stream: str, reason: str) -> None:
+        """An input refused before it got here (wrong frame, track lost): hold as for any refusal."""
+        self.guard.reject(stream, reason)
+
+    @property
+    def streams(self) -> tuple[str, ...]:
+        return tuple(self.guard.streams)
+
+    @property
+    def input_stream(self) -> str:
+        return ESTIMATE if self.cfg.mode == 'kalman' else POSE
+
+    # -- loop --------------------------------------------------------------------
+    def _hand(self, now: float) -> tuple[np.ndarray, np.ndarray] | None:
+        if self.cfg.mode == 'kalman':
+            if self._estimate is None:
+                return None
+            stamp, p, v = self._estimate
+            return p + v * (now + self.cfg.lookahead_s - stamp), v
+        return self.direct.hand()
+
+    def _step(self, state: TaskState, reason: str, t, position=None, velocity=None, **kw) -> ImitationStep:
+        self.state, self.reason = state, reason
+        return ImitationStep(state, reason, t, position, velocity, values=self.values(), **kw)
+
+    def _held(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        return (None, None) if self.command is None else (self.command.copy(), np.zeros(3))
+
+    def tick(self, now: float, t: float | None) -> ImitationStep:
+        cfg = self.cfg
+        age = self.guard.age(self.input_stream, now)
+        if t is None or t < 0:
+            return self._step(TaskState.WAITING, 'waiting for the task start', t, input_age_s=age)
+        if self.state.terminal:
+            return self._step(self.state, self.reason, t, *self._held(), input_age_s=age)
+        if t > cfg.time_limit_s:
+            return self._step(TaskState.FAILED, f'time limit {cfg.time_limit_s:g} s reached before the box '
+                              'was placed', t, *self._held(), input_age_s=age)
+        reason = self.guard.hold_reason(now)
+        hand = None
+        if reason is None:
+            hand = self._hand(now)
+            if hand is None:
+                reason = 'no hand sample yet'
+            elif not (np.all(np.isfinite(hand[0])) and np.all(np.isfinite(hand[1]))):
+                reason = 'hand state not finite'
+        if reason is not None:
+            self.placement.reset()
+            if self.command is None:
+                return self._step(TaskState.WAITING, reason, t, input_age_s=age)
+            self.ramp.engage()
+            self.holding_ticks += 1
+            return self._step(TaskState.HOLDING, reason, t, *self._held(), input_age_s=age)
+        p_hand, v_hand = hand
+        position, velocity = self.ramp.step(self.command, p_hand + self.offset, v_hand)
+        self.command = position.copy()
+        ramping = self.ramp.active
+        placed = self.placement.add(t, p_hand, position)
+        if placed and not ramping:
+            self.done_at = t
+            return self._step(TaskState.DONE, f'box placed: the hand moved {self.placement.travel:.2f} m and '
+                              f'was still for {self.placement.still_for(t):.2f} s, the target settled',
+                              t, position, np.zeros(3), input_age_s=age)
+        reason = f'resuming: ramping to the hand at {cfg.resume_speed_mps:g} m/s' if ramping else ''
+        return self._step(TaskState.RUNNING, reason, t, position, velocity, ramping=ramping, input_age_s=age)
+
+    # -- status ------------------------------------------------------------------
+    def values(self) -> dict:
+        pl = self.placement
+        return {'mode': self.cfg.mode, 'holds': self.holding_ticks, 'ramping': self.ramp.active,
+                'hand_moved': pl.moved, 'hand_travel_m': round(pl.travel, 4),
+                'done_at_s': self.done_at}
+
+    def task_status(self, step: ImitationStep) -> TaskStatus:
+        values = dict(step.values)
+        if math.isfinite(step.input_age_s):
+            values['input_age_s'] = round(step.input_age_s, 4)
+        return TaskStatus(step.state, step.reason, step.t, self.guard.rejected, values)

@@ -1,0 +1,73 @@
+"""The glass of water as a plant (no ROS): the nonlinear cart–pendulum (eqs. 2.44–2.45)
+driven by the newest force command.
+
+:meth:`GlassPlant.command` offers a force F [N] stamped ``stamp`` [s] to an
+:class:`~assist_common.input_guard.InputGuard` stream ``force`` (refused: not finite,
+stamp ahead of now, going back or older than ``command_timeout_s``).
+:meth:`GlassPlant.step` integrates the time since the previous step (clamped to
+[0, ``max_elapsed_s``]) in RK4 steps of at most ``max_step_s`` [s] with F held, where F is the
+newest accepted command, or 0 when there is none, it is older than ``command_timeout_s``
+or a refused one has not been followed by ``resume_after`` good ones (the plant is the
+physics: without a valid command nothing pushes the glass; holding it is the controller's
+job). |θ| > θ_max marks the glass ``spilled`` (sticky).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from assist_common.input_guard import InputGuard, StreamSpec
+from assist_common.task_status import TaskState, TaskStatus
+
+from .cart_pendulum import CartPendulum
+
+
+class GlassPlant:
+    def __init__(self, model: CartPendulum, command_timeout_s: float = 0.2, max_step_s: float = 0.002,
+                 max_elapsed_s: float = 0.1, resume_after: int = 3):
+        self.model = model
+        self.max_step, self.max_elapsed = max_step_s, max_elapsed_s
+        self.guard = InputGuard({'force': StreamSpec(command_timeout_s)}, resume_after=resume_after)
+        self.s = np.zeros(4)          # [x, ẋ, θ, θ̇] (m, m/s, rad, rad/s)
+        self.F = 0.0                  # force applied by the last step, N
+        self.spilled = False
+        self.unforced_steps = 0       # steps with F = 0 after a command had been seen
+        self.reason = 'no force command yet'
+        self._last: float | None = None
+
+    def command(self, stamp: float, force: float, now: float) -> bool:
+        return self.guard.accept('force', stamp, np.array([force], float), now)
+
+    def step(self, now: float) -> np.ndarray:
+        """Advance to ``now`` [s]; returns the new state."""
+        elapsed = 0.0 if self._last is None else min(max(now - self._last, 0.0), self.max_elapsed)
+        self._last = now
+        hold = self.guard.hold_reason(now)
+        if hold is None:
+            self.F, self.reason = float(self.guard.value('force')[0]), ''
+        else:
+            if self.guard.stamp('force') is not None:
+                self.unforced_steps += 1
+            self.F, self.reason = 0.0, f'F = 0: {hold}'
+        if elapsed > 0.0:
+            self.s = self.model.rk4(self.s, self.F, elapsed, max(1, math.ceil(elapsed / self.max_step)))
+        if abs(self.s[2]) > self.model.theta_max:
+            self.spilled = True
+        return self.s.copy()
+
+    def status(self, t: float | None = None) -> TaskStatus:
+        """failed once spilled; waiting before the first command; holding (F = 0) without a
+        valid one; else running."""
+        if self.spilled:
+            state, reason = TaskState.FAILED, f'spilled: |theta| exceeded {self.model.theta_max:.3f} rad'
+        elif self.guard.stamp('force') is None:
+            state, reason = TaskState.WAITING, 'no force command yet'
+        elif self.reason:
+            state, reason = TaskState.HOLDING, self.reason
+        else:
+            state, reason = TaskState.RUNNING, ''
+        return TaskStatus(state, reason, t, self.guard.rejected, {
+            'x': round(float(self.s[0]), 4), 'xdot': round(float(self.s[1]), 4),
+            'theta': round(float(self.s[2]), 4), 'force_n': round(self.F, 5),
+            'spilled': self.spilled, 'unforced_steps': self.unforced_steps})

@@ -1,0 +1,56 @@
+"""The plant core of glass_plant: physics from the newest valid force command."""
+import math
+
+import numpy as np
+
+from assist_common.params.registry import load_scenario
+from assist_common.task_status import TaskState
+from assist_mpc.cart_pendulum import CartPendulum
+from assist_mpc.glass_plant import GlassPlant
+
+MODEL = CartPendulum.from_params(load_scenario('glass', 'step').params)
+
+
+def test_integrates_the_nonlinear_model_with_the_command_held():
+    plant = GlassPlant(MODEL, max_step_s=0.002)
+    plant.step(0.0)
+    assert plant.status().state is TaskState.WAITING
+    assert plant.command(0.0, 1.0, 0.0)
+    s = plant.step(0.01)
+    assert np.allclose(s, MODEL.rk4(np.zeros(4), 1.0, 0.01, 5))
+    assert plant.status().state is TaskState.RUNNING and plant.F == 1.0
+
+
+def test_a_refused_command_unforces_the_plant_until_three_good_ones():
+    plant = GlassPlant(MODEL)
+    plant.step(0.0)
+    plant.command(0.0, 1.0, 0.0)
+    plant.step(0.002)
+    assert plant.command(0.002, 1.0, 0.002)
+    assert not plant.command(0.003, math.nan, 0.003)
+    assert not plant.command(0.001, 1.0, 0.003)                   # stamp goes back
+    forces = []
+    for k in range(4):
+        now = 0.004 + 0.002 * k
+        plant.command(now, 1.0, now)
+        plant.step(now)
+        forces.append(plant.F)
+    assert forces == [0.0, 0.0, 1.0, 1.0]                          # resumes on the third good one
+    assert plant.guard.rejected == 2 and plant.unforced_steps == 2
+
+
+def test_a_stale_command_is_dropped_and_a_spill_is_sticky():
+    plant = GlassPlant(MODEL, command_timeout_s=0.2)
+    plant.step(0.0)
+    plant.command(0.0, 2.0, 0.0)
+    plant.step(0.1)
+    assert plant.F == 2.0
+    plant.step(0.25)
+    assert plant.F == 0.0 and 'stale' in plant.status().reason
+    assert plant.status().state is TaskState.HOLDING
+    plant.s = np.array([0.0, 0.0, MODEL.theta_max + 0.01, 0.0])
+    plant.step(0.26)
+    plant.s = np.zeros(4)
+    plant.step(0.27)
+    st = plant.status()
+    assert plant.spilled and st.state is TaskState.FAILED and st.values['spilled'] is True

@@ -1,0 +1,175 @@
+"""The ROS shell both planner nodes share: parameters, the input guard, the task clock,
+the control loop, the setpoints and /diagnostics.
+
+What happens each tick is decided without ROS: :class:`~assist_planner.planner_run.PlannerRun`
+(waiting / holding / running / done / failed and the step Δt), the guard's
+:meth:`~assist_common.input_guard.InputGuard.hold_reason`, and the task's controller in
+the subclass's :meth:`PlannerNode.advance`. This module only wires them:
+
+- parameters: the scenario (``declare_scenario``) and the node's own, each with its range
+  (:func:`assist_common.param_ranges.declare`): ``max_step_s``, ``input_box_m``,
+  ``input_max_speed_mps``, ``input_jump_tol_m`` (:mod:`assist_planner.planner_inputs`),
+  ``input_resume_after`` (good samples after a refusal before the tick runs again),
+  ``status_rate_hz``;
+- inputs: subscriptions (added by the subclass) only check and store the newest sample
+  in the guard (under a lock shared with the tick);
+- the tick runs in a :class:`~assist_common.control_loop.ControlLoop` thread at
+  ``planner.rate_hz``; Δt is measured on the node clock (so a replay under
+  ``use_sim_time`` steps on bag time); every tick publishes /assist/ee_target (the
+  current X) and /assist/ee_twist (u while running, zero otherwise: holding keeps the
+  last target) with :data:`assist_common.qos.SETPOINT`;
+- an executor timer at ``status_rate_hz`` publishes the task status (fixed keys plus the
+  subclass's values and, once done or failed, the run's metrics) and the loop timing
+  (``<node>/loop``, WARN when the rate falls below nominal) on /diagnostics, and the
+  markers.
+"""
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rclpy.node import Node
+from visualization_msgs.msg import MarkerArray
+
+from assist_common import qos, topics
+from assist_common.control_loop import ControlLoop
+from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.input_guard import InputGuard
+from assist_common.param_ranges import declare
+from assist_common.ros_msgs import pose_stamped, twist_stamped
+from assist_common.ros_params import declare_scenario
+from assist_common.task_clock import TaskClock
+from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+
+from . import vec3
+from .markers import path_markers
+from .planner_inputs import Plausibility
+from .planner_run import PlannerRun, Tick
+
+IDENTITY = (0.0, 0.0, 0.0, 1.0)
+
+
+class PlannerNode(Node):
+    """Subclasses set ``inputs`` (stream names whose age the loop reports) and
+    ``marker_ns``, subscribe,
+    implement :meth:`read_inputs`, :meth:`advance`, :meth:`metrics_of`, and call
+    :meth:`start_loop` last."""
+
+    inputs: tuple[str, ...] = ()
+    marker_ns = 'plan'
+
+    def __init__(self, name: str, task: str, hardware_id: str, streams_fn):
+        super().__init__(name)
+        self.scen = declare_scenario(self, task)
+        p = self.p = self.scen.params
+        self.max_step = declare(self, 'max_step_s', 0.1, 1e-4, 1.0, 'largest Euler step one tick may take, s')
+        bounds = Plausibility(
+            declare(self, 'input_box_m', 3.0, 0.1, 100.0, 'every input position within +-this of the origin, m'),
+            declare(self, 'input_max_speed_mps', 2.0, 0.01, 100.0, 'fastest plausible motion of the person, m/s'),
+            declare(self, 'input_jump_tol_m', 0.05, 0.0, 10.0, 'jump allowed on top of max speed * dt, m'))
+        resume = declare(self, 'input_resume_after', 3, 1, 1000,
+                         'good samples a stream must deliver after a refused one before the tick runs again')
+        status_hz = declare(self, 'status_rate_hz', 10.0, 0.5, 100.0, '/diagnostics and markers rate, Hz')
+        self.hw = hardware_id
+        self.guard = InputGuard(streams_fn(p, bounds), resume_after=resume)
+        self.lock = threading.Lock()
+        self.run = PlannerRun(p.time_limit_s, self.max_step, self.metrics_of)
+        self.clock_ = TaskClock(self)
+        self.status = StatusPublisher(self, hardware_id)
+        self.x: vec3.Vec = vec3.ZERO     # the subclass sets X_0 before start_loop()
+        self.u: vec3.Vec = vec3.ZERO
+        self._status = TaskStatus(TaskState.WAITING, self.run.reason)
+        self.pub_target = self.create_publisher(PoseStamped, topics.EE_TARGET, qos.SETPOINT)
+        self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
+        self.pub_markers = self.create_publisher(MarkerArray, topics.ASSIST_MARKERS, qos.STREAM)
+        self.create_timer(1.0 / status_hz, self._report)
+        self.loop: ControlLoop | None = None
+
+    # --- hooks of the task ----------------------------------------------------------
+    def read_inputs(self, now: float) -> Any:
+        """Snapshot of the guard's values the step needs (called under the lock)."""
+        raise NotImplementedError
+
+    def advance(self, tick: Tick, inputs: Any) -> tuple[vec3.Vec, vec3.Vec]:
+        """One running tick: record, maybe ``self.run.finish``, return (X⁺, u)."""
+        raise NotImplementedError
+
+    def metrics_of(self, logs) -> dict:
+        raise NotImplementedError
+
+    def status_values(self) -> dict:
+        return {}
+
+    def orientation(self):
+        return IDENTITY
+
+    # --- inputs ---------------------------------------------------------------------
+    def accept(self, name: str, stamp: float, value, numbers=None) -> bool:
+        now = self.clock_.now()
+        with self.lock:
+            ok = self.guard.accept(name, stamp, value, now, numbers)
+            reason = self.guard.last_reject
+        if not ok:
+            self.get_logger().warning(f'refused {reason}', throttle_duration_sec=2.0)
+        return ok
+
+    def refuse(self, name: str, reason: str) -> None:
+        with self.lock:
+            self.guard.reject(name, reason)
+        self.get_logger().warning(f'refused {name}: {reason}', throttle_duration_sec=2.0)
+
+    # --- loop -----------------------------------------------------------------------
+    def start_loop(self) -> None:
+        self.loop = ControlLoop(self.p.planner.rate_hz, self._tick, self.get_name(), on_error=self._loop_error,
+                                autostart=False)
+        self.loop.start()
+
+    def stop(self) -> None:
+        if self.loop is not None:
+            self.loop.stop()
+
+    def _tick(self, _steady_dt: float) -> None:
+        now = self.clock_.now()
+        with self.lock:
+            hold = self.guard.hold_reason(now)
+            inputs = self.read_inputs(now) if hold is None else None
+        tick = self.run.tick(now, self.clock_.t(now), hold)
+        u = vec3.ZERO
+        if tick.running:
+            for name in self.inputs:
+                self.loop.stats.input_age(name, self.guard.age(name, now))
+            x_new, u_new = self.advance(tick, inputs)
+            if not (vec3.finite(x_new) and vec3.finite(u_new)):
+                self.run.finish(TaskState.FAILED, f'non-finite step refused: X = {x_new}, u = {u_new}')
+            elif not self.run.ended:
+                self.x, u = x_new, u_new
+        self.u = u
+        self.pub_target.publish(pose_stamped(now, self.x, self.orientation()))
+        self.pub_twist.publish(twist_stamped(now, u))
+        values = self.status_values()
+        if self.run.ended and self.run.metrics is not None:
+            values.update(self.run.metrics)
+        self._status = TaskStatus(self.run.state, self.run.reason, self.run.t, self.guard.rejected, values)
+
+    def _loop_error(self, exc: BaseException) -> None:
+        reason = f'control loop stopped: {exc!r}'
+        self.get_logger().error(reason)
+        self._status = TaskStatus(TaskState.FAILED, reason, self.run.t, self.guard.rejected, self.status_values())
+
+    # --- reporting (executor timer) -------------------------------------------------
+    def _report(self) -> None:
+        more = []
+        if self.loop is not None:
+            stats = self.loop.stats
+            try:
+                summary = stats.summary()
+            except RuntimeError:      # a deque grew while it was read: next time
+                summary = None
+            if summary is not None:
+                ok = stats.rate_ok()
+                msg = 'rate ok' if ok else f'rate {summary["rate_hz"]} Hz below nominal {summary["nominal_hz"]} Hz'
+                more.append(plain_status(f'{self.get_name()}/loop', self.hw, OK if ok else WARN, msg, summary))
+        self.status.publish(self._status, more)
+        xs = self.run.logs.get('x', [])
+        self.pub_markers.publish(path_markers(self.clock_.now(), self.marker_ns, xs[::5] + [self.x], self.x))
