@@ -107,11 +107,15 @@ class InputGuard:
             return f'stamp goes back by {s.stamp - stamp:.3f} s'
         if arr is not None and s.spec.box is not None:
             lo, hi = (np.asarray(b, float).ravel() for b in s.spec.box)
-            if arr.shape == lo.shape and (np.any(arr < lo) or np.any(arr > hi)):
+            if arr.shape != lo.shape:
+                return f'value has {arr.size} numbers, expected {lo.size}'
+            if np.any(arr < lo) or np.any(arr > hi):
                 return f'value {np.round(arr, 3).tolist()} outside the plausible box'
         if arr is not None and s.spec.max_speed is not None and s.value is not None:
             last = _numbers(s.value)
-            if last is not None and last.shape == arr.shape:
+            if last is not None and last.shape != arr.shape:
+                return f'value has {arr.size} numbers, the stream had {last.size}'
+            if last is not None:
                 jump = float(np.linalg.norm(arr - last))
                 allowed = s.spec.max_speed * max(stamp - s.stamp, 0.0) + s.spec.jump_tol
                 if jump > allowed:

@@ -202,3 +202,13 @@ def test_plain_float_spec_is_a_timeout():
 def test_spec_needs_a_positive_finite_timeout(bad):
     with pytest.raises(ValueError):
         StreamSpec(bad)
+
+
+def test_a_value_of_the_wrong_length_is_refused_by_box_and_by_jump_checks():
+    from assist_common.input_guard import InputGuard, StreamSpec
+    box = InputGuard({'p': StreamSpec(1.0, box=([-1, -1, -1], [1, 1, 1]))})
+    assert not box.accept('p', 0.0, [0.1, 0.2], now_s=0.0)
+    assert 'expected 3' in box.hold_reason(0.0)
+    jump = InputGuard({'p': StreamSpec(1.0, max_speed=1.0)})
+    assert jump.accept('p', 0.0, [0.0, 0.0, 0.0], now_s=0.0)
+    assert not jump.accept('p', 0.1, [0.0, 0.0], now_s=0.1)
