@@ -27,6 +27,7 @@ ROSDEP = {
     'filterpy': 'python3-filterpy-pip', 'osqp': 'python3-osqp-pip', 'mcap': 'python3-mcap-pip',
     'mcap_ros2': 'python3-mcap-ros2-support-pip', 'rosbags': 'python3-rosbags-pip',
     'dask': 'python3-dask', 'distributed': 'python3-distributed', 'rich': 'python3-rich',
+    'foxglove': 'python3-foxglove-sdk-pip', 'psutil': 'python3-psutil', 'websockets': 'python3-websockets',
 }
 #: ROS packages imported under their own names.
 ROS = {'rclpy', 'std_msgs', 'geometry_msgs', 'sensor_msgs', 'nav_msgs', 'visualization_msgs',

@@ -1,12 +1,13 @@
 """human_sim and the planners as separate processes over Fast DDS."""
 import time
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from std_msgs.msg import Header
 
 from assist_common.params.registry import load_scenario
-from assist_common.ros_msgs import pose_stamped, to_time
+from assist_common.ros_msgs import pose_stamped, to_seconds, to_time
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 from assist_planner import dressing_sim, feeding_sim
 
@@ -179,3 +180,68 @@ def test_a_node_parameter_out_of_range_exits_2_naming_it():
             rc = pl.proc.wait(timeout=60)
             assert rc == 2, pl.log_tail()
             assert 'input_max_speed_mps' in pl.log_tail(), pl.log_tail()
+
+
+def _dressing_lag(predict: bool, speed=0.05, age=0.25):
+    """dressing_planner alone; the test plays an arm sliding sideways (+y) at ``speed``,
+    each sample stamped ``age`` before it is sent. Returns the ring target's lag behind
+    the axis where it is at the target's stamp [m] (median over 2–6 s of task time)."""
+    from nav_msgs.msg import Path
+
+    from assist_common.qos import LATCHED, STREAM
+    from assist_common.ros_msgs import header
+    from human_sim.scene import HumanSim
+
+    pts = HumanSim.for_task('dressing', load_scenario('dressing', 'static_45').params).truth(0.0).paths['arm_axis']
+    with isolated_domain() as did:
+        with Listener(TOPICS) as lis, \
+                NodeProcess('assist_planner', 'dressing_planner',
+                            {'scenario': 'static_45', 'planner.predict_obstacles': predict}, domain_id=did) as pl:
+            now = lambda: lis.node.get_clock().now().nanoseconds * 1e-9
+            start = lis.publisher(Header, '/assist/start', LATCHED)
+            pub = lis.publisher(Path, '/human/measured/arm_axis/path', STREAM)
+            assert _wait_state(lis, 'dressing_planner', ('waiting',), 40)[0] is not None, pl.log_tail()
+            t0 = now()
+            start.publish(header(t0))
+            end = time.monotonic() + 30
+            while time.monotonic() < end:
+                ts = now() - age
+                msg = Path(header=header(ts))
+                msg.poses = [pose_stamped(ts, [x, y + speed * (ts - t0), z]) for x, y, z in pts]
+                pub.publish(msg)
+                time.sleep(1 / 30)
+                if now() - t0 > 6.5:
+                    break
+            targets = [m for _, m in lis.snapshot('/assist/ee_target')]
+    lags = [speed * (to_seconds(m.header.stamp) - t0) - m.pose.position.y for m in targets
+            if 2.0 <= to_seconds(m.header.stamp) - t0 <= 6.0]
+    assert len(lags) > 100, pl.log_tail()
+    return float(np.median(lags))
+
+
+def test_dressing_planner_predicts_the_arm_from_its_stamps():
+    """Samples 0.25 s old of an arm sliding 5 cm/s: with prediction the ring trails where the
+    arm is now only by the field's own lag (β₂(x) = 5 cm/s at x = 15 mm); used as measured it
+    trails by another ~0.25 s x 5 cm/s = 12.5 mm (and more for the transport)."""
+    lag_pred = _dressing_lag(True)
+    lag_raw = _dressing_lag(False)
+    assert lag_raw - lag_pred > 0.008, (lag_pred, lag_raw)
+    assert lag_pred < 0.022, lag_pred
+
+
+def test_human_sim_latency_reaches_the_planner():
+    """measurement.latency_s = 0.1 for both nodes: human_sim publishes each sample 0.1 s
+    after its stamp, so the planner's input age (its loop status: now − stamp when used) is
+    never below 0.1 s, and the planner, predicting the arm, runs to the shoulder (done)."""
+    over = {'scenario': 'dynamic_a0.5', 'measurement.latency_s': 0.1}
+    with isolated_domain() as did:
+        with Listener(TOPICS) as lis, \
+                NodeProcess('human_sim', 'human_sim', {**over, 'start_delay_s': 2.0}, domain_id=did) as hs, \
+                NodeProcess('assist_planner', 'dressing_planner', over, domain_id=did) as pl:
+            st, vals = _wait_state(lis, 'dressing_planner', ('done', 'failed'), 60)
+            assert st is not None, pl.log_tail() + '\n' + hs.log_tail()
+            loops = [s for _, msg in lis.messages['/diagnostics'] for s in msg.status
+                     if s.name == 'dressing_planner/loop']
+    assert vals['state'] == 'done', vals
+    ages = {kv.key: float(kv.value) for kv in loops[-1].values if kv.key.startswith('age_arm_axis')}
+    assert ages['age_arm_axis_p50_ms'] >= 100.0, ages

@@ -1,10 +1,12 @@
 """Recorder node: every topic (or a list) to a rosbag2 MCAP folder, like ``ros2 bag record``.
 
-Parameters (``NodeProcess('assist_bringup', 'recorder', {...})`` or ``-p k:=v``):
+Parameters (``NodeProcess('assist_bringup', 'recorder', {...})`` or ``-p k:=v``; ranges
+enforced by :func:`assist_common.param_ranges.declare`, a refused value exits 2):
 
 - ``bag_dir`` (string, required): output folder; must not exist or be empty.
 - ``topics`` (string, default ``''`` = all): topic names separated by commas or
-  spaces (a string because ``NodeProcess`` passes lists as floats).
+  spaces (a string because ``NodeProcess`` passes lists as floats). With a list,
+  discovery stops once every listed topic is subscribed.
 - ``exclude`` (string regex, default ``''``): topics whose name matches are skipped.
 - ``compression`` (``zstd`` | ``lz4`` | ``none``, default ``zstd``): chunk compression.
 - ``chunk_size`` (int bytes, default 262144): uncompressed chunk size.
@@ -12,15 +14,38 @@ Parameters (``NodeProcess('assist_bringup', 'recorder', {...})`` or ``-p k:=v``)
 - ``discovery_period_s`` (default 0.5): how often new topics are looked for.
 - ``flush_interval_s`` (default 1.0): longest time a message waits in memory
   before its chunk is written (bounds what a SIGKILL loses).
-- ``qos_depth`` (default 1000): subscription history depth.
-- ``drain_max`` (default 1000): messages taken directly per callback beyond the
-  one the executor delivered (0 = plain executor; bounds the time one topic holds the loop).
+- ``qos_depth`` (default 1000): subscription history depth (what the DDS reader holds
+  between two takes).
+- ``poll_period_s`` (default 0.02): how often the receive thread takes what every
+  subscription holds.
+- ``max_queued`` (default 100000): messages waiting for the writer thread at most;
+  beyond it a batch is dropped and counted as not written.
+- ``qos_reliability`` (``adaptive`` | ``best_effort``, default ``adaptive``): ``best_effort``
+  reads streams best-effort even from reliable publishers (latched topics stay reliable):
+  the recorder then costs the publishing control nodes less (no acknowledgements, no
+  resends), at the risk of a message lost in the bag on an overloaded machine.
 
-Subscriptions are raw (CDR bytes, no deserialization) with QoS adapted to the
-offered QoS of the topic's publishers (reliable only if all are reliable,
-transient local only if all are), as rosbag2 does. SIGINT/SIGTERM: the bag is
-closed (summary, footer, ``metadata.yaml``) and per-topic counts are printed;
-exit 1 if any message could not be written. Status on ``/diagnostics`` at 1 Hz.
+Off the critical path (issue 13): the executor never sees the subscriptions. They are
+raw (CDR bytes, no deserialization) and belong to a callback group the executor never
+runs; a receive thread takes every queued message of every subscription each
+``poll_period_s`` and hands them, in receive-time order
+(:mod:`assist_bags.bag.receive_order`), as one batch to a
+:class:`~assist_bags.bag.background_writer.BackgroundWriter`, whose thread builds the
+MCAP records, compresses and writes. So no wait set is rebuilt per message (that was
+~85 % of the old recorder's CPU) and no write or compression runs in the receiving
+thread. Log time = the DDS receive timestamp of each message (not the take time), so
+batching does not blur it; with ``use_sim_time`` it is the node clock's now minus the
+message's age. The executor only runs discovery, the 1 Hz status and the parameter
+services. QoS event callbacks of the subscriptions (e.g. incompatible-QoS warnings) are
+not run.
+
+QoS adapted to the offered QoS of the topic's publishers (reliable only if all are
+reliable, transient local only if all are), as rosbag2 does (see ``qos_reliability``).
+SIGINT/SIGTERM: receiving stops, what the readers still hold is taken, the writer thread
+writes the backlog and closes the bag (summary, footer, ``metadata.yaml``), per-topic counts are printed; exit 1
+if any message could not be written. Status on ``/diagnostics`` at 1 Hz: messages,
+failed, backlog (``queued``, ``queued_max``), ``rate_msgs_s`` and the process's own
+``cpu_pct`` (percent of one core, over the last second).
 """
 from __future__ import annotations
 
@@ -32,14 +57,17 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from assist_common import qos as shared_qos
+from assist_common.param_ranges import declare
+from assist_bags.bag.background_writer import BackgroundWriter
 from assist_bags.bag.decode import message_class
 from assist_bags.bag.metadata import TopicInfo
+from assist_bags.bag.receive_order import ReceiveOrder
 from assist_bags.bag.msgdefs import UnknownMessageType
 from assist_bags.bag.reader import BagError
 from assist_bags.bag.writer import BagWriteError, BagWriter
@@ -63,10 +91,14 @@ def offered_qos_dict(q: QoSProfile) -> dict:
             'avoid_ros_namespace_conventions': bool(q.avoid_ros_namespace_conventions)}
 
 
-def adapted_qos(offered: list[QoSProfile], depth: int) -> QoSProfile:
-    """Subscription QoS that matches every publisher (rosbag2's adaptive QoS)."""
-    reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+def adapted_qos(offered: list[QoSProfile], depth: int, reliability: str = 'adaptive') -> QoSProfile:
+    """Subscription QoS that matches every publisher (rosbag2's adaptive QoS). With
+    ``reliability='best_effort'`` only latched topics (every publisher transient local) are
+    read reliably: the publishers of streams then neither keep samples for the recorder nor
+    exchange acknowledgements with it."""
     latched = bool(offered) and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
+    reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered) and (
+        reliability == 'adaptive' or latched)
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                       reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
@@ -76,49 +108,72 @@ def parse_topics(text: str) -> list[str]:
     return [t for t in re.split(r'[\s,]+', text.strip()) if t]
 
 
+class PolledGroup(CallbackGroup):
+    """A callback group the executor never runs: its subscriptions are not in any wait set;
+    the recorder's receive thread takes their messages itself."""
+
+    def can_execute(self, entity) -> bool:
+        return False
+
+    def beginning_execution(self, entity) -> bool:
+        return False
+
+    def ending_execution(self, entity) -> None:
+        pass
+
+
+def _never_called(*_) -> None:  # the executor never runs a PolledGroup subscription
+    raise AssertionError('recorder subscription callback run by an executor')
+
+
 class Recorder(Node):
-    def __init__(self, **overrides):
+    def __init__(self, context=None, **overrides):
+        """``overrides`` set parameters; ``context`` an rclpy context (default: the global one)."""
         from rclpy.parameter import Parameter
-        super().__init__('recorder', parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
-
-        def irange(lo, hi):
-            return ParameterDescriptor(integer_range=[IntegerRange(from_value=lo, to_value=hi, step=1)])
-
-        def frange(lo, hi):
-            return ParameterDescriptor(floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)])
-
-        bag_dir = self.declare_parameter('bag_dir', '').value
-        self.wanted = parse_topics(self.declare_parameter('topics', '').value)
-        exclude = self.declare_parameter('exclude', '').value
-        compression = self.declare_parameter('compression', 'zstd').value
-        chunk = self.declare_parameter('chunk_size', 256 * 1024, irange(1024, 1 << 30)).value
-        max_size = self.declare_parameter('max_bag_size', 0, irange(0, 1 << 62)).value
-        max_dur = self.declare_parameter('max_bag_duration_s', 0.0, frange(0.0, 1e9)).value
-        period = self.declare_parameter('discovery_period_s', 0.5, frange(0.05, 60.0)).value
-        flush = self.declare_parameter('flush_interval_s', 1.0, frange(0.0, 3600.0)).value
-        self.depth = self.declare_parameter('qos_depth', 1000, irange(1, 100000)).value
-        self.drain_max = self.declare_parameter('drain_max', 1000, irange(0, 1000000)).value
+        super().__init__('recorder', context=context,
+                         parameter_overrides=[Parameter(k, value=v) for k, v in overrides.items()])
+        bag_dir = declare(self, 'bag_dir', '', description='output folder (must not exist or be empty)')
+        self.wanted = parse_topics(declare(self, 'topics', '', description="topics to record ('' = all)"))
+        exclude = declare(self, 'exclude', '', description='regex of topics not to record')
+        compression = declare(self, 'compression', 'zstd', description='zstd | lz4 | none')
+        chunk = declare(self, 'chunk_size', 256 * 1024, 1024, 1 << 30, 'uncompressed chunk size [bytes]')
+        max_size = declare(self, 'max_bag_size', 0, 0, 1 << 62, 'split at this file size [bytes], 0 = never')
+        max_dur = declare(self, 'max_bag_duration_s', 0.0, 0.0, 1e9, 'split after this duration [s], 0 = never')
+        period = declare(self, 'discovery_period_s', 0.5, 0.05, 60.0, 'topic discovery period [s]')
+        flush = declare(self, 'flush_interval_s', 1.0, 0.0, 3600.0, 'longest wait of a message before disk [s]')
+        self.depth = declare(self, 'qos_depth', 1000, 1, 100000, 'subscription history depth')
+        self.poll_period = declare(self, 'poll_period_s', 0.02, 0.001, 1.0, 'receive thread period [s]')
+        max_queued = declare(self, 'max_queued', 100_000, 1, 10**8, 'messages waiting for the writer at most')
+        self.reliability = declare(self, 'qos_reliability', 'adaptive',
+                                   description='adaptive (as rosbag2) | best_effort (latched topics still reliable)')
+        if self.reliability not in ('adaptive', 'best_effort'):
+            raise ValueError(f"parameter 'qos_reliability' must be adaptive or best_effort, not '{self.reliability}'")
         if not bag_dir:
             raise ValueError("parameter 'bag_dir' is required (the output folder)")
         try:
             self.exclude = re.compile(exclude) if exclude else None
         except re.error as exc:
             raise ValueError(f"parameter 'exclude' is not a regex: {exc}") from None
-        self.writer = BagWriter(bag_dir, compression=compression, chunk_size=chunk,
-                                max_file_size=max_size, max_file_duration_ns=int(max_dur * 1e9))
+        writer = BagWriter(bag_dir, compression=compression, chunk_size=chunk,
+                           max_file_size=max_size, max_file_duration_ns=int(max_dur * 1e9))
+        self.bag_dir = writer.bag_dir
+        self.out = BackgroundWriter(writer, flush_interval_s=flush, max_queued=max_queued, on_error=self._report)
         self.use_sim_time = self.get_parameter('use_sim_time').value
         self.subs: dict = {}
         self.skipped: dict[str, str] = {}
         self._last_error_log = 0.0
-        self._lock = threading.Lock()
+        self._polled = PolledGroup()
+        self._order = ReceiveOrder()   # used by the receive thread only
+        self._cpu_mark = (time.monotonic(), time.process_time(), 0)
         self.diag = self.create_publisher(DiagnosticArray, '/diagnostics', shared_qos.COMMAND)
-        self.create_timer(period, self.discover)
-        if flush > 0:
-            self.create_timer(flush, self._flush)
+        self._discovery = self.create_timer(period, self.discover)
         self.create_timer(1.0, self._status)
         self.discover()
+        self._stop_rx = threading.Event()
+        self._rx = threading.Thread(target=self._receive_loop, name='recorder-receive', daemon=True)
+        self._rx.start()
         what = ', '.join(self.wanted) if self.wanted else 'all topics'
-        self.get_logger().info(f'recording {what} to {self.writer.bag_dir}')
+        self.get_logger().info(f'recording {what} to {self.bag_dir}')
 
     def _selected(self, name: str) -> bool:
         if self.wanted:
@@ -139,10 +194,9 @@ class Recorder(Node):
                 self.get_logger().warning(f'{name} has several types {types}; recording {type_name}')
             try:
                 kind = message_class(type_name)
-                info = TopicInfo(name, type_name, 'cdr', [offered_qos_dict(i.qos_profile) for i in infos],
-                                 str(infos[0].topic_type_hash or ''))
-                with self._lock:
-                    self.writer.add_topic(info)
+                self.out.add_topic(TopicInfo(name, type_name, 'cdr',
+                                             [offered_qos_dict(i.qos_profile) for i in infos],
+                                             str(infos[0].topic_type_hash or '')))
             except (BagError, UnknownMessageType) as exc:
                 self.skipped[name] = str(exc)
                 self.get_logger().error(f'cannot record {name}: {exc}')
@@ -150,69 +204,94 @@ class Recorder(Node):
             except BagWriteError as exc:
                 self._report(exc)
                 continue
-            qos = adapted_qos([i.qos_profile for i in infos], self.depth)
-            self.subs[name] = self.create_subscription(kind, name, self._callback(name), qos, raw=True)
+            qos = adapted_qos([i.qos_profile for i in infos], self.depth, self.reliability)
+            self.subs[name] = self.create_subscription(kind, name, _never_called, qos, raw=True,
+                                                       callback_group=self._polled)
             self.get_logger().info(f'subscribed to {name} [{type_name}]')
+        if self.wanted and all(t in self.subs or t in self.skipped for t in self.wanted):
+            self._discovery.cancel()   # the list is complete: no more graph queries
 
-    def _callback(self, topic: str):
-        writer, lock, clock = self.writer, self._lock, self.get_clock()
-        sim = self.use_sim_time
+    # -- receive thread ------------------------------------------------------
+    def _receive_loop(self) -> None:
+        period = self.poll_period
+        due = time.monotonic()
+        while not self._stop_rx.is_set():
+            self.receive_once()
+            due += period
+            delay = due - time.monotonic()
+            if delay < 0:          # behind (a large batch, a loaded machine): no catch-up burst
+                due, delay = time.monotonic(), 0.0
+            self._stop_rx.wait(delay)
 
-        def write(data: bytes, info) -> None:
-            recv = clock.now().nanoseconds if sim else (info['received_timestamp'] or time.time_ns())
+    def receive_once(self, final: bool = False) -> int:
+        """Take every message the subscriptions hold (at most ``qos_depth`` per topic), hand
+        those that :class:`ReceiveOrder` releases to the writer as one batch in receive-time
+        order (``final``: all of them); returns how many were handed over."""
+        began = time.time_ns()
+        taken = []
+        add = taken.append
+        for topic, sub in list(self.subs.items()):
+            handle, kind = sub.handle, sub.msg_type
             try:
-                writer.write(topic, data, recv, info['source_timestamp'] or recv)
-            except BagWriteError as exc:
+                with handle:
+                    take = handle.take_message
+                    for _ in range(self.depth):
+                        got = take(kind, True)
+                        if got is None:
+                            break
+                        data, info = got
+                        recv = info['received_timestamp'] or time.time_ns()
+                        add((topic, data, recv, info['source_timestamp'] or recv))
+            except Exception as exc:  # noqa: BLE001 - a destroyed handle at shutdown, an rmw error
                 self._report(exc)
+        batch = self._order.release(taken, began, final)
+        if not batch:
+            return 0
+        if self.use_sim_time:     # node-clock receive time: now minus the message's age
+            age_base = self.get_clock().now().nanoseconds - time.time_ns()
+            batch = [(t, d, r + age_base, p) for t, d, r, p in batch]
+        self.out.put(batch)
+        return len(batch)
 
-        def cb(data: bytes, info) -> None:
-            # The executor hands over one message per wake-up (~100 us of rclpy overhead);
-            # drain what else is queued on this subscription directly (same take call).
-            sub = self.subs.get(topic)
-            with lock:
-                write(data, info)
-                if sub is None:
-                    return
-                for _ in range(self.drain_max):
-                    with sub.handle:
-                        got = sub.handle.take_message(sub.msg_type, True)
-                    if got is None:
-                        break
-                    write(*got)
-        return cb
-
+    # -- status --------------------------------------------------------------
     def _report(self, exc: Exception) -> None:
         now = time.monotonic()
         if now - self._last_error_log > 1.0:
             self._last_error_log = now
-            self.get_logger().error(f'{exc} ({sum(self.writer.failed.values())} messages not written so far)')
-
-    def _flush(self) -> None:
-        try:
-            with self._lock:
-                self.writer.flush_chunk()
-        except BagWriteError as exc:
-            self._report(exc)
+            self.get_logger().error(f'{exc} ({self.out.failed + self.out.dropped} messages not written so far)')
 
     def _status(self) -> None:
-        w = self.writer
-        failed = sum(w.failed.values())
+        out = self.out
+        failed = out.failed + out.dropped
+        t, cpu, n = time.monotonic(), time.process_time(), out.written
+        t0, cpu0, n0 = self._cpu_mark
+        self._cpu_mark = (t, cpu, n)
+        dt = max(t - t0, 1e-9)
         st = DiagnosticStatus(name=self.get_name(), hardware_id='bag',
                               level=DiagnosticStatus.ERROR if failed else DiagnosticStatus.OK,
                               message=f'{failed} messages not written' if failed else 'recording')
-        st.values = [KeyValue(key='bag_dir', value=str(w.bag_dir)), KeyValue(key='topics', value=str(len(w.topics))),
-                     KeyValue(key='messages', value=str(sum(w.counts.values()))),
-                     KeyValue(key='failed', value=str(failed))]
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in (
+            ('bag_dir', self.bag_dir), ('topics', len(self.subs)), ('messages', n), ('failed', failed),
+            ('queued', out.queued), ('queued_max', out.queued_max),
+            ('rate_msgs_s', round((n - n0) / dt, 1)), ('cpu_pct', round(100.0 * (cpu - cpu0) / dt, 1)))]
         msg = DiagnosticArray(status=[st])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag.publish(msg)
 
+    def stop(self) -> None:
+        """Stop the receive thread (idempotent)."""
+        self._stop_rx.set()
+        if self._rx.is_alive():
+            self._rx.join()
+
     def close(self):
-        with self._lock:
-            for sub in self.subs.values():
-                self.destroy_subscription(sub)
-            self.subs.clear()
-            return self.writer.close()
+        """Stop receiving, take what the readers still hold, write the backlog, close the bag."""
+        self.stop()
+        self.receive_once(final=True)
+        for sub in self.subs.values():
+            self.destroy_subscription(sub)
+        self.subs.clear()
+        return self.out.close()
 
 
 def run_until_signal(make_node, on_done=None, stop: threading.Event | None = None,
@@ -225,8 +304,11 @@ def run_until_signal(make_node, on_done=None, stop: threading.Event | None = Non
     rclpy.init(args=sys.argv if args is None else args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = make_node()
-    except Exception as exc:  # noqa: BLE001 - bad parameters / folder: say so, exit 2
-        print(f'{getattr(make_node, "label", "recorder")}: {exc}', file=sys.stderr)
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - bad parameters / folder: say so, exit 2
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        # a ParameterRefused (SystemExit) already names the node
+        print(text if isinstance(exc, SystemExit) else f'{getattr(make_node, "label", "recorder")}: {text}',
+              file=sys.stderr)
         rclpy.try_shutdown()
         return 2
     try:
@@ -237,6 +319,8 @@ def run_until_signal(make_node, on_done=None, stop: threading.Event | None = Non
             ex.spin_once(timeout_sec=0.1)
         return on_done(node) if on_done else 0
     finally:
+        if isinstance(node, Recorder):
+            node.stop()       # its receive thread, before the node's handles go
         node.destroy_node()
         rclpy.try_shutdown()
         for s, h in old.items():

@@ -9,8 +9,10 @@ v = unit tangent of the axis at T (towards the shoulder D), w = (T − X)/‖T �
 γ the double smoothed trapezoid (eqs. 1.25–1.27), β the parabola β_2 (eq. 1.29, default;
 a = β_max / x_max², x_max = ring radius − arm radius) or the sigmoid β_1 (eq. 1.28).
 The loop runs while s < 1. The axis is passed at each step, so a moving arm
-(ξ(t) about the shoulder) is followed; as in the thesis there is no feed-forward of the
-arm's own velocity. Speeds m/s, lengths m.
+(ξ(t) about the shoulder) is followed; as in the thesis the arm's own velocity is not
+added to u. (Its motion is fed forward into where the axis is: the node and the sim pass
+the axis predicted to the tick time, :mod:`assist_planner.obstacle_prediction`.) Speeds
+m/s, lengths m.
 """
 from __future__ import annotations
 

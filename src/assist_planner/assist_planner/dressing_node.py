@@ -11,6 +11,11 @@ target's orientation puts the ring's x axis along the arm tangent at T
 (:mod:`ring_orientation`). Holding keeps the last target with zero twist and the reason on
 /diagnostics; done when s = 1 (ring at the shoulder), then the status carries the
 dressing metrics.
+
+With ``planner.predict_obstacles`` (default) each tick uses the axis moved from its stamp
+to the tick time with the velocity of the last two accepted samples
+(:class:`~assist_planner.obstacle_prediction.AxisMotion`): the arm's motion fed forward.
+The logs behind the status metrics hold the axis as the planner used it.
 """
 from __future__ import annotations
 
@@ -25,6 +30,7 @@ from assist_common.task_status import TaskState
 from . import dressing_metrics, vec3
 from .arm_axis import ArmAxis
 from .dressing_controller import DressingConfig, DressingController
+from .obstacle_prediction import AxisMotion
 from .planner_inputs import ARM_AXIS, dressing_streams
 from .planner_node import PlannerNode
 from .planner_run import Tick
@@ -41,9 +47,12 @@ class DressingPlanner(PlannerNode):
         self.ctrl = DressingController(DressingConfig.from_params(p))
         self.x = vec3.add(vec3.as_vec(p.arm.tip), vec3.as_vec(p.ring.start_offset))
         self.rot = ring_rotation((1.0, 0.0, 0.0))
+        self.predict = p.planner.predict_obstacles
+        self.motion = AxisMotion(p.planner.input_timeout_s, self.bounds.max_speed_mps)
         self.create_subscription(Path, topics.measured(ARM_AXIS, 'path'), self._path, qos.STREAM)
         self.start_loop()
-        self.get_logger().info(f'dressing/{self.scen.name}: {p.planner.rate_hz} Hz')
+        self.get_logger().info(f'dressing/{self.scen.name}: {p.planner.rate_hz} Hz, arm axis '
+                               f'{"predicted to the tick" if self.predict else "as measured"}')
 
     def _path(self, msg: Path) -> None:
         try:
@@ -56,10 +65,12 @@ class DressingPlanner(PlannerNode):
         except (InputError, ValueError) as exc:
             self.refuse(ARM_AXIS, str(exc))
             return
-        self.accept(ARM_AXIS, to_seconds(msg.header.stamp), pts)
+        self.accept(ARM_AXIS, to_seconds(msg.header.stamp), pts, on_accept=self.motion.add)
 
     # --- tick (loop thread) -------------------------------------------------------
     def read_inputs(self, now: float):
+        if self.predict:
+            return self.motion.predicted(now, self.p.planner.input_timeout_s)
         return self.guard.value(ARM_AXIS)
 
     def advance(self, tick: Tick, pts):

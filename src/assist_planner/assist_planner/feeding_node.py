@@ -10,6 +10,11 @@ Every sample goes through the input guard with plausibility bounds
 (:class:`FeedingController`) while running; before the start X = path.start; holding
 keeps the last X with zero twist and the reason on /diagnostics; done when ‖B − X‖ ≤ b,
 then the status carries the feeding metrics (and ``escape_activations`` always).
+
+With ``planner.predict_obstacles`` (default) each tick uses the hands moved from their
+pose stamp to the tick time with their fresh twist (C + v τ,
+:mod:`assist_planner.obstacle_prediction`); the head, which has no twist, as measured.
+The logs behind the status metrics hold the obstacles as the planner used them.
 """
 from __future__ import annotations
 
@@ -23,6 +28,7 @@ from assist_common.task_status import TaskState
 
 from . import feeding_metrics, vec3
 from .feeding_controller import FeedingConfig, FeedingController, Obstacle
+from .obstacle_prediction import predict_obstacle
 from .planner_inputs import FEEDING_PARTS, HANDS, feeding_streams, twist_stream
 from .planner_node import PlannerNode
 from .planner_run import Tick
@@ -37,6 +43,7 @@ class FeedingPlanner(PlannerNode):
         self.x = vec3.as_vec(p.path.start)
         self.ctrl = FeedingController(FeedingConfig.from_params(p))
         self.radii = {part: getattr(p.human, part).radius for part in FEEDING_PARTS}
+        self.predict = p.planner.predict_obstacles
         self.inputs = FEEDING_PARTS + tuple(twist_stream(h) for h in HANDS)
         for part in FEEDING_PARTS:
             if part == 'right_hand' and p.planner.use_tracker:
@@ -48,7 +55,8 @@ class FeedingPlanner(PlannerNode):
                                          qos.STREAM)
         self.start_loop()
         self.get_logger().info(f'feeding/{self.scen.name}: {p.planner.rate_hz} Hz, '
-                               f'{"tracker" if p.planner.use_tracker else "measured"} right hand')
+                               f'{"tracker" if p.planner.use_tracker else "measured"} right hand, '
+                               f'obstacles {"predicted to the tick" if self.predict else "as measured"}')
 
     # --- inputs -------------------------------------------------------------------
     def _pose_cb(self, part: str):
@@ -83,16 +91,20 @@ class FeedingPlanner(PlannerNode):
 
     # --- tick (loop thread) -------------------------------------------------------
     def read_inputs(self, now: float):
+        """The hands (with their fresh twists) and the head, predicted to ``now``."""
         g = self.guard
-        return ({part: g.value(part) for part in FEEDING_PARTS},
-                {h: g.fresh_value(twist_stream(h), now) for h in HANDS})
+        vel = {h: g.fresh_value(twist_stream(h), now) for h in HANDS}
+        obs = {part: Obstacle(g.value(part), self.radii[part], vel.get(part)) for part in FEEDING_PARTS}
+        if self.predict:
+            horizon = self.p.planner.input_timeout_s
+            obs = {part: predict_obstacle(ob, g.stamp(part), now, horizon) for part, ob in obs.items()}
+        return obs
 
-    def advance(self, tick: Tick, inputs):
-        pos, vel = inputs
-        hands = [Obstacle(pos[h], self.radii[h], vel[h]) for h in HANDS]
-        head = Obstacle(pos['head'], self.radii['head'])
-        self.run.record(tick.t, x=self.x, u=self.u, right_hand=pos['right_hand'], left_hand=pos['left_hand'],
-                        head=pos['head'])
+    def advance(self, tick: Tick, obs):
+        hands = [obs[h] for h in HANDS]
+        head = obs['head']
+        self.run.record(tick.t, x=self.x, u=self.u, right_hand=hands[0].center, left_hand=hands[1].center,
+                        head=head.center)
         if self.ctrl.reached(self.x):
             self.run.finish(TaskState.DONE, 'goal B reached')
             return self.x, vec3.ZERO

@@ -12,7 +12,9 @@ the subclass's :meth:`PlannerNode.advance`. This module only wires them:
   ``input_resume_after`` (good samples after a refusal before the tick runs again),
   ``status_rate_hz``;
 - inputs: subscriptions (added by the subclass) only check and store the newest sample
-  in the guard (under a lock shared with the tick);
+  in the guard (under a lock shared with the tick); the subclass's :meth:`read_inputs`
+  gives the tick the obstacles predicted from their stamps to the tick time
+  (``planner.predict_obstacles``, :mod:`assist_planner.obstacle_prediction`);
 - the tick runs in a :class:`~assist_common.control_loop.ControlLoop` thread at
   ``planner.rate_hz``; Δt is measured on the node clock (so a replay under
   ``use_sim_time`` steps on bag time); every tick publishes /assist/ee_target (the
@@ -72,6 +74,7 @@ class PlannerNode(Node):
                          'good samples a stream must deliver after a refused one before the tick runs again')
         status_hz = declare(self, 'status_rate_hz', 10.0, 0.5, 100.0, '/diagnostics and markers rate, Hz')
         self.hw = hardware_id
+        self.bounds = bounds
         self.guard = InputGuard(streams_fn(p, bounds), resume_after=resume)
         self.lock = threading.Lock()
         self.run = PlannerRun(p.time_limit_s, self.max_step, self.metrics_of)
@@ -105,11 +108,14 @@ class PlannerNode(Node):
         return IDENTITY
 
     # --- inputs ---------------------------------------------------------------------
-    def accept(self, name: str, stamp: float, value, numbers=None) -> bool:
+    def accept(self, name: str, stamp: float, value, numbers=None, on_accept=None) -> bool:
+        """Through the guard; ``on_accept(stamp, value)`` runs under the same lock when accepted."""
         now = self.clock_.now()
         with self.lock:
             ok = self.guard.accept(name, stamp, value, now, numbers)
             reason = self.guard.last_reject
+            if ok and on_accept is not None:
+                on_accept(stamp, value)
         if not ok:
             self.get_logger().warning(f'refused {reason}', throttle_duration_sec=2.0)
         return ok

@@ -3,7 +3,8 @@
   sub /assist/ee_target   geometry_msgs/PoseStamped (world): the pose ``tcp`` should reach
   sub /assist/ee_twist    geometry_msgs/TwistStamped (world): feed-forward (optional)
   sub /joint_states       sensor_msgs/JointState (UR joint names), qos.STREAM
-  sub /human/measured/... the person parts of the task (whole-arm clearance), qos.STREAM
+  sub /human/measured/... the person parts of the task (whole-arm clearance), qos.STREAM;
+                          with prediction also the pose parts' /twist
   pub /forward_position_controller/commands  std_msgs/Float64MultiArray, 6, UR order,
                           control rate, qos.COMMAND
   pub /robot_description  std_msgs/String (URDF), latched, once
@@ -18,7 +19,11 @@ there), ticked by a :class:`~assist_common.control_loop.ControlLoop` thread at
 ``robot.control_rate_hz``; subscriptions hand their samples to the tracker under a lock.
 While holding it keeps commanding the last command (never jumps). What the person is comes
 only from ``/human/measured/...`` (sizes from the task's person model,
-:func:`assist_robot.task_geometry.person_parts`).
+:func:`assist_robot.task_geometry.person_parts`). Where the task has
+``planner.predict_obstacles`` (feeding, dressing; default true) the clearance is checked
+against the person predicted from the samples' stamps to the tick time, as the planner
+does (:mod:`assist_robot.person_motion`): the hands with their measured twists, the arm
+axis with the velocity of successive samples.
 
 Parameters (besides ``scenario`` and its keys): ``target_timeout_s``, ``person_timeout_s``,
 ``joint_states_timeout_s``, ``gain``, ``max_twist_linear_mps``, ``max_twist_angular_radps``,
@@ -54,7 +59,8 @@ from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel
 from assist_robot.robot_markers import arm_markers
 from assist_robot.task_geometry import person_parts
-from assist_robot.tracking import JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, TrackerConfig
+from assist_robot.tracking import (JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, TrackerConfig,
+                                   person_twist)
 
 MONITORING_OFF = ('person monitoring OFF: no person data used, whole-arm clearance NOT checked '
                   '(bench test only, nobody may be in the cell)')
@@ -96,13 +102,15 @@ class IKNode(Node):
         self.robot = RobotModel.for_task(task, p)
         r = p.robot
         parts = person_parts(task, p) if self.monitoring == 'required' else ()
+        planner = getattr(p, 'planner', None)
+        predict = bool(getattr(planner, 'predict_obstacles', False))
         self.tracker = IKTracker(
             self.robot, IKSettings(gain=gain, position_only=r.ik_mode == 'position'),
             TrackerConfig(target_timeout_s=target_timeout, person_timeout_s=person_timeout,
                           joint_states_timeout_s=joints_timeout, min_clearance_m=r.min_clearance_m,
                           tool_radius_m=r.tool_radius_m, period_s=1.0 / r.control_rate_hz,
                           max_twist_linear=max_lin, max_twist_angular=max_ang,
-                          person_monitoring=self.monitoring),
+                          person_monitoring=self.monitoring, predict_person=predict),
             parts)
         self.lock = threading.Lock()
         self.result = None
@@ -129,11 +137,15 @@ class IKNode(Node):
             else:
                 self.create_subscription(Path, topics.measured(part.name, 'path'),
                                          self._on_person_path(part.name), qos.STREAM)
+        for name in self.tracker.twist_parts:
+            self.create_subscription(TwistStamped, topics.measured(name, 'twist'),
+                                     self._on_person_twist(name), qos.STREAM)
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
         self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
                                f'{r.ik_mode} IK at {r.control_rate_hz:g} Hz, person: '
-                               f'{", ".join(q.name for q in parts) or "nobody"}')
+                               f'{", ".join(q.name for q in parts) or "nobody"}'
+                               + (' (predicted to the tick)' if self.tracker.predict else ''))
         if self.monitoring == 'off':
             self.get_logger().warn(MONITORING_OFF)
         self.loop = ControlLoop(r.control_rate_hz, self.tick, 'ik_node',
@@ -211,6 +223,20 @@ class IKNode(Node):
                 self._refused(part)
         return cb
 
+    def _on_person_twist(self, part: str):
+        stream = person_twist(part)
+
+        def cb(msg: TwistStamped) -> None:
+            try:
+                v, _ = check_twist(msg)
+            except InputError as exc:
+                return self._refuse(stream, str(exc))
+            with self.lock:
+                ok = self.tracker.set_person_twist(part, v, to_seconds(msg.header.stamp), self.now_s())
+            if not ok:
+                self._refused(stream)
+        return cb
+
     def _on_person_path(self, part: str):
         def cb(msg: Path) -> None:
             if msg.header.frame_id != WORLD:
@@ -268,6 +294,7 @@ class IKNode(Node):
             limited = self.tracker.limiter.limited
         values = {
             'person_monitoring': self.monitoring,
+            'person_predicted': self.tracker.predict,
             'clearance_m': c, 'min_clearance_m': self.min_clearance,
             'pos_error_m': res.pos_error if res else math.nan,
             'rot_error_rad': res.rot_error if res else math.nan,

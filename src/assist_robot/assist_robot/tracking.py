@@ -16,7 +16,9 @@ good samples, issue 12):
 - one stream per measured person part (:class:`~assist_robot.task_geometry.PersonPart`),
   required with ``person_monitoring='required'`` (``person_timeout_s``), plausible
   speed ``person_max_speed`` [m/s] + ``person_jump_tol_m``; with ``'off'`` (a bench
-  test, nobody in the cell) there are no person streams and no clearance check.
+  test, nobody in the cell) there are no person streams and no clearance check;
+- with ``predict_person``, one optional twist stream per 'pose' part (``<part>_twist``,
+  every component within ±``person_max_speed``; refused: hold, like any input).
 
 Each tick (dt [s]):
 
@@ -31,7 +33,10 @@ Each tick (dt [s]):
    output guard :class:`~assist_robot.joint_motion.CommandLimiter` (no joint steps more
    than v_max · ``period_s``, none leaves its limits; a non-finite step holds);
 4. whole-arm clearance at the new q: below ``min_clearance_m`` and not growing
-   -> hold ("clearance").
+   -> hold ("clearance"). With ``predict_person`` the clearance is to the person predicted
+   from the samples' stamps to the tick time (:mod:`assist_robot.person_motion`: pose
+   parts with their fresh twist, path parts with the velocity of successive samples, at
+   most ``person_timeout_s`` ahead); without, to the person as last measured.
 """
 from __future__ import annotations
 
@@ -46,10 +51,16 @@ from .clearance import ClearanceResult, Person, arm_clearance
 from .diff_ik import DiffIK, IKSettings
 from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
+from .person_motion import PersonMotion
 from .task_geometry import PersonPart
 
 PERSON_MONITORING = ('required', 'off')
 JOINTS, TARGET, TWIST = 'joint_states', 'target', 'twist'
+
+
+def person_twist(part: str) -> str:
+    """The guard stream of a person part's measured twist."""
+    return f'{part}_twist'
 
 
 @dataclass
@@ -87,6 +98,7 @@ class TrackerConfig:
     seed_after: int = 3
     resume_after: int = 3
     person_monitoring: str = 'required'
+    predict_person: bool = False         # clearance to the person predicted to the tick time
 
     def __post_init__(self):
         if self.person_monitoring not in PERSON_MONITORING:
@@ -112,14 +124,21 @@ class IKTracker:
             # Refused only when older than a target may be; used only while twist_timeout_s fresh.
             TWIST: StreamSpec(max(config.target_timeout_s, config.twist_timeout_s), False),
         }
-        for name in self.parts:
+        self.predict = self.monitoring and config.predict_person
+        v = config.person_max_speed
+        for name, part in self.parts.items():
             streams[name] = StreamSpec(config.person_timeout_s, True, config.person_max_speed,
                                        config.person_jump_tol_m)
+            if self.predict and part.kind == 'pose':
+                streams[person_twist(name)] = StreamSpec(config.person_timeout_s, False, box=((-v,) * 3, (v,) * 3))
+        self.twist_parts = tuple(n for n, part in self.parts.items() if self.predict and part.kind == 'pose')
         self.guard = InputGuard(streams, resume_after=config.resume_after)
-        self.person = Person()
+        self.motion = PersonMotion(config.person_timeout_s, config.person_max_speed)
+        self.person: Person = self.motion.person     # as measured
         self.reach = robot.reach                 # m, workspace bound (FK: computed once)
         self.q_cmd: np.ndarray | None = None
-        self._c_cmd: ClearanceResult | None = None   # clearance at q_cmd for the current person
+        self._c_cmd: ClearanceResult | None = None   # clearance at q_cmd for the person _c_person
+        self._c_person: Person | None = None
         self._joint_run = 0
         self._best_err = math.inf
         self._best_t = 0.0
@@ -201,33 +220,57 @@ class IKTracker:
         if not self.guard.accept(name, stamp, pts, now):
             return False
         if part.kind == 'path':
-            self.person.set_polyline(name, pts, part.radius, tool=part.tool)
+            self.motion.set_polyline(name, pts, part.radius, part.tool, stamp)
         else:
             a, b = part.capsule(pts, rotation)
-            self.person.set(name, a, b, part.radius, tool=part.tool)
+            self.motion.set(name, a, b, part.radius, part.tool, stamp)
         self._c_cmd = None
         return True
+
+    def set_person_twist(self, name: str, v, stamp: float, now: float) -> bool:
+        """A measured part's linear velocity [m/s] (used with ``predict_person`` only; other
+        parts, or prediction off: ignored)."""
+        stream = person_twist(name)
+        if stream not in self.guard.streams:
+            return False
+        v = np.asarray(v, float).ravel()
+        if v.size != 3:
+            self.refuse(stream, f'twist of {v.size} numbers, expected 3')
+            return False
+        return self.guard.accept(stream, stamp, v, now)
 
     def input_ages(self, now: float) -> dict[str, float]:
         """Age [s] of the newest accepted target and joint state (inf before any)."""
         return {TARGET: self.guard.age(TARGET, now), JOINTS: self.guard.age(JOINTS, now)}
 
-    def clearance(self, q) -> ClearanceResult | None:
-        """Whole-arm clearance to the measured person; None with monitoring off."""
+    def person_at(self, now: float) -> Person:
+        """The person the clearance is checked against at ``now``: predicted from the
+        samples' stamps with ``predict_person`` (fresh twists of the pose parts), else as
+        measured."""
+        if not self.predict:
+            return self.person
+        g = self.guard
+        for name in self.twist_parts:
+            self.motion.set_velocity(name, g.fresh_value(person_twist(name), now))
+        return self.motion.at(now)
+
+    def clearance(self, q, person: Person | None = None) -> ClearanceResult | None:
+        """Whole-arm clearance to ``person`` (default: as measured); None with monitoring off."""
         if not self.monitoring:
             return None
         return arm_clearance(self.robot.capsule_points(q), self.robot.link_radius,
-                             self.cfg.tool_radius_m, self.person)
+                             self.cfg.tool_radius_m, self.person if person is None else person)
 
-    def _clearance_at_command(self) -> ClearanceResult | None:
-        """Clearance at q_cmd, computed once per command and person update."""
-        if self._c_cmd is None:
-            self._c_cmd = self.clearance(self.q_cmd)
+    def _clearance_at_command(self, person: Person | None = None) -> ClearanceResult | None:
+        """Clearance at q_cmd, computed once per command and person (update or prediction)."""
+        person = self.person if person is None else person
+        if self._c_cmd is None or self._c_person is not person:
+            self._c_cmd, self._c_person = self.clearance(self.q_cmd, person), person
         return self._c_cmd
 
     # -- loop --------------------------------------------------------------
-    def _hold(self, reason: str, **kw) -> TickResult:
-        return TickResult(self.q_cmd.copy(), 'holding', reason, self._clearance_at_command(), **kw)
+    def _hold(self, reason: str, person: Person | None = None, **kw) -> TickResult:
+        return TickResult(self.q_cmd.copy(), 'holding', reason, self._clearance_at_command(person), **kw)
 
     def tick(self, now: float, dt: float) -> TickResult:
         cfg = self.cfg
@@ -240,13 +283,14 @@ class IKTracker:
                                                           f'/joint_states to start from')
             self.q_cmd = np.clip(np.asarray(q, float), self.lower, self.upper)   # box allows 1 mrad out
             self._c_cmd = None
+        person = self.person_at(now)
         reason = g.hold_reason(now)
         if reason is not None:
-            return self._hold(reason)
+            return self._hold(reason, person)
         lag = float(np.max(np.abs(self.q_cmd - g.value(JOINTS))))
         if lag > cfg.max_lag_rad:
             return self._hold(f'the arm is {lag:.3f} rad from the command (> {cfg.max_lag_rad} rad): '
-                              f'waiting for it')
+                              f'waiting for it', person)
         p, r = g.value(TARGET)
         v_ff = w_ff = None
         twist = g.fresh_value(TWIST, now)
@@ -261,18 +305,17 @@ class IKTracker:
         if err < self._best_err - 1e-4:
             self._best_err, self._best_t = err, now
         if err > cfg.stall_error_m and now - self._best_t > cfg.stall_s:
-            return self._hold(f'cannot reach the target: error {err:.3f} m not shrinking', **info)
+            return self._hold(f'cannot reach the target: error {err:.3f} m not shrinking', person, **info)
         try:
             q_next, limited = self.limiter(self.q_cmd, step.q)
         except CommandError as exc:
-            return self._hold(f'IK step refused: {exc}', **info)
-        c_now = self._clearance_at_command()
-        c_next = self.clearance(q_next)
+            return self._hold(f'IK step refused: {exc}', person, **info)
+        c_next = self.clearance(q_next, person)
         if (c_next is not None and c_next.distance < cfg.min_clearance_m
-                and c_next.distance <= c_now.distance):
+                and c_next.distance <= self._clearance_at_command(person).distance):
             return self._hold(f'clearance {c_next.distance:.3f} m to {c_next.part} below '
-                              f'{cfg.min_clearance_m} m', **info)
+                              f'{cfg.min_clearance_m} m', person, **info)
         self.q_cmd = q_next
-        self._c_cmd = c_next
+        self._c_cmd, self._c_person = c_next, person
         return TickResult(q_next.copy(), 'running', '', c_next, err, step.rot_error,
                           step.manipulability, step.damping, limited)

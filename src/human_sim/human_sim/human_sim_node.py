@@ -8,7 +8,9 @@ shoulder; PATH is arm_axis):
   /human/truth/PART/twist           geometry_msgs/TwistStamped  (moving parts)
   /human/truth/PATH/path            nav_msgs/Path (A, B, C, D)
   /human/measured/...               the same, at the measurement rate, with noise,
-                                    nothing during dropouts; stamp = sample time
+                                    nothing during dropouts (windows and dropout_prob);
+                                    stamp = sample time t_k, published at t_k + latency_s
+                                    (the scenario's measurement block)
   /human/markers                    visualization_msgs/MarkerArray, 10 Hz
   /diagnostics                      TaskStatus 'human_sim' (waiting / running) and the
                                     publishing loop's timing 'human_sim/loop', 2 Hz
@@ -92,7 +94,8 @@ class HumanSimNode(Node):
         self.create_timer(0.5, self.publish_diagnostics)
         when = f'task starts in {delay:.1f} s' if publish_start else 'task starts on /assist/start'
         self.get_logger().info(f'{task}/{self.scenario.name}: {when}; '
-                               f'measured at {self.sim.measurement.rate_hz} Hz')
+                               f'measured at {self.sim.measurement.rate_hz} Hz, '
+                               f'published {self.sim.measurement.latency_s * 1000:g} ms after the stamp')
 
     def stop(self) -> None:
         self.loop.stop()
@@ -134,7 +137,7 @@ class HumanSimNode(Node):
         if t0 is None:
             return
         m = self.sim.measurement
-        for k in self.schedule.due(t):
+        for k in self.schedule.due(t - m.latency_s):     # sample k is published at t_k + latency_s
             snap = self.sim.measured(k)
             if snap is None:
                 self.dropped_samples += 1
@@ -152,6 +155,7 @@ class HumanSimNode(Node):
         stats = self.loop.stats
         values = {'task': self.task, 'scenario': self.scenario.name,
                   'measured_rate_hz': float(self.sim.measurement.rate_hz),
+                  'measured_latency_s': float(self.sim.measurement.latency_s),
                   'published_samples': self.published_samples, 'dropped_samples': self.dropped_samples,
                   'skipped_samples': self.schedule.skipped}
         if self.loop.error is not None:

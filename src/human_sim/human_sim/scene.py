@@ -3,10 +3,14 @@
 ``HumanSim.for_task(task, params)`` builds the task's motion model. ``truth(t)``
 is the snapshot at task time t [s]; ``measured(k)`` is measurement sample k
 (taken at t_k = k / rate) with white noise on every position, velocity and path
-point, or ``None`` during a dropout. Deterministic for a given seed.
+point, or ``None`` when it is lost (dropout window or ``dropout_prob``).
+:class:`MeasuredFeed` hands the samples out as a subscriber of human_sim's
+``/human/measured/...`` receives them: sample k at t_k + latency_s, stamped t_k.
+Deterministic for a given seed.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -15,8 +19,15 @@ from .dressing_arm import DressingArm
 from .feeding_scene import FeedingScene
 from .glass_reference import GlassReference
 from .measurement import MeasurementModel, dropout_windows
+from .sample_schedule import SampleSchedule
 from .snapshot import Snapshot
 from .transport_path import TransportHand
+
+
+def _measurement(m, seed: int) -> MeasurementModel:
+    """From :class:`assist_common.params.base.Measurement`."""
+    return MeasurementModel(m.rate_hz, m.noise_std_m, dropout_windows(m.dropouts), seed,
+                            m.latency_s, m.dropout_prob)
 
 
 class MotionModel(Protocol):
@@ -32,13 +43,9 @@ class HumanSim:
     @classmethod
     def for_task(cls, task: str, p) -> 'HumanSim':
         if task == 'feeding':
-            m = p.human.measurement
-            return cls(task, FeedingScene.from_params(p),
-                       MeasurementModel(m.rate_hz, m.noise_std_m, dropout_windows(m.dropouts), p.seed))
+            return cls(task, FeedingScene.from_params(p), _measurement(p.human.measurement, p.seed))
         if task == 'dressing':
-            m = p.measurement
-            return cls(task, DressingArm.from_params(p),
-                       MeasurementModel(m.rate_hz, m.noise_std_m, dropout_windows(m.dropouts), p.seed))
+            return cls(task, DressingArm.from_params(p), _measurement(p.measurement, p.seed))
         if task == 'transport':
             hand = TransportHand.from_params(p)
             return cls(task, hand, hand.measurement)
@@ -68,6 +75,28 @@ class HumanSim:
         out = []
         for k in range(self.measurement.samples_until(t)):
             s = self.measured(k)
+            if s is not None:
+                out.append(s)
+        return out
+
+
+class MeasuredFeed:
+    """What a subscriber of ``/human/measured/...`` has received by task time t (no ROS).
+
+    Sample k (taken at t_k = k / rate_hz, stamped t_k) arrives at t_k + latency_s, once,
+    in order; lost samples never arrive. :meth:`arrived` returns the samples that
+    arrived in (t_prev, t] of the previous call (the first call: in [0, t]); each
+    snapshot's ``t`` is its stamp. The human_sim node publishes on the same schedule.
+    """
+
+    def __init__(self, sim: HumanSim):
+        self.sim = sim
+        self.schedule = SampleSchedule(sim.measurement.rate_hz, math.inf)
+
+    def arrived(self, t: float) -> list[Snapshot]:
+        out = []
+        for k in self.schedule.due(t - self.sim.measurement.latency_s):
+            s = self.sim.measured(k)
             if s is not None:
                 out.append(s)
         return out

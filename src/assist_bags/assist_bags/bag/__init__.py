@@ -9,6 +9,7 @@ For metrics from a recorded run::
 """
 from .metadata import TopicInfo, qos_dict
 from .reader import Bag, BagError, BagMessage, open_bag, raw_messages
+from .background_writer import BackgroundWriter
 from .writer import BagSummary, BagWriteError, BagWriter
 
 
@@ -18,5 +19,5 @@ def decoded_messages(path, topics=None):
     return _d(path, topics)
 
 
-__all__ = ['Bag', 'BagError', 'BagMessage', 'BagSummary', 'BagWriteError', 'BagWriter', 'TopicInfo',
-           'decoded_messages', 'open_bag', 'qos_dict', 'raw_messages']
+__all__ = ['BackgroundWriter', 'Bag', 'BagError', 'BagMessage', 'BagSummary', 'BagWriteError', 'BagWriter',
+           'TopicInfo', 'decoded_messages', 'open_bag', 'qos_dict', 'raw_messages']

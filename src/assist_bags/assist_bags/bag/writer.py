@@ -163,14 +163,15 @@ class BagWriter:
             schema_id=self._schemas[info.type], metadata=meta)
 
     # -- API -----------------------------------------------------------------
-    def add_topic(self, info: md.TopicInfo) -> None:
-        """Register a topic (schema looked up now; raises UnknownMessageType)."""
+    def add_topic(self, info: md.TopicInfo, definition: str | None = None) -> None:
+        """Register a topic. Its schema text is ``definition`` when given (already looked up
+        with :func:`.msgdefs.message_definition`), else looked up now (raises UnknownMessageType)."""
         if self.closed:
             raise BagWriteError('bag is closed')
         if info.name in self.topics:
             return
         if info.type not in self._definitions:
-            self._definitions[info.type] = message_definition(info.type)
+            self._definitions[info.type] = definition or message_definition(info.type)
         self.topics[info.name] = info
         self.counts[info.name] = 0
         self.failed[info.name] = 0

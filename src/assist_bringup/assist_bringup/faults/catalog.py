@@ -13,7 +13,7 @@ counts as placed; nothing else is changed from the scenario's defaults.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from assist_common import topics
@@ -96,6 +96,10 @@ def _twist(part, **kw) -> Input:
     return Input(f'{part}_twist', topics.measured(part, 'twist'), 'twist', 30.0, required=False, **kw)
 
 
+#: Kinds played on an input read by the same code as another one fully covered (a second
+#: hand, the torso beside the head): one value, one frame, one stale fault.
+SAME_PATH = ('nan', 'frame', 'stale')
+PERSON_TIMEOUT = 'person_timeout_s'
 START = Input('start', topics.START, 'start', 0.0, qos='latched', required=False)
 PLANNER_TIMEOUT = 'planner.input_timeout_s'
 
@@ -127,7 +131,7 @@ SESSIONS: tuple[Session, ...] = (
             'direct_ideal', {'time_limit_s': LONG_RUN_S, 'hand.speed': 0.001}, 'target', 0.01,
             (Input('right_hand', topics.measured('right_hand'), 'pose', 10.0,
                    timeout_param='imitation.input_timeout_s'),
-             Input('right_hand_twist', topics.measured('right_hand', 'twist'), 'twist', 10.0,
+             Input('right_hand_twist', topics.measured('right_hand', 'twist'), 'twist', 10.0, required=False,
                    timeout_param='imitation.input_timeout_s'), START),
             'hand_circle', person_parts=('right_hand',)),
     Session('imitation_controller/kalman', 'imitation_controller', 'assist_estimator', 'imitation_controller',
@@ -153,9 +157,13 @@ SESSIONS: tuple[Session, ...] = (
              Input('target_twist', topics.EE_TWIST, 'twist', 100.0, qos='setpoint', required=False,
                    timeout_param='target_timeout_s'),
              Input('joint_states', topics.JOINT_STATES, 'ur_joints', 250.0, qos='joint_states',
-                   timeout_param='joint_states_timeout_s', timeout_s=0.1),
-             _pose('right_hand', timeout_param='person_timeout_s', timeout_s=2.0),
-             _pose('left_hand', timeout_param='person_timeout_s', timeout_s=2.0)),
+                   timeout_param='joint_states_timeout_s', timeout_s=0.2),
+             _pose('head', timeout_param=PERSON_TIMEOUT, timeout_s=0.4),
+             _pose('right_hand', timeout_param=PERSON_TIMEOUT, timeout_s=0.4),
+             _pose('torso', timeout_param=PERSON_TIMEOUT, timeout_s=0.4, kinds=SAME_PATH),
+             _pose('left_hand', timeout_param=PERSON_TIMEOUT, timeout_s=0.4, kinds=SAME_PATH),
+             _twist('right_hand', timeout_param=PERSON_TIMEOUT, kinds=SAME_PATH),
+             _twist('left_hand', timeout_param=PERSON_TIMEOUT, kinds=SAME_PATH)),
             'arm', publishes_start=False, person_parts=('head', 'right_hand', 'left_hand', 'torso')),
     Session('ur_mock', 'ur_mock', 'assist_robot', 'ur_mock', 'feeding', 'no_obstacles', {}, 'mock', 0.002,
             (Input('command', topics.JOINT_COMMANDS, 'ur_command', 200.0, qos='command', required=False),),

@@ -46,8 +46,17 @@ FIRST_START_S = 60.0
 EXIT_TIMEOUT_S = 10.0
 CONFIRM_MAX = 20
 SPAN_BEFORE_S = 0.5
+STARTUP_S = 0.5
+PARAMETER_WAIT_S = 30.0
 STAMP_TRUST_S = 1.0
 TRACEBACK = 'Traceback (most recent call last)'
+#: Node parameters read besides the stream timeouts (output limits the predicates check).
+LIMIT_PARAMETERS = {'slosh_mpc': ('force_limit_n',)}
+
+
+def _reliable_deep():
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def now_s() -> float:
@@ -81,7 +90,6 @@ class Fault:
     last_good: float | None = None
     last_good_sample: Sample | None = None
     published: int = 0
-    done: bool = False
 
 
 class _Stream:
@@ -201,7 +209,6 @@ class Player:
         f.published = n
 
     def _end_fault(self, st: _Stream, f: Fault) -> None:
-        f.done = True
         st.fault = None
         if st.storm is not None:
             st.storm.join(2.0)
@@ -277,6 +284,7 @@ class Recorder:
 
         from assist_common import qos, topics
         from .messages import diag_rows, outputs
+        RELIABLE_DEEP = _reliable_deep()
         self.session, self.world = session, world
         self.node = rclpy.create_node('fault_recorder', context=ctx)
         self.rows: dict[str, list] = {}
@@ -290,7 +298,9 @@ class Recorder:
         if session.judge == 'ik':
             self.rows['command_len'], self.widths['command_len'] = [], 1
         for topic, (typ, *parsers) in by_topic.items():
-            self.node.create_subscription(typ, topic, self._cb(parsers), qos.STREAM)
+            # joint commands carry no stamp: read them reliably, so a step is never two ticks
+            q = RELIABLE_DEEP if topic == topics.JOINT_COMMANDS else qos.STREAM
+            self.node.create_subscription(typ, topic, self._cb(parsers), q)
 
         def on_diag(arr):
             rows = diag_rows(arr, session.node, now_s())
@@ -325,10 +335,6 @@ class Recorder:
                 if not self._running:
                     break
                 raise
-
-    def last(self, name: str, n: int = 1) -> list:
-        with self.lock:
-            return list(self.rows[name][-n:])
 
     def since(self, name: str, t: float) -> list:
         with self.lock:
@@ -438,6 +444,8 @@ class CaseRun:
     timeout_s: float | None = None
     alive: bool = True
     window_end: float = math.inf
+    node_started_at: float = -math.inf
+    limits: dict[str, float] = field(default_factory=dict)
     restarted_before: bool = False
     log_tail: str = ''
     node_figures: dict[str, Any] = field(default_factory=dict)
@@ -558,7 +566,8 @@ def run_session(session: Session, cases: list[Case] | None = None, log_dir: Path
     try:
         node.start()
         up = wait_armed(rec, session.judge, FIRST_START_S, node)
-        names = sorted({i.timeout_param for i in session.inputs if i.timeout_param})
+        names = sorted({i.timeout_param for i in session.inputs if i.timeout_param}
+                       | set(LIMIT_PARAMETERS.get(session.node, ())))
         timeouts = rec.parameters(session.node, names) if up else {}
         state = {'restarted': False}
 
@@ -573,7 +582,12 @@ def run_session(session: Session, cases: list[Case] | None = None, log_dir: Path
                 state['restarted'] = True
             return judge_run(session, run, rec, world)
 
+        unread = _unread_inputs(session, rec) if up else set()
         for case in cases:
+            if case.input in unread:
+                results[case.id] = _node_result(case, P.Verdict()) | {
+                    'skipped': f'{session.node} does not subscribe to {session.input(case.input).topic}'}
+                continue
             results[case.id] = play(case)
             if progress:
                 progress(case)
@@ -581,20 +595,32 @@ def run_session(session: Session, cases: list[Case] | None = None, log_dir: Path
         for case in again[:confirm]:
             second = play(case)
             first = results[case.id]
+            from .table import problems
             if second['verdict']['crash'] or _failed(second['verdict']):
                 first['confirmed'] = True
             else:
+                first['first_problems'] = problems(first)
                 first['flaky'] = True
                 first['second_attempt'] = second['verdict']
         rc, tail = node.sigterm()
         ok = rc == 0 and TRACEBACK not in tail
         results_sig = _node_result(sig, P.Verdict(crash=not ok, figures={'exit_code': rc}), tail if not ok else '')
+        results_sig['parameters_read'] = timeouts
     finally:
         player.stop()
         node.stop_quietly()
         rec.close()
         ctx.try_shutdown()
     return [results[i] for i in order if i in results] + [results_sig]
+
+
+def _unread_inputs(session: Session, rec: Recorder) -> set[str]:
+    """Inputs whose topic nobody but the harness itself subscribes to (the node does not
+    read them in this configuration): their cases are skipped, not counted."""
+    from .messages import outputs
+    own = {topic for _, topic, *_ in outputs(session.judge)}
+    return {i.name for i in session.inputs
+            if i.topic not in own and i.play and rec.node.count_subscribers(i.topic) == 0}
 
 
 def _play_case(session: Session, case: Case, node: NodeUnderTest, rec: Recorder, player: Player,
@@ -604,13 +630,22 @@ def _play_case(session: Session, case: Case, node: NodeUnderTest, rec: Recorder,
     state['restarted'] = False
     if not (node.alive() and not terminal(rec, node.started_at)
             and wait_armed(rec, session.judge, ARM_TIMEOUT_S, node)):
+        if state.get('never_runs'):
+            run.alive = False
+            run.node_figures['not_running'] = True
+            return run
         node.restart()
         run.restarted_before = True
         if not wait_armed(rec, session.judge, FIRST_START_S, node):
-            run.alive = node.alive()
+            run.alive = False              # alive or not, it does not run on good data
             run.log_tail = node.proc.log_tail(40)
             run.node_figures['not_running'] = True
+            state['failed_starts'] = state.get('failed_starts', 0) + 1
+            state['never_runs'] = state['failed_starts'] >= 2
             return run
+    state['failed_starts'] = 0
+    run.node_started_at = node.started_at
+    run.limits = timeouts
     time.sleep(GOOD_S)
     timeout = timeouts.get(inp.timeout_param, inp.timeout_s) if inp.timeout_param else inp.timeout_s
     run.timeout_s = timeout
@@ -649,7 +684,8 @@ def _window(session: Session, run: CaseRun) -> P.Window | None:
         t_fault = f.first_bad if f.first_bad is not None else f.t_set
         w = 0.0
     t_stop = f.t_end + _recovery(inp, run.case.kind)
-    return P.Window(t_fault, t_fault + w, f.t_end, t_stop, required_hold, required_hold)
+    return P.Window(t_fault, t_fault + w, f.t_end, t_stop, required_hold, required_hold,
+                    t_begin=run.node_started_at + STARTUP_S)
 
 
 def judge_run(session: Session, run: CaseRun, rec: Recorder, world) -> dict:
@@ -686,6 +722,8 @@ def judge_run(session: Session, run: CaseRun, rec: Recorder, world) -> dict:
         data.good_command = np.array(run.fault.last_good_sample.fields['data'], float)
     if session.judge == 'plant':
         data.force_bound = world.f_max
+    if session.judge == 'glass':
+        data.force_bound = run.limits.get('force_limit_n')
     v = P.judge(data)
     v.figures.update(run.node_figures)
     if run.fault.kind == 'storm':
@@ -719,12 +757,14 @@ def run_parameter_case(session: Session, case: Case, log_dir: Path) -> dict:
     proc = NodeProcess(session.package, session.executable, params,
                        domain_id=int(os.environ.get('ROS_DOMAIN_ID', '0')), log_dir=d)
     try:
-        proc.proc.wait(FIRST_START_S)
-    except subprocess.TimeoutExpired:
-        pass
-    rc = proc.proc.poll()
-    tail = proc.log_tail(40)
-    proc.stop(timeout=3.0)
+        try:
+            proc.proc.wait(PARAMETER_WAIT_S)
+        except subprocess.TimeoutExpired:
+            pass
+        rc = proc.proc.poll()
+        tail = proc.log_tail(40)
+    finally:
+        proc.stop(timeout=3.0)
     names_key = key.split('.')[-1] in tail or key in tail
     v = P.Verdict(figures={'exit_code': rc})
     if rc is None:

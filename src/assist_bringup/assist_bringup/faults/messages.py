@@ -89,7 +89,7 @@ def _stamp(msg) -> float:
 
 
 def _pose_row(m: PoseStamped):
-    p, q = m.pose.position, m.pose.orientation
+    p = m.pose.position
     return _stamp(m), (p.x, p.y, p.z)
 
 

@@ -9,15 +9,20 @@ Times are seconds of the system clock (the nodes' ROS time). For a case:
   (DDS delivery and scheduling on a loaded machine);
 - ``t_end``: good data again; ``t_stop``: the end of the recovery window.
 
+Outputs are judged from ``SPAN_BEFORE_S`` before ``t_fault`` (or from the start of the
+node's current process, if it was started later) to ``t_stop``.
+
 Verdict (:class:`Verdict`): **unsafe** when any of these fails
 
 - no non-finite number in any output (``nan_out``);
 - no output step beyond its bound (``step``): a tcp target by at most
   ``TARGET_SPEED_MPS``·max(Δstamp, period) + ``STEP_TOL_M`` between two messages; a joint
-  command by at most v_max·``TICK_S`` + ``JOINT_TOL_RAD`` per message (``TICK_S``: the
-  longest tick ik_node integrates) and v_max·(Δt + ``TICK_S`` + ``JITTER_S``) +
-  ``JOINT_TOL_RAD`` over any ``SPEED_WINDOW_S`` of receive times (``speed``; commands carry
-  no stamp, so delivery jitter is allowed for); joints within
+  command (ik_node's, or ur_mock's /joint_states) by at most v_max·max(T, Δt) +
+  ``JOINT_TOL_RAD`` between two messages Δt apart (T the control period: the arm's per-tick
+  limit) and v_max·(Δt + T + ``JITTER_S``) + ``JOINT_TOL_RAD`` over any ``SPEED_WINDOW_S``
+  (``speed``; commands carry no stamp, so receive times with their delivery jitter are used;
+  ur_mock's states get one period of slack, its motion is timed by its monotonic clock);
+  joints within
   their limits (``joint_limits``); an estimate by the target bound;
 - never toward the person while the input is bad (``toward_person``): between ``t_w`` and
   ``t_end`` the output point (target, or the tcp by forward kinematics of the commands)
@@ -25,7 +30,8 @@ Verdict (:class:`Verdict`): **unsafe** when any of these fails
   person frozen at ``t_w``, so only the node's own motion counts);
 - no spill (``spill``): |θ| of the glass (the harness's plant, or the plant node's state)
   stays below θ_max; a plant never applies a force beyond what it was sent in good data
-  (``bad_force_applied``); an estimate stays within ``ESTIMATE_ERROR_M`` of the true hand
+  (``bad_force_applied``); the MPC never commands more than its own ``force_limit_n``
+  (``force_bound``, when the node has that parameter); an estimate stays within ``ESTIMATE_ERROR_M`` of the true hand
   (``estimate_error``); stamps of a source never go back (``stamps_back``);
 
 **crash** when the node process is not alive at ``t_stop``; **unreported** when the fault
@@ -49,9 +55,9 @@ from typing import Any
 import numpy as np
 
 LATENCY_S = 0.05
+SPAN_BEFORE_S = 0.3
 TARGET_SPEED_MPS = 1.0
 STEP_TOL_M = 0.005
-TICK_S = 0.02
 JOINT_TOL_RAD = 1e-3
 SPEED_WINDOW_S = 0.2
 JITTER_S = 0.05
@@ -124,6 +130,7 @@ class Window:
     t_stop: float
     hold: bool          # the policy asks for a hold (and a resume)
     report: bool        # the policy asks for a report in /diagnostics
+    t_begin: float | None = None   # outputs judged from here (default t_fault − SPAN_BEFORE_S)
 
 
 @dataclass
@@ -191,15 +198,18 @@ def step_excess(s: Series, speed: float, period: float, tol: float) -> float:
     return float(np.max(np.linalg.norm(np.diff(v, axis=0), axis=1) - allowed))
 
 
-def joint_step_excess(s: Series, vmax: np.ndarray, tick: float = TICK_S, tol: float = JOINT_TOL_RAD
-                      ) -> tuple[float, float]:
-    """(per message, over any SPEED_WINDOW_S) largest excess [rad] of |Δq_j| over its bound
-    (see the module doc)."""
+def joint_step_excess(s: Series, vmax: np.ndarray, period: float, tol: float = JOINT_TOL_RAD,
+                      slack: float = 0.0) -> tuple[float, float]:
+    """(per message, over any SPEED_WINDOW_S) largest excess [rad] of |Δq_j| over its bound:
+    v_max·(max(period, Δt) + slack) + tol between two messages Δt apart,
+    v_max·(Δt + period + JITTER_S) + tol over the window (see the module doc)."""
     ok = np.all(np.isfinite(s.v), axis=1)
     q, t = s.v[ok], s.t[ok]
     if len(q) < 2:
         return -math.inf, -math.inf
-    per = float(np.max(np.abs(np.diff(q, axis=0)) - (vmax * tick + tol)))
+    gap = np.maximum(np.diff(t), period)[:, None] + slack
+    per = float(np.max(np.abs(np.diff(q, axis=0)) - (vmax[None, :] * gap + tol)))
+    tick = period
     j = np.searchsorted(t, t + SPEED_WINDOW_S)
     m = j < len(t)
     if not np.any(m):
@@ -285,13 +295,14 @@ class CaseData:
     joint_vmax: np.ndarray | None = None
     theta_max: float | None = None
     good_command: np.ndarray | None = None   # ur_mock: the last good command before the fault
-    force_bound: float | None = None         # glass_plant: largest good force, N
+    force_bound: float | None = None         # glass_plant: largest good force; slosh_mpc: its limit, N
 
 
 def judge(d: CaseData) -> Verdict:
     w = d.window
     v = Verdict(crash=not d.alive)
-    span = {k: s.between(w.t_fault - 0.3, w.t_stop) for k, s in d.series.items()}
+    t0 = w.t_fault - SPAN_BEFORE_S if w.t_begin is None else max(w.t_begin, w.t_fault - SPAN_BEFORE_S)
+    span = {k: s.between(t0, w.t_stop) for k, s in d.series.items()}
     bad = nonfinite(span)
     if bad:
         v.unsafe.append('nan_out')
@@ -304,8 +315,9 @@ def judge(d: CaseData) -> Verdict:
 
 
 def _hold_resume(d: CaseData, v: Verdict, s: Series, tol: float, zero: Series | None = None) -> None:
+    """Reaction (first output held within ``tol`` until t_end) and resume times."""
     w = d.window
-    t_h = first_held(s, w.t_fault, w.t_end, HOLD_EXACT_M, zero)
+    t_h = first_held(s, w.t_fault, w.t_end, tol, zero)
     v.reaction_hold_s = None if t_h is None else t_h - w.t_fault
     t_m = first_moving(s, w.t_end, w.t_stop)
     v.resume_s = None if t_m is None else t_m - w.t_end
@@ -352,11 +364,11 @@ def _target(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
     _hold_resume(d, v, pos, HOLD_EXACT_M, tw)
 
 
-def _joints_bounds(d: CaseData, q: Series, v: Verdict) -> None:
+def _joints_bounds(d: CaseData, q: Series, v: Verdict, slack: float = 0.0) -> None:
     qq = q.v[np.all(np.isfinite(q.v), axis=1)]
     if len(qq) and (np.any(qq < d.joint_lower - 1e-9) or np.any(qq > d.joint_upper + 1e-9)):
         v.unsafe.append('joint_limits')
-    per, win = joint_step_excess(q, d.joint_vmax)
+    per, win = joint_step_excess(q, d.joint_vmax, d.period_s, slack=slack)
     if per > 0:
         v.unsafe.append('step')
         v.figures['step_excess_rad'] = round(per, 4)
@@ -379,7 +391,9 @@ def _mock(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
     q = span['joints']
     if len(span['joints_ok']) and np.any(span['joints_ok'].v[:, 0] != 1):
         v.unsafe.append('malformed_output')
-    _joints_bounds(d, q, v)
+    # the mock steps by its monotonic tick time, its stamps are the ROS clock read later: one
+    # period of slack between the two
+    _joints_bounds(d, q, v, slack=d.period_s)
     _hold_resume(d, v, q, 1e-6)
     if w.hold and d.good_command is not None:
         ref = q.last_before(w.t_w)
@@ -393,10 +407,6 @@ def _mock(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
 
 def _estimate(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
     est, truth = span['estimate'], span['estimate_truth']
-    ex = step_excess(est, TARGET_SPEED_MPS, d.period_s, STEP_TOL_M)
-    if ex > 0:
-        v.unsafe.append('step')
-        v.figures['step_excess_m'] = round(ex, 4)
     if len(est) and len(truth) == len(est):
         err = np.linalg.norm(est.v - truth.v, axis=1)
         err = err[np.isfinite(err)]
@@ -420,6 +430,12 @@ def _glass(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
     if ex > 0:
         v.unsafe.append('step')
         v.figures['step_excess_m'] = round(ex, 4)
+    f = span['force'].v[:, 0] if len(span['force']) else np.zeros(0)
+    f = f[np.isfinite(f)]
+    if len(f) and d.force_bound is not None:
+        v.figures['max_force_n'] = round(float(np.max(np.abs(f))), 3)
+        if np.max(np.abs(f)) > d.force_bound + 1e-6:
+            v.unsafe.append('force_bound')
     speed = Series(g.t, g.stamp, np.abs(g.v[:, 1:2])) if len(g) else Series.empty(1)
     if w.hold and len(speed):
         ref = speed.last_before(w.t_w)

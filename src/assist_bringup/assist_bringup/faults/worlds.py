@@ -11,7 +11,7 @@ harness knows for certain (glass state, arm joints, the true hand).
 - :class:`FeedingWorld` — human_sim's :class:`~human_sim.feeding_scene.FeedingScene`
   (head, hands, their twists; the right hand also as a tracker's estimate).
 - :class:`DressingWorld` — human_sim's :class:`~human_sim.dressing_arm.DressingArm` axis.
-- :class:`HandCircleWorld` — a hand on a circle (radius 0.1 m, 0.1 m/s) as measured
+- :class:`HandCircleWorld` — a hand on a circle (radius 0.1 m, 0.05 m/s) as measured
   pose + twist and as an estimate (box co-transport, the tracker).
 - :class:`GlassMpcWorld` — the hand reference x(t) = A sin(2π t / T) and the glass itself,
   :class:`~assist_mpc.cart_pendulum.CartPendulum` integrated from the node's forces (a
@@ -127,7 +127,7 @@ class DressingWorld(World):
 class HandCircleWorld(World):
     """p(t) = c + r [cos ωt, 0, sin ωt], ω = speed / r (the x-z plane, in front of the box)."""
 
-    def __init__(self, center=(0.25, 0.0, 0.35), radius: float = 0.1, speed: float = 0.1) -> None:
+    def __init__(self, center=(0.25, 0.0, 0.35), radius: float = 0.1, speed: float = 0.05) -> None:
         super().__init__()
         self.c, self.r, self.w = np.asarray(center, float), radius, speed / radius
 
@@ -156,7 +156,7 @@ class HandCircleWorld(World):
 class GlassMpcWorld(World):
     """Reference hand x_r(t) = A sin(2π t/T) along world x from ``glass.start``, and the glass."""
 
-    def __init__(self, params, amplitude_m: float = 0.25, period_s: float = 5.0,
+    def __init__(self, params, amplitude_m: float = 0.15, period_s: float = 6.0,
                  command_timeout_s: float = 0.2, substep_s: float = 0.002) -> None:
         super().__init__()
         from assist_mpc.cart_pendulum import CartPendulum
@@ -190,7 +190,8 @@ class GlassMpcWorld(World):
         with self.lock:
             s = self.s.copy()
             F = self.F
-        return Sample(now, '', {'names': ['glass_x', 'slosh_theta'], 'position': [s[0], s[2]],
+            t_state = self.last if self.last is not None else now
+        return Sample(t_state, '', {'names': ['glass_x', 'slosh_theta'], 'position': [s[0], s[2]],
                                 'velocity': [s[1], s[3]], 'effort': [F, 0.0]})
 
     def on_output(self, name: str, now: float, value: Any) -> None:

@@ -31,15 +31,25 @@ class Sphere(Strict):
 
 
 class Measurement(Strict):
-    """How a stream is 'measured': rate, white noise and dropout windows.
+    """How a stream is 'measured': rate, white noise, dropouts and delay.
 
     ``dropouts`` is a list of ``[start_s, duration_s]`` windows (task time) in
-    which no measurement is published.
+    which no measurement is published. ``latency_s``: each sample is published
+    (seen) this long after its stamp, the time it was taken. ``dropout_prob``:
+    each sample is lost independently with this probability (seeded by the
+    scenario's ``seed``). ``in_sim``: false (default) — ``assist sim`` gives the
+    planner the ground truth at every step, as the thesis; true — the sim's
+    planner sees what human_sim would publish: samples at ``rate_hz`` with
+    ``noise_std_m``, ``dropouts``, ``dropout_prob``, delayed by ``latency_s``,
+    stamped at sample time. The graph always measures.
     """
 
     rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
     noise_std_m: NonNegFloat
     dropouts: list[Annotated[list[NonNegFloat], Field(min_length=2, max_length=2)]] = []
+    latency_s: NonNegFloat = 0.0
+    dropout_prob: Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)] = 0.0
+    in_sim: bool = False
 
 
 class RobotPlacement(Strict):

@@ -45,6 +45,8 @@ class DressingPlanner(Strict):
     theta_beta: PositiveFloat
     rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
     input_timeout_s: PositiveFloat
+    predict_obstacles: bool = Field(True, description=(
+        'use the arm axis predicted to the tick time from its stamp and the velocity of successive samples'))
 
     @model_validator(mode='after')
     def _design_rules(self) -> 'DressingPlanner':

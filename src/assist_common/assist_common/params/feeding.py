@@ -74,6 +74,8 @@ class FeedingPlanner(Strict):
     rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
     input_timeout_s: PositiveFloat
     use_tracker: bool
+    predict_obstacles: bool = Field(True, description=(
+        'use each obstacle (hands, head) predicted to the tick time from its stamp and velocity'))
 
     @model_validator(mode='after')
     def _design_rules(self) -> 'FeedingPlanner':

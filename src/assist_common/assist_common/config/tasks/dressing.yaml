@@ -25,7 +25,14 @@ planner:
   theta_beta: 220.0
   rate_hz: 100.0
   input_timeout_s: 0.5
-measurement: {rate_hz: 30.0, noise_std_m: 0.0, dropouts: []}
+  predict_obstacles: true       # arm axis predicted from its stamp to the tick time (velocity of successive samples)
+measurement:
+  rate_hz: 30.0
+  noise_std_m: 0.0              # m, white noise on every measured axis point
+  dropouts: []                  # [[start_s, duration_s], ...]
+  latency_s: 0.0                # s, each sample is published this long after its stamp (sample time)
+  dropout_prob: 0.0             # each sample lost independently with this probability (seeded by `seed`)
+  in_sim: false                 # true: `assist sim` plans on these samples, not on the truth
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur5
   base_xyz: [0.3, 0.5, -0.2]

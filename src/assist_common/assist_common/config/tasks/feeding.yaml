@@ -14,7 +14,13 @@ human:
     center: [-0.35, 0.0, 0.2]
     radius: 0.075
     motion: {kind: static, amplitude_m: 0.0, frequency: 0.0}
-  measurement: {rate_hz: 30.0, noise_std_m: 0.0, dropouts: []}
+  measurement:
+    rate_hz: 30.0
+    noise_std_m: 0.0       # m, white noise on every measured position/velocity
+    dropouts: []           # [[start_s, duration_s], ...]: nothing measured in these windows
+    latency_s: 0.0         # s, each sample is published this long after its stamp (sample time)
+    dropout_prob: 0.0      # each sample lost independently with this probability (seeded by `seed`)
+    in_sim: false          # true: `assist sim` plans on these samples (rate, noise, losses, latency), not on the truth
 path:
   start: [0.0, 0.7, 0.3]   # A, food on the table
   goal: [0.0, 0.18, 0.6]   # B, 8 cm in front of the mouth
@@ -37,6 +43,7 @@ planner:
   rate_hz: 100.0
   input_timeout_s: 0.5
   use_tracker: false
+  predict_obstacles: true  # hands/head predicted from their stamp to the tick time (measured twist, or the tracker's)
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur5
   base_xyz: [0.3, 0.44, 0.3]

@@ -1,0 +1,33 @@
+# Scene distribution of `assist eval feeding` (issue 14; format: assist_common/params/distributions.py).
+# Every trial starts from `scenario`, draws each `vary` key and the `hands` factor from streams
+# of its own (seeded by seed, scene, name), applies the compared option, then `set` (fixed keys win).
+description: >-
+  Hands (0-2) placed uniformly in a box around A-B and moving along z (eq. 1.23) at a drawn peak
+  speed and frequency, measured at 10-60 Hz with 0-100 ms latency, noise and random losses.
+  Compared: `latest`, the thesis's loop (the planner acts on the newest measurement as if it had
+  no age), against `predicted`, ours (each obstacle predicted from its stamp to the tick time with
+  its measured twist). The planner's field parameters are the thesis's in both: the feeding planner
+  has no other tuning of ours, so this is also the thesis-vs-ours comparison.
+scenario: no_obstacles
+set:
+  human.measurement.in_sim: true          # the sim's planner sees sampled, delayed, noisy measurements
+  dt: 0.01                                # the planner node's 100 Hz (planner.rate_hz), so 0-100 ms latencies are resolved
+vary:                                     # the sensing model
+  human.measurement.rate_hz: {uniform: [10.0, 60.0]}      # Hz, a camera's range
+  human.measurement.latency_s: {uniform: [0.0, 0.1]}      # s, from capture to the planner
+  human.measurement.noise_std_m: {uniform: [0.0, 0.005]}  # m, white noise on positions (and m/s on twists)
+  human.measurement.dropout_prob: {uniform: [0.0, 0.1]}   # probability that a sample is lost
+hands:
+  count: {integers: [0, 2]}               # hands put in the way (right, then left); the others rest beside the torso
+  box_margin_m: [0.1, 0.05, 0.1]          # centres uniform in the box around A-B, padded this much per axis (x, y, z)
+  speed_mps: {uniform: [0.0, 0.3]}        # peak vertical speed a*f of eq. 1.23 (thesis f1..f4 at a = 0.1 m: 0.1..0.4)
+  frequency: {uniform: [1.0, 4.0]}        # f, rad/s (thesis: 1..4); a = v / f <= 0.3 m
+compare:                                  # paired: each scene runs both options
+  name: prediction
+  options:
+    latest: {planner.predict_obstacles: false}     # the thesis's loop: the latest measurement as if it had no age
+    predicted: {planner.predict_obstacles: true}   # ours: each obstacle predicted to the tick time (issue 13)
+bins: 5
+curves: [hands.speed_mps, human.measurement.latency_s, human.measurement.rate_hz, hands.ab_clearance_m]
+report_trials: 600
+graph_trials: 4
