@@ -1,8 +1,6 @@
 """One differential-IK step and one whole-arm clearance evaluation (issue 6 budget: 50 / 100 us)."""
 import timeit
 
-import numpy as np
-
 from assist_common.params.registry import load_scenario
 from assist_robot import scene_sim, task_geometry
 from assist_robot.diff_ik import DiffIK, IKSettings

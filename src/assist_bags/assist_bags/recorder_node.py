@@ -300,7 +300,8 @@ def run_until_signal(make_node, on_done=None, stop: threading.Event | None = Non
     (or until ``stop`` is set); ``on_done(node)`` gives the exit code. Construction errors
     (bad parameters, not a bag, existing folder) print one line and give 2."""
     stop = stop or threading.Event()
-    old = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
     rclpy.init(args=sys.argv if args is None else args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = make_node()
@@ -317,14 +318,18 @@ def run_until_signal(make_node, on_done=None, stop: threading.Event | None = Non
         ex.add_node(node)
         while not stop.is_set() and rclpy.ok():
             ex.spin_once(timeout_sec=0.1)
+        # A second Ctrl-C (a terminal's reaches every process, then ros2 launch forwards
+        # one more) must not cut the bag's closing short: ignore signals from here on.
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
         return on_done(node) if on_done else 0
     finally:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
         if isinstance(node, Recorder):
             node.stop()       # its receive thread, before the node's handles go
         node.destroy_node()
         rclpy.try_shutdown()
-        for s, h in old.items():
-            signal.signal(s, h)
 
 
 def _finish(node: Recorder) -> int:

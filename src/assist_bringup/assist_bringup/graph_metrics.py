@@ -157,6 +157,11 @@ def compute(scen, listener, state: str | None, values: dict, controller: str = '
     m['ik_holding_s'] = holding_time(listener, 'ik_node', t0)
     m['ik_hold_reasons'] = hold_reasons(listener, 'ik_node', t0)
     m['controller_state'] = state
+    # The run succeeds only when the topics say so AND the task's controller ended `done`
+    # (a controller that failed — spill judged on its plant state, time limit — or never
+    # finished is a failed run even if the recorded motion looks right).
+    m['success_from_topics'] = bool(m.get('success'))
+    m['success'] = bool(m.get('success')) and state == 'done'
     m['samples'] = {k: len(v) for k, v in listener.messages.items()}
     m['loops'] = loop_timing(listener)
     return m

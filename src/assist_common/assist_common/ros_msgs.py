@@ -94,30 +94,3 @@ def check_twist(msg: TwistStamped, frame: str = WORLD) -> tuple[np.ndarray, np.n
     if not (np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
         raise InputError(f'twist is not finite: {v.tolist()} {w.tolist()}')
     return v, w
-
-
-class StampGuard:
-    """Rejects stamps that go backwards, lie in the future, or are too old.
-
-    ``check(stamp_s, now_s)`` raises :class:`InputError`; ``rejected`` counts.
-    """
-
-    def __init__(self, timeout_s: float, future_tolerance_s: float = 0.05):
-        self.timeout_s, self.future_tol = timeout_s, future_tolerance_s
-        self.last: float | None = None
-        self.rejected = 0
-
-    def check(self, stamp_s: float, now_s: float) -> None:
-        try:
-            if not math.isfinite(stamp_s):
-                raise InputError('stamp is not finite')
-            if stamp_s > now_s + self.future_tol:
-                raise InputError(f'stamp is {stamp_s - now_s:.3f} s in the future')
-            if now_s - stamp_s > self.timeout_s:
-                raise InputError(f'stamp is {now_s - stamp_s:.3f} s old (timeout {self.timeout_s} s)')
-            if self.last is not None and stamp_s < self.last:
-                raise InputError(f'stamp goes back by {self.last - stamp_s:.3f} s (out of order)')
-        except InputError:
-            self.rejected += 1
-            raise
-        self.last = stamp_s
