@@ -20,7 +20,8 @@ cat > .venv/bin/assist <<PY
 #!$top/.venv/bin/python
 import sys
 from assist_bringup.cli import main
-sys.exit(main())
+if __name__ == '__main__':   # worker processes spawned from here (dask) re-import this file
+    sys.exit(main())
 PY
 chmod +x .venv/bin/assist
 touch .venv/.ready

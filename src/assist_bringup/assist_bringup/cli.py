@@ -23,7 +23,7 @@ SIMULATORS = {
 }
 #: Report sections, in order: ``write_section(out_dir: Path) -> str`` (Markdown).
 REPORT_SECTIONS = ('assist_planner.report', 'assist_estimator.report', 'assist_mpc.report',
-                   'assist_robot.report', 'assist_bringup.graph_report')
+                   'assist_robot.report', 'assist_bringup.graph_report', 'assist_bringup.eval.report')
 
 
 class NotBuilt(RuntimeError):
@@ -78,7 +78,12 @@ def cmd_sim(args) -> int:
 
 def cmd_run(args) -> int:
     scen = _scenario(args)
-    return _module('assist_bringup.graph_run').run(scen, bag=args.bag, as_json=args.json)
+    return _module('assist_bringup.graph_run').run(scen, bag=args.bag, as_json=args.json, view=args.view)
+
+
+def cmd_view(args) -> int:
+    return _module('assist_bringup.live_view.server').serve(
+        port=args.port, host=args.host, topics=args.topics, throttle_hz=args.throttle_hz, quiet=args.quiet)
 
 
 def cmd_node(args) -> int:
@@ -111,6 +116,14 @@ def cmd_report(args) -> int:
     return 0
 
 
+def cmd_eval(args) -> int:
+    return _module('assist_bringup.eval.command').main(args)
+
+
+def cmd_faults(args) -> int:
+    return _module('assist_bringup.faults.command').main(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='assist', description='Assistive-robotics tasks of the thesis, as ROS 2 graphs.')
     sub = p.add_subparsers(dest='cmd', required=True)
@@ -129,7 +142,17 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser('run', help="run the task's ROS 2 node graph and measure it from its topics")
     task_args(sp)
     sp.add_argument('--bag', metavar='DIR', help='record a rosbag2 folder (MCAP) of the run')
+    sp.add_argument('--view', nargs='?', type=int, const=8765, metavar='PORT',
+                    help='serve the run live to the Foxglove app (`assist view`; default port 8765)')
     sp.set_defaults(func=cmd_run)
+    sp = sub.add_parser('view', help="serve the running graph's topics to the Foxglove app, until SIGINT")
+    sp.add_argument('--port', type=int, default=8765, help='WebSocket port (default 8765; 0: any free port)')
+    sp.add_argument('--host', default='127.0.0.1', help='address to listen on (0.0.0.0: every interface)')
+    sp.add_argument('--topics', nargs='+', metavar='T', help='only these topics (names or shell patterns)')
+    sp.add_argument('--throttle-hz', type=float, default=30.0, metavar='H',
+                    help='at most H messages per second per channel, the newest (default 30)')
+    sp.add_argument('--quiet', action='store_true', help='print the URL and errors only, not each topic')
+    sp.set_defaults(func=cmd_view)
     sp = sub.add_parser('node', help='start one node, as `ros2 run PACKAGE EXECUTABLE` would')
     sp.add_argument('package')
     sp.add_argument('executable')
@@ -158,6 +181,26 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser('report', help='tables beside the thesis, and figures')
     sp.add_argument('--out', default='report')
     sp.set_defaults(func=cmd_report)
+    sp = sub.add_parser('eval', help='success rates over randomized scenes, on dask.distributed')
+    sp.add_argument('task', metavar='TASK', help=' | '.join(SCENARIOS))
+    sp.add_argument('--trials', type=int, required=True, metavar='N')
+    sp.add_argument('--seed', type=int, default=0, metavar='S', help='trial i of seed S is the same scene everywhere')
+    sp.add_argument('--set', action='append', metavar='K=V', help='fix a scenario key in every trial (V is YAML)')
+    sp.add_argument('--vary', action='append', metavar='K=LO:HI', help='draw K per trial (a scenario key or a factor)')
+    sp.add_argument('--graph', action='store_true', help='also run a few trials through `assist run`, beside the sim')
+    sp.add_argument('--graph-trials', type=int, metavar='N', help="how many (default: the distribution's graph_trials)")
+    sp.add_argument('--scheduler', metavar='ADDRESS', help='a running dask scheduler (default: a LocalCluster here)')
+    sp.add_argument('--workers', type=int, metavar='W', help='LocalCluster worker processes (default: the core count)')
+    sp.add_argument('--distribution', metavar='FILE', help='scene distribution (default: config/distributions/TASK.yaml)')
+    sp.add_argument('--out', default='report/eval', metavar='DIR', help='writes DIR/TASK/results.csv, curves, summary')
+    sp.add_argument('--json', action='store_true', help='last stdout line: one JSON object of the summary')
+    sp.set_defaults(func=cmd_eval)
+    sp = sub.add_parser('faults', help='the fault-injection suite: every node alone, its inputs faulted')
+    sp.add_argument('nodes', nargs='*', metavar='NODE', help='nodes to try (default: all nine)')
+    sp.add_argument('--json', action='store_true', help='last stdout line: one JSON object of the counts')
+    sp.add_argument('--jobs', type=int, default=2, metavar='N', help='nodes tried at once (default 2)')
+    sp.add_argument('--report', default='report/faults.md', metavar='FILE', help='results table (Markdown)')
+    sp.set_defaults(func=cmd_faults)
     return p
 
 

@@ -17,7 +17,9 @@ scenario's time limit. Metrics are computed from the graph's own topics
 timing (``loops``).
 Exit: 0 success, 1 ran but failed, 2 error (a node crashed: its log tail is printed).
 Node logs are kept (and their folder printed) when the run fails or
-``ASSIST_KEEP_LOGS`` is set.
+``ASSIST_KEEP_LOGS`` is set. ``view=PORT`` (``--view``) serves the run to the Foxglove app
+for its duration: ``assist view`` as a child process (:mod:`assist_bringup.live_view.child`),
+started before the nodes, stopped after them.
 """
 from __future__ import annotations
 
@@ -98,7 +100,7 @@ def publish_start(listener, pub, delay_s: float = START_DELAY_S) -> float:
     return t0
 
 
-def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
+def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int | None = None) -> int:
     from . import graph_metrics
     from .topic_listener import TopicListener
 
@@ -122,6 +124,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
     extra = ['--params-file', str(params_file)]
     procs: list[NodeProcess] = []
     recorder = None
+    viewer = None
     ok = False
     topics = graph_metrics.topics(scen.task)
     listener = TopicListener(topics, latched=graph_metrics.LATCHED_TOPICS, name='assist_run')
@@ -129,6 +132,11 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
     try:
         _log(f'{scen.task}/{scen.name} on ROS_DOMAIN_ID={did} '
              f'({os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]} discovery); logs in {work}')
+        if view is not None:   # `assist view` as a child process for the run (live_view.child)
+            from .live_view.child import ViewProcess
+            viewer = ViewProcess(view, did)
+            if not viewer.wait_serving():
+                raise GraphError('--view: assist view did not start (its output is above)')
         if bag:
             bag_dir = Path(bag)
             if bag_dir.exists():
@@ -185,6 +193,8 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False) -> int:
             if rc not in (0, -2, 130) and ok:
                 print(f'assist: recorder exited with {rc}:\n{recorder.log_tail()}', file=sys.stderr)
         listener.close()
+        if viewer is not None:
+            viewer.stop()
         if ok and metrics.get('success') and not os.environ.get('ASSIST_KEEP_LOGS'):
             shutil.rmtree(work, ignore_errors=True)
         elif ok:

@@ -1,43 +1,34 @@
 """Tracking MPC of the glass on OSQP (thesis eqs. 2.55–2.62).
 
-At every step k, with measured state s₀ and a reference r₁..r_N for the glass
-position, solve
+At every step k, with measured state s₀ and a reference r₁..r_N for the glass position,
+:class:`SloshMpc` solves the tracking QP of :mod:`assist_mpc.tracking_qp` (the cost J of
+eq. 2.57 over the N predicted states, M free inputs held after M, soft |ẋ| ≤ v_max and
+|θ| ≤ θ_max with an exact slack penalty, optional hard |u| ≤ u_max, |Δu| ≤ Δu_max) and applies
+the first input. Units: x in m, θ in rad, u = F in N; u_{−1} (``u_prev``) is the input applied
+at the last step.
 
-    min  Σ_{i=1..N} [ Q_x (x_i − r_i)² + Q_θ θ_i² ]  +  Σ_{i=0..N−1} R u_i²
-         + Σ_{j=0..M−1} S (u_j − u_{j−1})²  +  Σ_i w (σ_i + σ_i²)        (σ: slacks ≥ 0)
-    s.t. s_{i+1} = A_d s_i + B_d u_i         (ZOH model, i = 0..N−1)
-         u_i = u_{M−1} for i ≥ M              (control horizon: inputs held after M)
-         |ẋ_i| ≤ v_max + σᵛ_i,  |θ_i| ≤ θ_max + σᶿ_i   (soft state constraints)
-         |u_j| ≤ u_max,  |u_j − u_{j−1}| ≤ Δu_max        (optional, hard)
+The QP is condensed over the inputs (states eliminated, ``MpcSettings.formulation =
+'condensed'``), set up once; each step changes only its vectors, and OSQP is warm-started (with
+M = 1 from the exact minimiser over the one input, which OSQP accepts at its first iteration;
+see :mod:`assist_mpc.tracking_qp`). The previous sparse formulation (states as variables) stays
+available as ``formulation='sparse'`` for the benchmark and the test that the two agree.
 
-Units: x in m, θ in rad, u = F in N. u_{−1} is the input applied at the last step.
-The cost sums over the predicted states s_1..s_N (s_0 is fixed by the measurement;
-the thesis writes i = 0..N−1, which differs only by that constant term).
-
-The sparse QP (variables z = [s_1..s_N, u_0..u_{M−1}, σᵛ, σᶿ]) is built once;
-each step only the vectors q, l, u change (reference, s₀, u_{−1}), and OSQP is
-warm-started from the previous solution. The slack penalty is linear plus quadratic (an
-exact penalty: below w no violation pays); OSQP's relative tolerance is set to 0 because
-||q||∞ = w would otherwise loosen the dual tolerance to w·eps_rel. The input is scaled
-so one unit moves x_N by about 1 m (see ``u_scale``). If OSQP returns anything but
-``solved``, the step falls back to a safe decelerating input (counted in
-``fallbacks``): F = −sign(ẋ)·min(M |ẋ|/Δt, (M + m) a_safe), a_safe = ¼ g tan θ_max
-(a steady tilt of atan(¼ tan θ_max) ≈ 0.14 rad, at most twice that while it rings).
-The same law holds the glass when the reference is lost (NaN or stale).
+If OSQP returns anything but ``solved``, the step falls back to a safe decelerating input
+(counted in ``fallbacks``): F = −sign(ẋ)·min(M |ẋ|/Δt, (M + m) a_safe),
+a_safe = ¼ g tan θ_max (a steady tilt of atan(¼ tan θ_max) ≈ 0.14 rad, at most twice that while
+it rings). The same law holds the glass when the reference is lost (NaN or stale).
 """
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import osqp
-import scipy.sparse as sp
 
 from .cart_pendulum import CartPendulum, check_sample_time
+from .tracking_qp import CondensedQp, SparseQp
 
-INF = np.inf
+FORMULATIONS = {'condensed': CondensedQp, 'sparse': SparseQp}
 
 
 @dataclass(frozen=True)
@@ -56,8 +47,11 @@ class MpcSettings:
     u_max: float | None = None        # eq. 2.61 (None: no input bound, as in the thesis)
     du_max: float | None = None       # eq. 2.62 (None: no bound)
     slack_weight: float = 1e6
+    formulation: str = 'condensed'    # the QP's form: 'condensed' or 'sparse' (benchmark baseline)
 
     def __post_init__(self) -> None:
+        if self.formulation not in FORMULATIONS:
+            raise ValueError(f"formulation must be one of {sorted(FORMULATIONS)}, got {self.formulation!r}")
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f'dt must be > 0, got {self.dt}')
         if self.horizon < 1 or self.control_horizon < 1:
@@ -93,15 +87,16 @@ class MpcStep:
     u: float                      # N
     status: str
     solved: bool                  # False: the fallback input was applied
-    solve_time_s: float           # OSQP's own solve time
+    solve_time_s: float           # OSQP's own solve time (+ its warm start, condensed form)
     iterations: int
     predicted: np.ndarray         # (N, 4) predicted states (nan on fallback)
     slack_max: float = 0.0        # largest constraint violation the solver accepted
+    inputs: np.ndarray | None = None   # (M,) the planned u_0..u_{M−1} [N] (None on fallback)
 
 
 @dataclass
 class SloshMpc:
-    """The sparse tracking QP for one axis, built once (see module doc)."""
+    """The tracking MPC for one axis: the QP set up once (see the module doc)."""
 
     model: CartPendulum
     cfg: MpcSettings
@@ -109,128 +104,20 @@ class SloshMpc:
 
     def __post_init__(self) -> None:
         check_sample_time(self.model, self.cfg.dt)
-        self.Ad, self.Bd, _, _ = self.model.discrete(self.cfg.dt)
+        self.Ad, self.Bd, _, _ = self.model.discrete(self.cfg.dt)   # eq. 2.55
         self.a_safe = 0.25 * self.model.g * math.tan(self.cfg.theta_max)
         self.fallbacks = 0
         self.steps = 0
         self.u_prev = 0.0
-        self.slack_quadratic = float(self.osqp_settings.pop('slack_quadratic', 1.0))
-        self._build()
+        settings = dict(self.osqp_settings)
+        self.slack_quadratic = float(settings.pop('slack_quadratic', 1.0))
+        self.qp = FORMULATIONS[self.cfg.formulation](self.Ad, self.Bd, self.cfg, settings,
+                                                     slack_quadratic=self.slack_quadratic)
 
-    # ---- layout --------------------------------------------------------------------------
     @property
-    def n_var(self) -> int:
-        N, M = self.cfg.horizon, self.cfg.control_horizon
-        return 4 * N + M + 2 * N
-
-    def _ix(self, i: int, j: int) -> int:      # state j of predicted s_{i+1}
-        return 4 * i + j
-
-    def _iu(self, j: int) -> int:
-        return 4 * self.cfg.horizon + j
-
-    def _isv(self, i: int) -> int:
-        return 4 * self.cfg.horizon + self.cfg.control_horizon + i
-
-    def _ist(self, i: int) -> int:
-        return 5 * self.cfg.horizon + self.cfg.control_horizon + i
-
-    def _build(self) -> None:
-        c = self.cfg
-        N, M = c.horizon, c.control_horizon
-        nz = self.n_var
-        w = c.slack_weight
-        # -- cost ---------------------------------------------------------------------------
-        P = sp.lil_matrix((nz, nz))
-        q = np.zeros(nz)
-        for i in range(N):
-            P[self._ix(i, 0), self._ix(i, 0)] = 2 * c.q_x         # J of eq. 2.57: Q_x (x_i − r_i)²
-            P[self._ix(i, 2), self._ix(i, 2)] = 2 * c.q_theta     # Q_θ θ_i²: θ_ref = 0, eq. 2.71
-            P[self._isv(i), self._isv(i)] = 2 * w * self.slack_quadratic
-            P[self._ist(i), self._ist(i)] = 2 * w * self.slack_quadratic
-            q[self._isv(i)] = w
-            q[self._ist(i)] = w
-        counts = [1] * M
-        counts[-1] += N - M
-        for j in range(M):                                   # R u² and S Δu² terms of eq. 2.57
-            P[self._iu(j), self._iu(j)] += 2 * c.r * counts[j] + 2 * c.s * (2 if j < M - 1 else 1)
-            if j >= 1:
-                P[self._iu(j), self._iu(j - 1)] += -2 * c.s
-                P[self._iu(j - 1), self._iu(j)] += -2 * c.s
-        self._q0 = q
-        # -- constraints ----------------------------------------------------------------------
-        rows: list[tuple[dict[int, float], float, float]] = []
-        for i in range(N):                                   # dynamics, 4 rows per stage (eq. 2.59)
-            for r in range(4):
-                coef = {self._ix(i, r): 1.0}
-                if i >= 1:
-                    for k in range(4):
-                        if self.Ad[r, k] != 0.0:
-                            coef[self._ix(i - 1, k)] = coef.get(self._ix(i - 1, k), 0.0) - self.Ad[r, k]
-                if self.Bd[r, 0] != 0.0:
-                    coef[self._iu(min(i, M - 1))] = -self.Bd[r, 0]   # u held after M (eq. 2.58)
-                rows.append((coef, 0.0, 0.0))
-        self._n_dyn = 4 * N
-        for i in range(N):                                   # soft |ẋ| and |θ|: eq. 2.60 (eq. 2.74, eq. 2.72)
-            rows.append(({self._ix(i, 1): 1.0, self._isv(i): -1.0}, -INF, c.v_max))
-            rows.append(({self._ix(i, 1): 1.0, self._isv(i): 1.0}, -c.v_max, INF))
-            rows.append(({self._ix(i, 2): 1.0, self._ist(i): -1.0}, -INF, c.theta_max))
-            rows.append(({self._ix(i, 2): 1.0, self._ist(i): 1.0}, -c.theta_max, INF))
-        for i in range(N):                                   # slacks >= 0
-            rows.append(({self._isv(i): 1.0}, 0.0, INF))
-            rows.append(({self._ist(i): 1.0}, 0.0, INF))
-        if c.u_max is not None:                              # eq. 2.61
-            for j in range(M):
-                rows.append(({self._iu(j): 1.0}, -c.u_max, c.u_max))
-        self._row_du0 = None
-        if c.du_max is not None:                             # eq. 2.62
-            self._row_du0 = len(rows)
-            rows.append(({self._iu(0): 1.0}, -c.du_max, c.du_max))    # updated with u_prev
-            for j in range(1, M):
-                rows.append(({self._iu(j): 1.0, self._iu(j - 1): -1.0}, -c.du_max, c.du_max))
-        Acon = sp.lil_matrix((len(rows), nz))
-        lo = np.empty(len(rows))
-        hi = np.empty(len(rows))
-        for k, (coef, a, b) in enumerate(rows):
-            for j, v in coef.items():
-                Acon[k, j] = v
-            lo[k], hi[k] = a, b
-        self._l0, self._u0 = lo, hi
-        # Input scaling z = D z~: one unit of the scaled input moves the predicted x_N by
-        # about 1 m, so OSQP's termination tolerances mean the same at every sample time
-        # (at small dt, 1 N moves x_N by ~1e-3 m and OSQP would stop at u ~ 0).
-        held = sum(np.linalg.matrix_power(self.Ad, k) @ self.Bd for k in range(N))
-        self.u_scale = 1.0 / max(abs(float(held[0, 0])), 1e-12)
-        d = np.ones(nz)
-        d[self._iu(0):self._iu(0) + M] = self.u_scale
-        self._D = d
-        Dm = sp.diags(d)
-        self._q0 = self._q0 * d
-        self.P = sp.triu((Dm @ P.tocsc() @ Dm).tocsc()).tocsc()
-        self.A = (Acon.tocsc() @ Dm).tocsc()
-        settings = dict(verbose=False, warm_starting=True, polishing=False, eps_abs=1e-4,
-                        eps_rel=0.0, max_iter=10000, check_termination=10, adaptive_rho=True,
-                        adaptive_rho_interval=100)  # fixed: the default (0) derives it from the measured setup time, so iterations (and fallbacks) varied with machine load
-        settings.update(self.osqp_settings)
-        self.solver = osqp.OSQP()
-        self.solver.setup(self.P, self._q0.copy(), self.A, lo.copy(), hi.copy(), **settings)
-
-    # ---- per step ------------------------------------------------------------------------
-    def vectors(self, s0: np.ndarray, ref: np.ndarray, u_prev: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, l, u) of the QP for state ``s0``, position reference ``ref`` (N,) and last input."""
-        c = self.cfg
-        q = self._q0.copy()
-        for i in range(c.horizon):
-            q[self._ix(i, 0)] = -2 * c.q_x * ref[i]                # r_m(k+i) of eq. 2.57
-        q[self._iu(0)] += -2 * c.s * u_prev * self.u_scale
-        lo, hi = self._l0.copy(), self._u0.copy()
-        b0 = self.Ad @ s0
-        lo[0:4] = b0
-        hi[0:4] = b0
-        if self._row_du0 is not None:
-            lo[self._row_du0] = u_prev - c.du_max
-            hi[self._row_du0] = u_prev + c.du_max
-        return q, lo, hi
+    def u_scale(self) -> float:
+        """Newtons per unit of the QP's scaled input (see :mod:`assist_mpc.tracking_qp`)."""
+        return self.qp.u_scale
 
     def safe_input(self, s0: np.ndarray) -> float:
         """Decelerate to rest: F = −sign(ẋ)·min(M |ẋ|/Δt, (M + m) a_safe) [N].
@@ -259,26 +146,17 @@ class SloshMpc:
             u = self.safe_input(s0) if np.isfinite(s0[1]) else 0.0
             self.u_prev = u
             return MpcStep(u, 'non-finite input', False, 0.0, 0, np.full((N, 4), np.nan))
-        q, lo, hi = self.vectors(s0, ref, self.u_prev)
-        self.solver.update(q=q, l=lo, u=hi)
-        t0 = time.perf_counter()
-        res = self.solver.solve(raise_error=False)      # eq. 2.58: min J over u_0..u_{M−1}
-        wall = time.perf_counter() - t0
-        info = res.info
-        solve_time = float(getattr(info, 'solve_time', wall) or wall)
-        ok = info.status_val == osqp.SolverStatus.OSQP_SOLVED
-        if ok:
-            z = res.x
-            u = float(z[self._iu(0)]) * self.u_scale
-            pred = z[:4 * N].reshape(N, 4)
-            slack = float(max(z[self._isv(0):self._isv(0) + 2 * N].max(), 0.0))
+        sol = self.qp.solve(s0, ref, self.u_prev)            # eq. 2.58: min J over u_0..u_{M−1}
+        if sol.solved:
+            u = float(sol.inputs[0])
+            pred, inputs = sol.predicted, sol.inputs
         else:
             self.fallbacks += 1
             u = self.safe_input(s0)
-            pred = np.full((N, 4), np.nan)
-            slack = math.nan
+            pred, inputs = np.full((N, 4), np.nan), None
         self.u_prev = u
-        return MpcStep(u, str(info.status), ok, solve_time, int(info.iter), pred, slack)
+        return MpcStep(u, sol.status, sol.solved, sol.solve_time_s, sol.iterations, pred,
+                       sol.slack_max, inputs)
 
 
 # ---- references ---------------------------------------------------------------------------

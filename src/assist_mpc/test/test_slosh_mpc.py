@@ -30,22 +30,23 @@ def run_closed_loop(mpc, ref_fn, T, dt, sub=2):
     return np.array(fine)
 
 
-def test_prediction_follows_the_model_and_inputs_are_held_after_M():
-    mpc = SloshMpc(MODEL, cfg(horizon=6, control_horizon=2))
+@pytest.mark.parametrize('formulation', ['condensed', 'sparse'])
+def test_prediction_follows_the_model_and_inputs_are_held_after_M(formulation):
+    mpc = SloshMpc(MODEL, cfg(horizon=6, control_horizon=2, formulation=formulation))
     s0 = np.array([0.0, 0.1, 0.02, 0.0])
     out = mpc.step(s0, np.full(6, 0.3))
     assert out.solved
-    z = mpc.solver.solve(raise_error=False).x                 # same problem again (warm start)
-    u = z[mpc._iu(0):mpc._iu(0) + 2] * mpc.u_scale
-    assert u[0] == pytest.approx(out.u, rel=1e-3, abs=1e-3)
+    u = out.inputs
+    assert u.shape == (2,) and u[0] == pytest.approx(out.u, rel=1e-3, abs=1e-3)
     s = s0
     for i in range(6):
         s = mpc.Ad @ s + mpc.Bd[:, 0] * u[min(i, 1)]
         assert np.allclose(out.predicted[i], s, rtol=5e-3, atol=2e-3)
 
 
-def test_input_and_rate_bounds_are_hard():
-    mpc = SloshMpc(MODEL, cfg(u_max=0.5, du_max=0.1))
+@pytest.mark.parametrize('formulation', ['condensed', 'sparse'])
+def test_input_and_rate_bounds_are_hard(formulation):
+    mpc = SloshMpc(MODEL, cfg(u_max=0.5, du_max=0.1, formulation=formulation))
     us = [mpc.step(np.zeros(4), np.full(5, 1.0)).u for _ in range(10)]
     assert max(abs(u) for u in us) <= 0.5 + 1e-3
     assert max(abs(np.diff([0.0] + us))) <= 0.1 + 1e-3
@@ -74,8 +75,13 @@ def test_random_smooth_references_never_spill(x_f, T, a, f):
     assert np.max(np.abs(fine[:, 1])) <= 0.5 * 1.05
 
 
-def test_fallback_decelerates_and_is_counted():
-    mpc = SloshMpc(MODEL, cfg(), {'max_iter': 1})
+@pytest.mark.parametrize('formulation, kw, settings, u_prev', [
+    ('sparse', {}, {'max_iter': 1}, 0.0),                    # OSQP stops before it converges
+    ('sparse', {'u_max': 0.5, 'du_max': 0.1}, {}, 2.0),       # |u| ≤ 0.5 and |u − 2| ≤ 0.1: infeasible
+    ('condensed', {'u_max': 0.5, 'du_max': 0.1}, {}, 2.0)])
+def test_fallback_decelerates_and_is_counted(formulation, kw, settings, u_prev):
+    mpc = SloshMpc(MODEL, cfg(formulation=formulation, **kw), settings)
+    mpc.u_prev = u_prev
     s0 = np.array([0.0, 0.4, 0.0, 0.0])
     out = mpc.step(s0, np.full(5, 1.0))
     assert not out.solved and mpc.fallbacks == 1
@@ -98,15 +104,16 @@ def test_hold_brings_the_glass_to_rest_without_reversing_or_spilling():
     assert stop_reference(np.array([0.3, 0.5, 0, 0]), mpc.a_safe) > 0.3
 
 
-def test_soft_constraints_keep_an_infeasible_start_solvable():
-    mpc = SloshMpc(MODEL, cfg())
+@pytest.mark.parametrize('formulation', ['condensed', 'sparse'])
+def test_soft_constraints_keep_an_infeasible_start_solvable(formulation):
+    mpc = SloshMpc(MODEL, cfg(formulation=formulation))
     out = mpc.step(np.array([0.0, 0.8, 0.6, 0.0]), np.zeros(5))   # beyond both limits
     assert out.solved and out.slack_max > 0
 
 
 def test_bad_settings_are_refused():
     for kw in ({'theta_max': 0.0}, {'horizon': 2, 'control_horizon': 3}, {'q_x': -1.0},
-               {'dt': 0.3}):
+               {'dt': 0.3}, {'formulation': 'dense'}):
         with pytest.raises(ValueError):
             SloshMpc(MODEL, cfg(**kw))
 

@@ -1,0 +1,13 @@
+"""``assist eval``: success rates over many randomized scenes, on dask.distributed.
+
+- :mod:`.trials` — a distribution (:mod:`assist_common.params.distributions`) and a seed
+  into trials: trial i of seed s is the same scene on any machine and in any batch;
+- :mod:`.worker` — what a Dask worker runs: a batch of trials through the task's
+  ``simulate(params)`` (the same core as ``assist sim``), one table row per trial;
+- :mod:`.runner` — the engine: a ``LocalCluster`` (processes) or an existing scheduler,
+  progress while it runs, rows gathered in trial order;
+- :mod:`.stats` — Wilson intervals and rates per bin; :mod:`.table` — the CSV table and its
+  summary; :mod:`.curves` — PNG curves and their Markdown; :mod:`.graph_check` — a sample
+  through ``assist run`` beside the sim; :mod:`.command` — the subcommand;
+  :mod:`.report` — the ``assist report`` section.
+"""

@@ -1,0 +1,244 @@
+"""The results table (CSV, one row per trial) and its summary.
+
+Columns: ``trial, scene, option, seed, valid, error, success, completion_time_s``, then the
+distribution's factors and scene descriptors (:func:`assist_bringup.eval.trials.column_names`),
+then the task's metrics (:data:`assist_bringup.eval.worker.METRICS`), then ``cpu_s``.
+Floats are written with ``repr`` (round-trip exact), None as an empty cell.
+
+The summary counts only rows that ran (``valid`` and no ``error``): success rate with its 95 %
+Wilson interval, collision rate (feeding, dressing) or spill rate (glass), the clearance and
+completion-time distributions (quantiles over the successful runs for the time), the same per
+compared option, and rates per bin of every factor (equal-width bins over its range; integers
+and choices per value), per option too.
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any, Iterable, Optional, Sequence
+
+from assist_common.params.distributions import Choice, Distribution, Integers
+
+from .stats import bin_edges, bin_index, quantiles, rate
+from .trials import column_names
+from .worker import HEAD, METRICS
+
+#: The event counted beside success, per task (contract: collision_rate / spill_rate).
+EVENT: dict[str, tuple[str, str]] = {'feeding': ('collision', 'collision_rate'),
+                                     'dressing': ('collision', 'collision_rate'),
+                                     'glass': ('spilled', 'spill_rate')}
+#: Distributions reported per task: (column, unit, what it is).
+DISTRIBUTIONS: dict[str, tuple[tuple[str, str, str], ...]] = {
+    'feeding': (('clearance_m', 'm', 'smallest clearance to a hand or the head (negative: inside)'),
+                ('completion_time_s', 's', 'completion time of the successful runs')),
+    'dressing': (('clearance_m', 'm', "ring's margin to the arm (allowed minus largest axis distance)"),
+                 ('completion_time_s', 's', 'completion time of the successful runs')),
+    'transport': (('max_error_m', 'm', 'largest end-effector error against the hand + offset'),
+                  ('completion_time_s', 's', 'completion time of the successful runs')),
+    'glass': (('theta_max_rad', 'rad', 'largest slosh angle'),
+              ('completion_time_s', 's', 'completion time of the successful runs')),
+}
+MAX_VALUES_PER_BIN = 10     # integer factors with at most this many values are counted per value
+
+
+def columns(task: str, dist: Distribution) -> list[str]:
+    return list(HEAD) + column_names(dist) + list(METRICS[task]) + ['cpu_s']
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return ''
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return '[' + ', '.join(_cell(x) for x in v) + ']'
+    return str(v)
+
+
+def write_csv(path: Path, cols: Sequence[str], rows: Iterable[dict[str, Any]]) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open('w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        for r in rows:
+            w.writerow([_cell(r.get(c)) for c in cols])
+    return path
+
+
+def _parse(s: str) -> Any:
+    if s == '':
+        return None
+    if s in ('True', 'False'):
+        return s == 'True'
+    try:
+        return int(s)
+    except ValueError:
+        pass
+    try:
+        return float(s)
+    except ValueError:
+        return s
+
+
+def read_csv(path: Path) -> list[dict[str, Any]]:
+    """Rows with typed values (bool, int, float, None, str); ``option`` and ``error`` stay text."""
+    with Path(path).open(newline='') as f:
+        rows = list(csv.DictReader(f))
+    keep = ('option', 'error')
+    return [{k: (v if k in keep else _parse(v)) for k, v in r.items()} for r in rows]
+
+
+def ran(rows: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows that count: valid scenes whose simulation did not raise."""
+    return [r for r in rows if r.get('valid') and not r.get('error')]
+
+
+def _rates(task: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
+    s = rate(r['success'] for r in rows)
+    out = {'n': s.n, 'success_rate': s.rate, 'success_ci95': list(s.ci95)}
+    if task in EVENT:
+        col, key = EVENT[task]
+        e = rate(r.get(col) for r in rows)
+        out[key] = e.rate
+        out[key.replace('_rate', '_ci95')] = list(e.ci95)
+    return out
+
+
+def factor_bins(dist: Distribution, rows: list[dict[str, Any]], name: str,
+                spec=None) -> list[dict[str, Any]]:
+    """[{label, lo, hi, rows}] for factor ``name``: equal-width bins over its range (or the
+    observed range for a scene descriptor), one per value for choices and small integer ranges."""
+    vals = [r.get(name) for r in rows]
+    if spec is None:
+        spec = next((f.spec for f in dist.factors() if f.name == name), None)
+    if isinstance(spec, Choice) or (isinstance(spec, Integers) and spec.high - spec.low + 1 <= MAX_VALUES_PER_BIN):
+        values = list(spec.choice) if isinstance(spec, Choice) else list(range(spec.low, spec.high + 1))
+        return [{'label': str(v), 'lo': v, 'hi': v, 'rows': [r for r in rows if r.get(name) == v]}
+                for v in values]
+    if spec is not None:
+        lo, hi = float(spec.ends[0]), float(spec.ends[1])
+    else:
+        finite = [float(v) for v in vals if v is not None]
+        if not finite:
+            return []
+        lo, hi = min(finite), max(finite)
+    edges = bin_edges(lo, hi, dist.bins)
+    out = [{'label': f'[{edges[i]:.4g}, {edges[i + 1]:.4g}' + (']' if i == len(edges) - 2 else ')'),
+            'lo': float(edges[i]), 'hi': float(edges[i + 1]), 'rows': []} for i in range(len(edges) - 1)]
+    for r in rows:
+        v = r.get(name)
+        if v is not None:
+            out[bin_index(float(v), edges)]['rows'].append(r)
+    return out
+
+
+def paired(task: str, dist: Distribution, rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Each option against the first on the scenes where both ran: how many scenes only one
+    of them succeeded in, and the mean difference (option − first) of the task's first
+    distribution column (clearance, error or slosh angle)."""
+    labels = dist.compare.labels
+    col = DISTRIBUTIONS[task][0][0]
+    by_scene: dict[int, dict[str, dict[str, Any]]] = {}
+    for r in rows:
+        by_scene.setdefault(r['scene'], {})[r['option']] = r
+    out = {}
+    for o in labels[1:]:
+        pairs = [(s[labels[0]], s[o]) for s in by_scene.values() if labels[0] in s and o in s]
+        diffs = [b[col] - a[col] for a, b in pairs if a.get(col) is not None and b.get(col) is not None]
+        out[f'{o}_vs_{labels[0]}'] = {
+            'scenes': len(pairs),
+            'both_succeed': sum(1 for a, b in pairs if a['success'] and b['success']),
+            f'only_{labels[0]}': sum(1 for a, b in pairs if a['success'] and not b['success']),
+            f'only_{o}': sum(1 for a, b in pairs if b['success'] and not a['success']),
+            f'mean_delta_{col}': float(sum(diffs) / len(diffs)) if diffs else None,
+        }
+    return out
+
+
+def summarize(task: str, dist: Distribution, rows: list[dict[str, Any]], *, seed: int,
+              table: Optional[str] = None) -> dict[str, Any]:
+    """The summary of a results table (see the module doc); the first keys are the contract's."""
+    good = ran(rows)
+    head = _rates(task, good)
+    out: dict[str, Any] = {'task': task, 'trials': len(rows), 'seed': seed,
+                           'success_rate': head['success_rate'], 'success_ci95': head['success_ci95']}
+    if task in EVENT:
+        key = EVENT[task][1]
+        out[key] = head[key]
+        out[key.replace('_rate', '_ci95')] = head[key.replace('_rate', '_ci95')]
+    out['table'] = table
+    out['scenario'] = dist.scenario
+    out['ran'] = len(good)
+    out['invalid'] = sum(1 for r in rows if not r.get('valid'))
+    out['errors'] = sum(1 for r in rows if r.get('valid') and r.get('error'))
+    if dist.compare is not None:
+        out['compare'] = dist.compare.name
+        out['by_option'] = {o: _rates(task, [r for r in good if r['option'] == o]) for o in dist.compare.labels}
+    if dist.compare is not None:
+        out['paired'] = paired(task, dist, good)
+    for col, unit, _ in DISTRIBUTIONS[task]:
+        src = [r for r in good if r['success']] if col == 'completion_time_s' else good
+        out[col] = quantiles(r.get(col) for r in src)
+    bins: dict[str, list[dict[str, Any]]] = {}
+    for name in column_names(dist):
+        entries = []
+        for b in factor_bins(dist, good, name):
+            e = {'bin': b['label'], 'lo': b['lo'], 'hi': b['hi'], **_rates(task, b['rows'])}
+            if dist.compare is not None:
+                e['by_option'] = {o: _rates(task, [r for r in b['rows'] if r['option'] == o])
+                                  for o in dist.compare.labels}
+            entries.append(e)
+        bins[name] = entries
+    out['bins'] = bins
+    out['cpu_s_per_trial'] = quantiles(r.get('cpu_s') for r in rows)['mean']
+    return out
+
+
+def _pct(x: Optional[float]) -> str:
+    return '–' if x is None else f'{100 * x:.1f} %'
+
+
+def _ci(ci: Sequence[float]) -> str:
+    return f'[{100 * ci[0]:.1f}, {100 * ci[1]:.1f}] %'
+
+
+def markdown(task: str, dist: Distribution, summary: dict[str, Any]) -> str:
+    """Tables of a summary: headline, per option, distributions, rates per bin."""
+    ev = EVENT.get(task)
+    lines = [f"**{summary['ran']} trials ran** of {summary['trials']} (seed {summary['seed']}, base scenario "
+             f"`{summary['scenario']}`; {summary['invalid']} scenes refused by the schema, "
+             f"{summary['errors']} simulator errors).", '']
+    hdr = '| | n | success | 95 % (Wilson) |' + (f' {ev[1].replace("_", " ")} |' if ev else '')
+    lines += [hdr, '|---|---|---|---|' + ('---|' if ev else '')]
+
+    def row(label, r):
+        s = f"| {label} | {r['n']} | {_pct(r['success_rate'])} | {_ci(r['success_ci95'])} |"
+        return s + (f" {_pct(r[ev[1]])} |" if ev else '')
+    lines.append(row('all', {'n': summary['ran'], **summary}))
+    for o, r in summary.get('by_option', {}).items():
+        lines.append(row(f"{summary['compare']} = `{o}`", r))
+    for name, p in summary.get('paired', {}).items():
+        d = {k: v for k, v in p.items() if k.startswith('mean_delta_')}
+        lines += ['', f"Paired ({name.replace('_vs_', ' vs ')}, same scenes): {p['scenes']} scenes, both succeed in "
+                  f"{p['both_succeed']}, " + ', '.join(f"{k.replace('_', ' ')}: {v}" for k, v in p.items()
+                                                     if k.startswith('only_'))
+                  + ''.join(f"; mean Δ`{k.removeprefix('mean_delta_')}` {v:+.4g}" for k, v in d.items() if v is not None)
+                  + '.']
+    lines += ['', '| distribution | unit | n | p5 | p25 | median | p75 | p95 |', '|---|---|---|---|---|---|---|---|']
+    for col, unit, what in DISTRIBUTIONS[task]:
+        q = summary[col]
+        f = (lambda v: '–' if v is None else f'{v:.4g}')
+        lines.append(f"| {what} (`{col}`) | {unit} | {q['n']} | {f(q['p5'])} | {f(q['p25'])} | "
+                     f"{f(q['p50'])} | {f(q['p75'])} | {f(q['p95'])} |")
+    opts = dist.compare.labels if dist.compare else []
+    for name, entries in summary['bins'].items():
+        lines += ['', f'Success rate per bin of `{name}`:', '',
+                  '| bin | n | success | 95 % |' + ''.join(f' `{o}` |' for o in opts)
+                  + (f' {ev[1].replace("_", " ")} |' if ev else ''),
+                  '|---|---|---|---|' + '---|' * len(opts) + ('---|' if ev else '')]
+        for e in entries:
+            cells = ''.join(f" {_pct(e['by_option'][o]['success_rate'])} (n {e['by_option'][o]['n']}) |" for o in opts)
+            lines.append(f"| {e['bin']} | {e['n']} | {_pct(e['success_rate'])} | {_ci(e['success_ci95'])} |{cells}"
+                         + (f" {_pct(e[ev[1]])} |" if ev else ''))
+    return '\n'.join(lines) + '\n'

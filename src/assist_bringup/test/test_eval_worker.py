@@ -1,0 +1,69 @@
+"""The worker: one row per trial from the same core as `assist sim`; invalid scenes and
+simulator errors are rows, not crashes."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+from assist_bringup.eval import worker
+from assist_bringup.eval.trials import Trial, make_trials
+from assist_common.params.distributions import load_distribution
+
+
+def _sim_json(task, scenario, overrides):
+    cmd = [sys.executable, '-m', 'assist_bringup.cli', 'sim', task, '--scenario', scenario, '--json']
+    for k, v in overrides.items():
+        cmd += ['--set', f'{k}={json.dumps(v)}']
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_row_matches_assist_sim_of_the_same_scene():
+    t = make_trials('feeding', load_distribution('feeding'), 3, seed=4)[2]
+    row = worker.run_trial('feeding', t)
+    m = _sim_json('feeding', t.scenario, t.overrides)
+    assert row['valid'] and not row['error']
+    assert row['success'] == m['success'] and row['collision'] == m['collision']
+    assert row['min_clearance_hand_m'] == m['min_clearance_hand_m']
+    assert row['completion_time_s'] == m['completion_time_s']
+    assert row['clearance_m'] == min(m['min_clearance_hand_m'], m['min_clearance_head_m'])
+    assert row['hands.count'] == t.values['hands.count'] and row['option'] == t.option
+
+
+def test_rows_are_reproducible_except_cpu_time():
+    trials = make_trials('dressing', load_distribution('dressing'), 2, seed=1)
+    a, b = worker.run_batch('dressing', trials), worker.run_batch('dressing', trials)
+    for x, y in zip(a, b):
+        x.pop('cpu_s'), y.pop('cpu_s')
+        assert x == y
+
+
+def test_a_scene_the_schema_refuses_is_an_invalid_row():
+    t = Trial(0, 0, None, 'step', 0, {}, {'glass.pendulum_length': 0.2})   # water above the rim
+    row = worker.run_trial('glass', t)
+    assert row['valid'] is False and 'pendulum_length' in row['error'] and row['success'] is False
+
+
+def test_a_simulator_exception_is_a_row_with_the_error(monkeypatch):
+    class Boom:
+        @staticmethod
+        def simulate(params):
+            raise RuntimeError('solver exploded')
+    monkeypatch.setattr(worker.importlib, 'import_module', lambda name: Boom)
+    row = worker.run_trial('feeding', Trial(0, 0, None, 'no_obstacles', 0, {}, {}))
+    assert row['valid'] is True and row['error'] == 'RuntimeError: solver exploded'
+
+
+@pytest.mark.parametrize('task', ['transport', 'glass'])
+def test_every_task_has_its_metric_columns(task):
+    d = load_distribution(task)
+    t = make_trials(task, d, 1, seed=0)[0]
+    if task == 'glass':   # shorter run: a quick move and limit
+        t = Trial(0, 0, t.option, t.scenario, 0, t.values, {**t.overrides, 'time_limit_s': 4.0,
+                                                          'reference.duration_s': 2.0})
+    row = worker.run_trial(task, t)
+    assert not row['error']
+    for c in worker.METRICS[task]:
+        assert c in row
+    assert isinstance(row['success'], bool)
