@@ -3,6 +3,11 @@
 - ``STREAM``: sensor data (best effort, keep last 5, volatile). Every *reader* of a
   stream uses it, so both best-effort and reliable writers are heard: person
   measurements, estimates, markers, and ``/joint_states`` as read by the arm.
+- ``INPUT``: how a control node reads what its loop acts on (best effort, keep last 1): a
+  deeper queue builds a standing backlog whenever the executor falls behind the stream (a
+  loaded machine), so every callback hands the input guard a sample several periods old and a
+  bad sample is refused — and the tick holds — that much later; keep-last 1 bounds the delay to
+  one period plus one executor cycle (a sample replaced unread was never acted on).
 - ``JOINT_STATES``: how the UR driver's ``joint_state_broadcaster`` publishes
   ``/joint_states`` (``SystemDefaultsQoS``: reliable, volatile, keep last 10), so a
   reliable reader hears the mock exactly as it hears the real driver.
@@ -25,6 +30,8 @@ def _reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
 
 
 STREAM = qos_profile_sensor_data
+INPUT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=STREAM.reliability,
+                   durability=STREAM.durability)
 JOINT_STATES = _reliable(10)
 SETPOINT = _reliable(1)
 COMMAND = _reliable(10)

@@ -6,6 +6,9 @@ Subscribes (topic names are parameters, so the feeding planner's graph can use i
                (only when kf.measure is position_velocity, H = I)
   /assist/start (TaskClock, no ~/start service: the tracker is not a task controller;
                only for the task time t in its status)
+  A pose in another frame or with a non-unit quaternion is refused (content: the estimate
+  is withheld until 3 good samples); an input older than stale_after_s is reported
+  (holding, reason) while the prediction goes on being published until the track is lost.
 Publishes:
   estimate_topic  nav_msgs/Odometry  default /assist/hand_estimate, at rate_hz from a
                   ControlLoop thread: the estimate predicted to the publish time; frame_id
@@ -13,7 +16,8 @@ Publishes:
                   blocks (orientation is not estimated: identity, variance 1e6). Nothing is
                   published before the first sample, while the track is lost, or while the
                   estimate is withheld after a refused sample.
-  /diagnostics    TaskStatus 'hand_tracker' (waiting / running / holding, reason) with the
+  /diagnostics    TaskStatus 'hand_tracker' (waiting / running / holding - track lost,
+                  estimate withheld, or input stale -, reason) with the
                   filter status (init / tracking / predicting / lost), accepted samples,
                   rejected_<reason> counts, covariance repairs/resets, track restarts,
                   published; and 'hand_tracker/loop' (loop timing, WARN when the rate is low).
@@ -41,7 +45,7 @@ from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.params.registry import SCENARIOS, load_scenario
 from assist_common.params.transport import KalmanParams
-from assist_common.ros_msgs import header, to_seconds, xyz
+from assist_common.ros_msgs import InputError, check_pose, header, to_seconds, xyz
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
 from assist_estimator.hand_kalman import HandKalman
@@ -62,6 +66,17 @@ def odometry(stamp_s: float, frame: str, child: str, p, v, P) -> Odometry:
         c[:3, :3] = block
         cov[:] = c.ravel().tolist()
     return msg
+
+
+def _bad_orientation(msg: PoseStamped) -> str | None:
+    """Why the pose's quaternion is refused (not finite, not unit), or None. The position
+    is left to the tracker's guard (its own reason codes)."""
+    try:
+        check_pose(msg, frame=msg.header.frame_id)
+    except InputError as exc:
+        text = str(exc)
+        return text if 'orientation' in text else None
+    return None
 
 
 class HandTrackerNode(Node):
@@ -139,9 +154,11 @@ class HandTrackerNode(Node):
         now = self.clock_.now()
         with self.lock:
             n = sum(self.core.refused.values())
+            outcomes = []
             if msg.header.frame_id != self.frame:
                 self.core.refuse(POSE, 'frame', f"frame_id is '{msg.header.frame_id}', expected '{self.frame}'")
-                outcomes = []
+            elif (bad := _bad_orientation(msg)) is not None:
+                self.core.refuse(POSE, 'orientation', bad)
             else:
                 outcomes = self.core.add_pose(to_seconds(msg.header.stamp), xyz(msg.pose.position), now)
             refused = sum(self.core.refused.values()) > n

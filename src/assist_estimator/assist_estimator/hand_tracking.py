@@ -11,7 +11,8 @@ are checked before the filter sees them, in two kinds:
   refused when not finite, outside the plausible box (|x|, |y|, |z| ≤ ``box_half_m``
   around the seated person) or farther from the last accepted position than
   ``max_speed_mps``·Δt + ``jump_tol_m``; ``twist`` (H = I only) when not finite or a
-  component beyond ±``max_speed_mps``; a wrong frame (:meth:`HandTracker.refuse`) too.
+  component beyond ±``max_speed_mps``; a wrong frame or a pose whose quaternion is not
+  unit (:meth:`HandTracker.refuse`, ``frame`` / ``orientation``) too.
 
 This is the plausibility bound the Mahalanobis gate of
 :class:`~assist_estimator.hand_kalman.HandKalman` cannot give: with a large R (r = 10)
@@ -24,6 +25,10 @@ are paired by stamp (:class:`~assist_estimator.sample_pairing.SamplePairer`) and
 
 - no sample yet (``waiting``), the track lost (``holding``, nothing published, so the
   consumer's input goes stale and it holds);
+- the input stale: no accepted pose for longer than ``stale_after_s`` (a dropout, a
+  stopped or restarting publisher): ``holding`` with the reason, for /diagnostics — the
+  prediction is still published (eq. 2.16 bridges a dropout; the transport graph's 1 s one
+  is bridged by design) until the track is lost after ``kf.lost_after_s``;
 - a content refusal not yet followed by ``resume_after`` good samples (``holding``): the
   estimate is withheld — samples accepted meanwhile are still fused, but the source has
   just produced garbage, so the track is not handed on until the source has proven itself
@@ -31,8 +36,8 @@ are paired by stamp (:class:`~assist_estimator.sample_pairing.SamplePairer`) and
 - otherwise the prediction (``running``; filter status ``tracking`` or ``predicting``
   through a dropout).
 
-Rejections are counted by reason: ``frame``, ``nonfinite``, ``stale``, ``future``,
-``out_of_order``, ``implausible`` (box or jump), ``no_twist``, plus the filter's own
+Rejections are counted by reason: ``frame``, ``orientation``, ``nonfinite``, ``stale``,
+``future``, ``out_of_order``, ``implausible`` (box or jump), ``no_twist``, plus the filter's own
 (``gated`` …); ``rejected_inputs`` is their sum.
 """
 from __future__ import annotations
@@ -50,7 +55,7 @@ from .sample_pairing import SamplePairer
 
 POSE, TWIST = 'pose', 'twist'
 FUTURE_TOLERANCE_S = 0.05
-REASONS = ('frame', 'nonfinite', 'stale', 'future', 'out_of_order', 'implausible', 'no_twist')
+REASONS = ('frame', 'orientation', 'nonfinite', 'stale', 'future', 'out_of_order', 'implausible', 'no_twist')
 
 
 def reason_code(text: str) -> str:
@@ -175,6 +180,11 @@ class HandTracker:
         if hold is not None:
             return TrackerOutput(None, TaskState.HOLDING, f'estimate withheld: {hold}', status,
                                  self.values(status))
+        age = self.guard.age(POSE, now)
+        if age > self.cfg.stale_after_s:
+            return TrackerOutput(est, TaskState.HOLDING, f'input stale: newest accepted pose {age:.2f} s old '
+                                 f'(> {self.cfg.stale_after_s} s); predicting, track lost after '
+                                 f'{self.kf.lost_after_s} s', status, self.values(status))
         reason = '' if status == 'tracking' else f'predicting: last sample {est.age_s:.2f} s ago'
         return TrackerOutput(est, TaskState.RUNNING, reason, status, self.values(status))
 

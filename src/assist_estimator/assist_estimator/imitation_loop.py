@@ -26,7 +26,12 @@ Each :meth:`ImitationLoop.tick` (``now``; task time t, None before the start):
    with zero velocity (``waiting`` if nothing was ever commanded); the robot never moves
    toward the person on old or implausible data;
 5. otherwise command = hand + o, ramped back from the held command after a hold at
-   ≤ ``resume_speed_mps`` (:class:`~assist_estimator.resume_ramp.ResumeRamp`);
+   ≤ ``resume_speed_mps`` (:class:`~assist_estimator.resume_ramp.ResumeRamp`), whatever
+   held it (a refused sample, a stale or restarted stream, the start of a hold in either
+   mode). In direct mode the hand is the *previous* sample (eq. 2.3), so entering a hold
+   forgets the samples before it: after a stale stream the first sample back would
+   otherwise target the last one before the gap, end the ramp within one step of the held
+   command, and the next sample, centimetres on, would be a plain step;
 6. ``done`` when :class:`~assist_estimator.placement.PlacementDetector` says the box is
    placed (the hand moved more than ``min_travel_m``, was then still for ``settle_s`` and
    the command is still, within ``tolerance_final_m``) and no ramp is under way.
@@ -216,6 +221,8 @@ class ImitationLoop:
                 reason = 'hand state not finite'
         if reason is not None:
             self.placement.reset()
+            if self.state is TaskState.RUNNING:              # a hold begins: the samples
+                self.direct = DirectImitation(self.offset)      # before it are forgotten
             if self.command is None:
                 return self._step(TaskState.WAITING, reason, t, input_age_s=age)
             self.ramp.engage()

@@ -15,9 +15,10 @@ A task controller (thin shell over :class:`assist_estimator.imitation_loop.Imita
 
 Holds (last target, zero velocity; reason on /diagnostics) when the input is missing,
 older than imitation.input_timeout_s (the tracker publishes nothing for a lost track), in
-the wrong frame, not finite, out of order, implausible (outside ±hand_box_half_m, faster
-than hand_max_speed_mps) — from the next tick on, until resume_after good samples;
-after a hold the target ramps back to the hand at ≤ resume_speed_mps.
+the wrong frame, not finite, with a non-unit quaternion (the measured pose), out of order,
+implausible (outside ±hand_box_half_m, faster than hand_max_speed_mps) — from the next
+tick on, until resume_after good samples; after any hold (stale or restarted streams too,
+in both modes) the target ramps back to the hand at ≤ resume_speed_mps.
 
 When the task ends comes from the controller's own input and parameters, never from the
 person's script: ``done`` once the hand (the estimate, or the measured samples in direct
@@ -44,7 +45,7 @@ from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
-from assist_common.ros_msgs import pose_stamped, to_seconds, twist_stamped, xyz
+from assist_common.ros_msgs import InputError, check_pose, pose_stamped, to_seconds, twist_stamped, xyz
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
@@ -119,7 +120,13 @@ class ImitationNode(Node):
         self._input(ESTIMATE, msg, lambda stamp, now: self.core.estimate(stamp, p, v, now))
 
     def on_pose(self, msg: PoseStamped) -> None:
-        p = xyz(msg.pose.position)
+        try:
+            p, _ = check_pose(msg, frame=self.frame)     # frame, finite, unit quaternion
+        except InputError as exc:
+            with self.lock:
+                self.core.refuse(POSE, str(exc))
+            self.get_logger().warning(f'input refused: {POSE}: {exc}', throttle_duration_sec=2.0)
+            return
         self._input(POSE, msg, lambda stamp, now: self.core.pose(stamp, p, now))
 
     def on_twist(self, msg: TwistStamped) -> None:

@@ -70,12 +70,17 @@ def test_a_refused_sample_withholds_the_estimate_until_three_good_ones():
     assert st.values['rejected_frame'] == 1 and st.rejected_inputs == 1
 
 
-def test_a_dropout_is_predicted_through_not_held_and_a_long_one_loses_the_track():
+def test_a_dropout_is_predicted_through_not_withheld_and_a_long_one_loses_the_track():
+    """The estimate keeps coming through a dropout (predicted); once the input is older
+    than stale_after_s the status says so (holding, the reason), as the policy asks."""
     tr = tracker(r=1e-4, q=1e-6)
     for k in range(20):
         feed(tr, k)
-    out = tr.output(2.5)                                        # 0.6 s without samples
+    out = tr.output(2.3)                                        # 0.4 s without samples
     assert out.state == TaskState.RUNNING and out.filter_status == 'predicting'
+    out = tr.output(2.5)                                        # 0.6 s > stale_after_s (0.5 s)
+    assert out.state == TaskState.HOLDING and 'input stale' in out.reason
+    assert out.filter_status == 'predicting' and out.estimate is not None
     assert np.linalg.norm(out.estimate.position - truth(2.5)) < 0.01
     out = tr.output(1.9 + 2.1)                                  # > lost_after_s (2 s)
     assert out.state == TaskState.HOLDING and out.estimate is None and out.filter_status == 'lost'
@@ -129,5 +134,32 @@ def test_late_or_early_samples_are_dropped_without_withholding_the_estimate():
     assert tr.rejected['stale'] == 1 and tr.rejected['future'] == 1 and tr.rejected['out_of_order'] == 1
     for t in (2.0, 2.5, 2.9):                                           # the dropout: no samples
         out = tr.output(t)
-        assert out.state == TaskState.RUNNING and out.estimate is not None, out.reason
+        assert out.estimate is not None, out.reason                     # never withheld for timing
+        if t - 1.9 <= 0.5:
+            assert out.state == TaskState.RUNNING, out.reason
+        else:                                                           # the input is stale: said so
+            assert out.state == TaskState.HOLDING and 'input stale' in out.reason
         assert np.linalg.norm(out.estimate.position - truth(t)) < 0.05
+
+
+def test_a_stale_input_is_reported_and_clears_with_the_next_sample():
+    tr = tracker()
+    for k in range(10):
+        feed(tr, k)
+    out = tr.output(0.9 + 0.51)
+    assert out.state == TaskState.HOLDING and out.estimate is not None
+    st = tr.task_status(out)
+    assert st.state == TaskState.HOLDING and 'input stale' in st.reason and st.rejected_inputs == 0
+    t = feed(tr, 15)                                                    # the stream is back at 1.5 s
+    out = tr.output(t)
+    assert out.state == TaskState.RUNNING and out.estimate is not None
+
+
+def test_a_pose_with_a_bad_quaternion_withholds_the_estimate():
+    tr = tracker()
+    for k in range(10):
+        feed(tr, k)
+    tr.refuse(POSE, 'orientation', 'orientation quaternion has norm 0.5000, expected 1')
+    out = tr.output(0.95)
+    assert out.estimate is None and out.state == TaskState.HOLDING and 'quaternion' in out.reason
+    assert tr.task_status(out).values['rejected_orientation'] == 1

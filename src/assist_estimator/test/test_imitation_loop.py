@@ -182,3 +182,38 @@ def test_config_from_scenario_parameters():
         config(mode='other')
     with pytest.raises(ValueError):
         config(resume_speed_mps=0.0)
+
+
+def run_direct(loop, t_end, gap=None, v=0.1, rate=10.0):
+    """Feed measured pose + twist of hand_path at ``rate`` (none inside ``gap``), tick at RATE."""
+    steps, every = [], int(round(RATE / rate))
+    for k in range(int(round(t_end * RATE)) + 1):
+        t = k * DT
+        if k % every == 0 and (gap is None or not (gap[0] <= t < gap[1])):
+            p, vel = hand_path(t, v)
+            loop.pose(t, p, now=t)
+            loop.twist(t, vel, now=t)
+        steps.append(loop.tick(t, t))
+    return steps
+
+
+@pytest.mark.parametrize('gap', [(2.05, 2.9), (2.05, 3.5)])
+def test_direct_mode_ramps_back_after_a_stale_stream(gap):
+    """The fault suite's stale and restart cases: the measured hand stops for longer than
+    the input timeout while the hand goes on. On resume the target must ramp (the first
+    sample back would otherwise target the last one before the gap, end the ramp at once,
+    and the next one would step ~4-9 cm in one tick)."""
+    loop = ImitationLoop(config('direct', resume_speed_mps=0.3))
+    steps = run_direct(loop, 5.0, gap=gap)
+    pos = np.array([s.position for s in steps])
+    held = [s.t for s in steps if s.state == TaskState.HOLDING]
+    assert held and 'stale' in steps[int(round(held[0] * RATE))].reason
+    jumps = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    resume = int(round(max(held) * RATE))
+    ramp_end = max(k for k, s in enumerate(steps) if s.ramping)
+    assert ramp_end > resume + 10
+    assert jumps[resume:ramp_end].max() <= 0.3 * DT + 1e-9            # ramped back, no step
+    assert jumps[ramp_end:].max() <= 0.1 * 0.1 + 1e-9                 # then one sample's motion a step
+    last = steps[-1]
+    assert last.state == TaskState.RUNNING and not last.ramping
+    assert np.allclose(last.position, hand_path(4.9)[0] + O)          # plain imitation again (eq. 2.3)

@@ -5,9 +5,12 @@ Inputs (each a stream of :class:`~assist_common.input_guard.InputGuard`, stamps 
 in seconds of the node clock):
 
 - ``reference``: the hand's x relative to ``glass.start`` [m] (:meth:`GlassLoop.reference`),
-  plausible when |z| ≤ ``x_abs_m``; timeout ``mpc.input_timeout_s``;
+  plausible when |z| ≤ ``x_abs_m`` and the whole hand position lies in the workspace,
+  |p_i| ≤ ``workspace_half_m`` in world (a hand 5 m below the seat is refused even where
+  its x is fine); timeout ``mpc.input_timeout_s``;
 - ``twist``: the hand's velocity along x [m/s] (:meth:`GlassLoop.reference_twist`),
-  plausible when |v| ≤ ``hand_speed_abs_mps``; same timeout; required in ``predicted`` mode;
+  plausible when |v| ≤ ``hand_speed_abs_mps`` (3 m/s); same timeout; required in
+  ``predicted`` mode;
 - ``glass`` and ``slosh``: the glass state s = [x, ẋ, θ, θ̇] from the joint state
   ``glass_x``, ``slosh_theta`` (:meth:`GlassLoop.glass_joint_state`). Refused when a name is
   missing, the lengths differ, a number is not finite, the stamp is stale / ahead / goes
@@ -24,15 +27,22 @@ Each tick (:meth:`GlassLoop.tick`, at task time t):
    previous tick with the force sent since;
 3. spill is judged on the *measured* state (the newest accepted sample, never the
    prediction): |θ| > θ_max → ``failed`` (sticky); past ``time_limit_s`` → ``failed``;
-4. ``failed``: brake (:meth:`SloshMpc.safe_input` on ŝ) until the glass is at rest;
-   an input the guard holds on (missing, stale, refused and not yet recovered by
-   ``resume_after`` good samples): brake, ``holding`` with the guard's reason;
+4. ``failed``: brake (:class:`~assist_mpc.glass_brake.SloshBrake` on ŝ) until the glass
+   is at rest; an input the guard holds on (missing, stale, refused and not yet recovered
+   by ``resume_after`` good samples): brake, ``holding`` with the guard's reason;
    else one MPC step on ŝ and the reference horizon, and :class:`GlassSettle` says
-   ``running`` or ``done`` (``done`` is sticky);
-5. the force is clamped to ±``force_abs_n`` (a non-finite one becomes 0).
+   ``running`` or ``done`` (``done`` is sticky); the first MPC steps after a hold track a
+   reference that starts at the glass and joins the live one at ≤ v_max/2
+   (:class:`~assist_mpc.resume_reference.ResumeReference`);
+5. the force is clamped to ±``force_abs_n`` (a non-finite one becomes 0);
+6. the end-effector target to publish: the glass position x̂ kept continuous at
+   ≤ ``target_speed_mps`` (:class:`~assist_mpc.continuous_target.ContinuousTarget`: the
+   estimate snaps back to a measurement after a gap, the glass does not).
 
-Braking decelerates the glass at most at a_safe = ¼ g tan θ_max (a steady tilt of 0.14 rad,
-below the spill angle while it rings), so a lost or bad input never spills the glass.
+Braking prescribes the glass a deceleration (at most 2 a_safe, a_safe = ¼ g tan θ_max) and
+computes the force for it from the model, so the glass never speeds up while it holds (the water
+cannot drag it) and the slosh is not pumped (see :mod:`assist_mpc.glass_brake`); the brake's
+hold time is the time since the previous tick, so a late loop does not make it overshoot.
 """
 from __future__ import annotations
 
@@ -46,7 +56,10 @@ from assist_common.input_guard import InputGuard, StreamSpec
 from assist_common.task_status import TaskState, TaskStatus
 
 from .cart_pendulum import CartPendulum
+from .continuous_target import ContinuousTarget
+from .glass_brake import SloshBrake
 from .glass_settle import GlassSettle
+from .resume_reference import ResumeReference
 from .slosh_mpc import MpcStep, SloshMpc, reference_horizon
 
 JOINTS = ('glass_x', 'slosh_theta')
@@ -70,23 +83,30 @@ class GlassLimits:
     params allow |x_final| ≤ 5 m, +1 m. ``speed_abs_mps``: |ẋ|, 4 v_max. ``theta_abs_rad``:
     |θ| ≤ π/2 (the surface cannot tilt past vertical; a spill is judged far below, at
     θ_max). ``theta_rate_abs``: |θ̇| ≤ ω_n π/2 [rad/s], the slosh mode swinging at that
-    amplitude. ``hand_speed_abs_mps``: a hand faster than 10 m/s is a bad sample.
+    amplitude. ``hand_speed_abs_mps``: a hand reference faster than 3 m/s is a bad sample
+    (the contract scenarios' fastest reference peaks at 1.5 m/s, the smooth 0 → 2 m in
+    2.5 s of ``fast``; a person's hand carrying a glass moves at ≤ 0.5 m/s: 2× margin on the
+    fastest). ``workspace_half_m``: every coordinate of the hand reference within ± this of
+    the seat (world origin) [m], as the planners' ``input_box_m``.
     ``jump_tol_m`` / ``jump_tol_rad``: tolerance on top of speed × Δt between samples.
-    ``force_abs_n``: the command bound (:func:`default_force_limit`)."""
+    ``force_abs_n``: the command bound (:func:`default_force_limit`).
+    ``target_speed_mps``: the published target's speed bound, 2 v_max."""
 
     force_abs_n: float
     speed_abs_mps: float
     theta_rate_abs: float
+    target_speed_mps: float = 1.0
     x_abs_m: float = 6.0
     theta_abs_rad: float = math.pi / 2
-    hand_speed_abs_mps: float = 10.0
+    hand_speed_abs_mps: float = 3.0
+    workspace_half_m: float = 3.0
     jump_tol_m: float = 0.01
     jump_tol_rad: float = 0.02
 
     @classmethod
     def from_model(cls, model: CartPendulum, v_max: float, **over) -> 'GlassLimits':
         kw = dict(force_abs_n=default_force_limit(model), speed_abs_mps=4.0 * v_max,
-                  theta_rate_abs=model.natural_frequency * math.pi / 2)
+                  theta_rate_abs=model.natural_frequency * math.pi / 2, target_speed_mps=2.0 * v_max)
         kw.update(over)
         return cls(**kw)
 
@@ -115,13 +135,16 @@ class LoopConfig:
 @dataclass
 class LoopOutput:
     """One tick: ``force`` [N] to send (None: send nothing yet), ``estimate`` ŝ(now)
-    (None: no glass state yet), the state and its reason, the MPC step if one ran."""
+    (None: no glass state yet), the state and its reason, the MPC step if one ran, and
+    ``target`` (x, ẋ) [m, m/s] relative to glass.start to publish (continuous; None with
+    no estimate)."""
 
     force: float | None
     estimate: np.ndarray | None
     state: TaskState
     reason: str
     step: MpcStep | None = None
+    target: tuple[float, float] | None = None
 
 
 class GlassLoop:
@@ -129,6 +152,12 @@ class GlassLoop:
                  settle: GlassSettle | None = None):
         self.model, self.mpc, self.cfg, self.lim = model, mpc, cfg, limits
         self.settle = settle or GlassSettle()
+        self.brake = SloshBrake(model, cfg.dt, limits.force_abs_n)
+        self.target = ContinuousTarget(limits.target_speed_mps)
+        self._t_tick: float | None = None     # now of the previous tick: the last force's hold
+        self.resume = ResumeReference(0.5 * mpc.cfg.v_max, cfg.dt)
+        self._ran = False                     # the MPC has run (a later hold ends in a resume)
+        self._held_after_running = False
         ref_to = cfg.input_timeout_s
         self.guard = InputGuard({
             'reference': StreamSpec(ref_to, box=([-limits.x_abs_m], [limits.x_abs_m])),
@@ -154,8 +183,16 @@ class GlassLoop:
         self.holding_ticks = 0
 
     # -- inputs ------------------------------------------------------------------
-    def reference(self, stamp: float, z: float, now: float) -> bool:
-        """The hand's x relative to glass.start [m], measured at ``stamp``."""
+    def reference(self, stamp: float, z: float, now: float, position=None) -> bool:
+        """The hand's x relative to glass.start [m], measured at ``stamp``; ``position``: the
+        hand's whole position in world [m] (checked against the workspace box)."""
+        if position is not None:
+            p = np.asarray(position, float).ravel()
+            b = self.lim.workspace_half_m
+            if p.shape != (3,) or not np.all(np.abs(p) <= b):       # NaN fails too
+                self.reject('reference', f'hand position {np.round(p, 3).tolist()} outside the '
+                                         f'workspace (|p_i| <= {b:g} m)')
+                return False
         return self.guard.accept('reference', stamp, np.array([z], float), now)
 
     def reference_twist(self, stamp: float, v: float, now: float) -> bool:
@@ -232,8 +269,8 @@ class GlassLoop:
             self.estimate = None
         self._t_est = now
 
-    def _brake(self) -> float:
-        return 0.0 if self.estimate is None else self.mpc.safe_input(self.estimate)
+    def _brake(self, hold_s: float) -> float:
+        return 0.0 if self.estimate is None else self.brake.force(self.estimate, hold_s)
 
     def _clamp(self, F: float) -> float:
         if not math.isfinite(F):
@@ -254,6 +291,8 @@ class GlassLoop:
         if t is None or t < 0.0:
             self.state, self.reason = TaskState.WAITING, 'waiting for task start'
             return LoopOutput(None, None, self.state, self.reason)
+        hold_s = self.cfg.dt if self._t_tick is None else now - self._t_tick
+        self._t_tick = now
         self._update_estimate(now)
         if self.measured is not None and abs(self.measured[0][2]) > self.model.theta_max:
             self._fail(f'spilled: |theta| = {abs(self.measured[0][2]):.3f} rad > '
@@ -262,14 +301,15 @@ class GlassLoop:
             self._fail(f'time limit {self.cfg.time_limit_s} s reached')
         step = None
         if self.state is TaskState.FAILED:
-            F = self._brake()
+            F = self._brake(hold_s)
         else:
             hold = self.guard.hold_reason(now)
             if self.estimate is None and hold is None:
                 hold = 'no glass state yet'
             if hold is not None:
-                F = self._brake()
+                F = self._brake(hold_s)
                 self.holding_ticks += 1
+                self._held_after_running = self._ran
                 if self.state is not TaskState.DONE:
                     self.state = TaskState.HOLDING
                 self.reason = hold
@@ -279,6 +319,11 @@ class GlassLoop:
                 v = float(v[0]) if v is not None and self.cfg.reference_mode == 'predicted' else 0.0
                 ref = reference_horizon(self.cfg.reference_mode, z, v,
                                         now - self.guard.stamp('reference'), self.cfg.dt, self.cfg.horizon)
+                if self._held_after_running:           # a resume: start from the glass
+                    self.resume.engage(float(self.estimate[0]))
+                    self._held_after_running = False
+                ref = self.resume.horizon(ref)
+                self._ran = True
                 step = self.mpc.step(self.estimate, ref)
                 self.last_step = step
                 if step.solve_time_s > 0:
@@ -294,7 +339,8 @@ class GlassLoop:
         self.f_sent = F
         self.mpc.u_prev = F
         est = None if self.estimate is None else self.estimate.copy()
-        return LoopOutput(F, est, self.state, self.reason, step)
+        target = None if est is None else self.target.update(now, float(est[0]), float(est[1]))
+        return LoopOutput(F, est, self.state, self.reason, step, target)
 
     # -- status ------------------------------------------------------------------
     def status(self) -> TaskStatus:
@@ -311,6 +357,7 @@ class GlassLoop:
             'reference_mode': self.cfg.reference_mode,
             'force_n': round(self.f_sent, 5), 'force_limit_n': round(self.lim.force_abs_n, 4),
             'clamped_forces': self.clamped, 'holding_ticks': self.holding_ticks,
+            'target_limited': self.target.limited,
         }
         if self.measured is not None:
             values.update(x=round(float(self.measured[0][0]), 4), theta=round(float(self.measured[0][2]), 4))

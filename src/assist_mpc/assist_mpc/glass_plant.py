@@ -3,7 +3,12 @@ driven by the newest force command.
 
 :meth:`GlassPlant.command` offers a force F [N] stamped ``stamp`` [s] to an
 :class:`~assist_common.input_guard.InputGuard` stream ``force`` (refused: not finite,
-stamp ahead of now, going back or older than ``command_timeout_s``).
+|F| > ``max_force_n``, stamp ahead of now, going back or older than ``command_timeout_s``);
+:meth:`GlassPlant.refuse` counts a command refused before its value was read (a wrong
+``frame_id``). ``max_force_n`` is a plausibility bound, not a saturation: the controller
+bounds its own force (slosh_mpc's ``force_limit_n``, default (M + m) g tan θ_max = 4.2 N), so
+a command several times beyond it (:func:`plausible_force_limit`: 3×, 12.6 N) is a fault -
+a unit error, a foreign publisher, 10 kN - and pushes nothing.
 :meth:`GlassPlant.step` integrates the time since the previous step (clamped to
 [0, ``max_elapsed_s``]) in RK4 steps of at most ``max_step_s`` [s] with F held, where F is the
 newest accepted command, or 0 when there is none, it is older than ``command_timeout_s``
@@ -22,13 +27,28 @@ from assist_common.task_status import TaskState, TaskStatus
 
 from .cart_pendulum import CartPendulum
 
+#: The plant's bound on a plausible force command, in units of the controller's default
+#: limit (M + m) g tan θ_max.
+PLAUSIBLE_FORCE_FACTOR = 3.0
+
+
+def plausible_force_limit(model: CartPendulum) -> float:
+    """``PLAUSIBLE_FORCE_FACTOR`` × (M + m) g tan θ_max [N] (12.6 N for the thesis glass):
+    3× the largest force slosh_mpc may command by default, 4.6× the largest it asks for in
+    the contract scenarios (2.75 N on the 1 m step)."""
+    return PLAUSIBLE_FORCE_FACTOR * (model.M + model.m) * model.g * math.tan(model.theta_max)
+
 
 class GlassPlant:
     def __init__(self, model: CartPendulum, command_timeout_s: float = 0.2, max_step_s: float = 0.002,
-                 max_elapsed_s: float = 0.1, resume_after: int = 3):
+                 max_elapsed_s: float = 0.1, resume_after: int = 3, max_force_n: float | None = None):
         self.model = model
         self.max_step, self.max_elapsed = max_step_s, max_elapsed_s
-        self.guard = InputGuard({'force': StreamSpec(command_timeout_s)}, resume_after=resume_after)
+        self.max_force = plausible_force_limit(model) if max_force_n is None else float(max_force_n)
+        if not (self.max_force > 0 and math.isfinite(self.max_force)):
+            raise ValueError(f'max_force_n must be finite and > 0, got {max_force_n}')
+        self.guard = InputGuard({'force': StreamSpec(command_timeout_s, box=([-self.max_force], [self.max_force]))},
+                                resume_after=resume_after)
         self.s = np.zeros(4)          # [x, ẋ, θ, θ̇] (m, m/s, rad, rad/s)
         self.F = 0.0                  # force applied by the last step, N
         self.spilled = False
@@ -37,7 +57,13 @@ class GlassPlant:
         self._last: float | None = None
 
     def command(self, stamp: float, force: float, now: float) -> bool:
+        """Offer the force command F [N] stamped ``stamp``; False when refused (then F = 0
+        until ``resume_after`` good ones)."""
         return self.guard.accept('force', stamp, np.array([force], float), now)
+
+    def refuse(self, reason: str) -> None:
+        """A command refused before its value was read (wrong frame): F = 0 as for any refusal."""
+        self.guard.reject('force', reason)
 
     def step(self, now: float) -> np.ndarray:
         """Advance to ``now`` [s]; returns the new state."""
@@ -70,4 +96,5 @@ class GlassPlant:
         return TaskStatus(state, reason, t, self.guard.rejected, {
             'x': round(float(self.s[0]), 4), 'xdot': round(float(self.s[1]), 4),
             'theta': round(float(self.s[2]), 4), 'force_n': round(self.F, 5),
-            'spilled': self.spilled, 'unforced_steps': self.unforced_steps})
+            'spilled': self.spilled, 'unforced_steps': self.unforced_steps,
+            'max_force_n': round(self.max_force, 4)})

@@ -7,9 +7,11 @@ Publishes   /glass/joint_states   sensor_msgs/JointState: ``glass_x`` (prismatic
                                   to glass.start), ``slosh_theta`` (rad); position, velocity,
                                   effort (F on glass_x, 0 on slosh_theta); JOINT_STATES QoS
             /diagnostics          TaskStatus 'glass_plant' (failed once spilled, holding while
-                                  no valid command pushes it) and 'glass_plant/loop' (timing)
-A non-finite, out-of-order or future command is refused and counted; without a valid
-command newer than ``command_timeout_s`` the plant applies F = 0. Each step integrates the
+                                  no valid command pushes it) and 'glass_plant/loop' (timing), 10 Hz
+A command in another frame than ``frame_id`` (``world``), non-finite, beyond ``max_force_n``
+(default 3 (M + m) g tan θ_max = 12.6 N: implausible, not clipped), out of order or from
+the future is refused and counted, and F = 0 until 3 good ones; without a valid command
+newer than ``command_timeout_s`` the plant applies F = 0 (status ``holding`` with the reason). Each step integrates the
 ROS time elapsed since the last one (clamped to 0.1 s), in RK4 steps of at most ``max_step_s``.
 """
 from __future__ import annotations
@@ -30,7 +32,7 @@ from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
 from assist_mpc.cart_pendulum import CartPendulum
-from assist_mpc.glass_plant import GlassPlant
+from assist_mpc.glass_plant import GlassPlant, plausible_force_limit
 
 HARDWARE_ID = 'glass'
 
@@ -44,14 +46,17 @@ class GlassPlantNode(Node):
         timeout = declare(self, 'command_timeout_s', 0.2, 0.001, 10.0,
                           'a force command older than this is dropped (F = 0), s')
         max_step = declare(self, 'max_step_s', 0.002, 1e-5, 0.01, 'largest RK4 step, s')
-        self.plant = GlassPlant(self.model, timeout, max_step)
+        max_force = declare(self, 'max_force_n', round(plausible_force_limit(self.model), 4), 0.01, 1000.0,
+                            'a force command beyond this is implausible: refused, F = 0, N')
+        self.frame = declare(self, 'frame_id', 'world', description='frame of the force command')
+        self.plant = GlassPlant(self.model, timeout, max_step, max_force_n=max_force)
         self.lock = threading.Lock()
         self.loop_error = ''
         self.clock_ = TaskClock(self, service=False)
         self.create_subscription(WrenchStamped, topics.GLASS_FORCE, self.on_force, qos.SETPOINT)
         self.pub = self.create_publisher(JointState, topics.GLASS_JOINT_STATES, qos.JOINT_STATES)
         self.status = StatusPublisher(self, HARDWARE_ID)
-        self.create_timer(0.5, self.publish_diag)
+        self.create_timer(0.1, self.publish_diag)   # 10 Hz: a hold of a few 100 ms is always seen
         self.loop = ControlLoop(rate, self.tick, 'glass_plant', on_error=self.on_loop_error)
         self.get_logger().info(f'glass plant at {rate:.0f} Hz, c = {self.model.c:.5f}, '
                                f'theta_max = {self.model.theta_max:.4f} rad')
@@ -62,7 +67,11 @@ class GlassPlantNode(Node):
     def on_force(self, msg: WrenchStamped) -> None:
         now = self.clock_.now()
         with self.lock:
-            ok = self.plant.command(to_seconds(msg.header.stamp), msg.wrench.force.x, now)
+            if msg.header.frame_id != self.frame:
+                self.plant.refuse(f"frame_id is '{msg.header.frame_id}', expected '{self.frame}'")
+                ok = False
+            else:
+                ok = self.plant.command(to_seconds(msg.header.stamp), msg.wrench.force.x, now)
         if not ok:
             self.get_logger().warn(f'force command rejected: {self.plant.guard.last_reject}',
                                    throttle_duration_sec=1.0)

@@ -6,17 +6,23 @@ Subscribes  /assist/start                      std_msgs/Header (latched): task t
             /glass/joint_states                JointState glass_x, slosh_theta
 Serves      ~/start                            std_srvs/Trigger: start the task now (publishes /assist/start)
 Publishes   /glass/force_command   WrenchStamped (force.x, N), at 1/dt (SETPOINT QoS)
-            /assist/ee_target      PoseStamped world = glass.start + [x̂, 0, 0], identity (upright)
+            /assist/ee_target      PoseStamped world = glass.start + [x, 0, 0], identity (upright):
+                                   x the glass estimate x̂ kept continuous (at most
+                                   target_speed_mps, 2 v_max: the estimate may snap, the glass not)
             /assist/ee_twist       TwistStamped [x̂', 0, 0]
             /diagnostics           TaskStatus 'slosh_mpc' (state, reason, t, rejected_inputs,
                                    solver figures incl. solve_time_p99_ms) and 'slosh_mpc/loop'
 
 The loop is :class:`assist_mpc.glass_loop.GlassLoop` in a :class:`ControlLoop` thread at 1/dt:
-a bad or stale input (reference, twist, glass state) holds the glass - it brakes to rest
-within its slosh limit -, a spill or the time limit fails the task and brakes, the force
-is bounded by ``force_limit_n``. Infeasible parameters stop the node at start (exit 2).
+a bad or stale input (reference, twist, glass state) holds the glass - it decelerates to
+rest within its slosh limit, never faster (:mod:`assist_mpc.glass_brake`) -, a spill or the
+time limit fails the task and brakes, the force is bounded by ``force_limit_n``. A reference
+pose is refused when not finite, in another frame, with a non-unit quaternion, outside the
+workspace (|p_i| ≤ ``workspace_half_m`` in world) or |x − glass.start.x| > ``x_limit_m``; a
+reference twist faster than 3 m/s. Infeasible parameters stop the node at start (exit 2).
 Node parameters (besides the scenario's): ``state_timeout_s``, ``settle_tol_m``,
-``settle_time_s``, ``force_limit_n`` (default (M + m) g tan θ_max), ``x_limit_m``.
+``settle_time_s``, ``force_limit_n`` (default (M + m) g tan θ_max), ``x_limit_m``,
+``workspace_half_m``, ``target_speed_mps``.
 """
 from __future__ import annotations
 
@@ -42,6 +48,8 @@ from assist_mpc.glass_settle import GlassSettle
 from assist_mpc.slosh_mpc import MpcSettings, SloshMpc
 
 HARDWARE_ID = 'glass'
+#: Every input read newest-only (why: assist_common.qos.INPUT).
+INPUTS = qos.INPUT
 
 
 class SloshMpcNode(Node):
@@ -63,16 +71,21 @@ class SloshMpcNode(Node):
                               'bound on the force command, N (default (M + m) g tan theta_max)')
         x_limit = declare(self, 'x_limit_m', 6.0, 0.1, 100.0,
                           'plausible |x| of the glass and of the reference from glass.start, m')
+        workspace = declare(self, 'workspace_half_m', 3.0, 0.1, 100.0,
+                            'plausible hand reference: every coordinate within +-this of the seat, m')
+        target_speed = declare(self, 'target_speed_mps', round(2.0 * p.mpc.v_max, 4), 0.01, 10.0,
+                               'the published ee_target moves at most this fast (2 v_max), m/s')
         self.core = GlassLoop(self.model, mpc, LoopConfig.from_params(p, state_timeout),
                               GlassLimits.from_model(self.model, p.mpc.v_max, force_abs_n=force_limit,
-                                                     x_abs_m=x_limit), settle)
+                                                     x_abs_m=x_limit, workspace_half_m=workspace,
+                                                     target_speed_mps=target_speed), settle)
         self.start_x = np.array(p.glass.start, float)
         self.lock = threading.Lock()
         self.loop_error = ''
         self.clock_ = TaskClock(self)
-        self.create_subscription(PoseStamped, topics.measured('right_hand', 'pose'), self.on_pose, qos.STREAM)
-        self.create_subscription(TwistStamped, topics.measured('right_hand', 'twist'), self.on_twist, qos.STREAM)
-        self.create_subscription(JointState, topics.GLASS_JOINT_STATES, self.on_joints, qos.STREAM)
+        self.create_subscription(PoseStamped, topics.measured('right_hand', 'pose'), self.on_pose, INPUTS)
+        self.create_subscription(TwistStamped, topics.measured('right_hand', 'twist'), self.on_twist, INPUTS)
+        self.create_subscription(JointState, topics.GLASS_JOINT_STATES, self.on_joints, INPUTS)
         self.pub_force = self.create_publisher(WrenchStamped, topics.GLASS_FORCE, qos.SETPOINT)
         self.pub_target = self.create_publisher(PoseStamped, topics.EE_TARGET, qos.SETPOINT)
         self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
@@ -99,7 +112,8 @@ class SloshMpcNode(Node):
             self._warn(f'reference rejected: {exc}')
             return
         with self.lock:
-            ok = self.core.reference(to_seconds(msg.header.stamp), float(pos[0] - self.start_x[0]), now)
+            ok = self.core.reference(to_seconds(msg.header.stamp), float(pos[0] - self.start_x[0]), now,
+                                     position=pos)
         if not ok:
             self._warn(f'reference rejected: {self.core.guard.last_reject}')
 
@@ -138,10 +152,10 @@ class SloshMpcNode(Node):
         w = WrenchStamped(header=header(now))
         w.wrench.force.x = float(out.force)
         self.pub_force.publish(w)
-        if out.estimate is not None:
-            s = out.estimate
-            self.pub_target.publish(pose_stamped(now, self.start_x + np.array([s[0], 0.0, 0.0])))
-            self.pub_twist.publish(twist_stamped(now, [s[1], 0.0, 0.0]))
+        if out.target is not None:
+            x, v = out.target
+            self.pub_target.publish(pose_stamped(now, self.start_x + np.array([x, 0.0, 0.0])))
+            self.pub_twist.publish(twist_stamped(now, [v, 0.0, 0.0]))
 
     def on_loop_error(self, exc: BaseException) -> None:
         self.loop_error = f'control loop stopped: {type(exc).__name__}: {exc}'

@@ -18,7 +18,11 @@ MODEL = CartPendulum.from_params(P)
 T0 = 100.0                      # stamp of the task start, s
 PLANT_DT = 0.002
 A_SAFE = 0.25 * MODEL.g * math.tan(MODEL.theta_max)
-BRAKE_MAX = (MODEL.M + MODEL.m) * A_SAFE
+# The hold prescribes the glass a deceleration of at most a_safe and pays whatever force
+# that takes against the water (glass_brake.py): bounded by the loop's force limit, not by
+# (M + m) a_safe, which a swinging water overpowers.
+BRAKE_MAX = default_force_limit(MODEL)
+SPEED_TOL = 0.005               # m/s: the glass never speeds up while it holds
 
 
 def make_loop(params=P, **limits) -> GlassLoop:
@@ -133,11 +137,17 @@ def assert_resumed_and_arrived(rig, t_from):
     assert abs(xs[-1, 0] - 1.0) < 0.05
 
 
+def assert_never_faster(xs):
+    speed = np.abs(xs[:, 1])
+    assert np.all(speed[1:] <= np.minimum.accumulate(speed)[:-1] + SPEED_TOL)   # |v| never grows
+
+
 def assert_braked_to_rest(rig, t_from):
     xs = rig.plant_log(t_from)
     F = rig.forces(t_from)
     assert np.max(np.abs(xs[:, 2])) < MODEL.theta_max
-    assert np.max(np.abs(F)) <= BRAKE_MAX + 1e-9                   # braking, never pushing harder
+    assert np.max(np.abs(F)) <= BRAKE_MAX + 1e-9                   # within the force bound
+    assert_never_faster(xs)
     v0, x0 = xs[0, 1], xs[0, 0]
     # stops, does not keep going: within the stopping distance at a_safe, plus what the
     # water's own momentum drags the glass on by once the glass alone is at rest
@@ -237,7 +247,8 @@ def test_a_bad_glass_state_is_refused_and_holds_without_spilling(kind):
     held = rig.plant_log(t_bad + 0.01, t_bad + 0.5)
     F = rig.forces(t_bad + 0.01, t_bad + 0.5)
     assert np.max(np.abs(held[:, 2])) < MODEL.theta_max
-    assert np.all(F[:3] < 0) and np.max(np.abs(F)) <= BRAKE_MAX + 1e-9    # braking against +x motion
+    assert np.max(np.abs(F)) <= BRAKE_MAX + 1e-9
+    assert_never_faster(held)                                     # decelerating from the first tick
     assert held[-1, 1] < 0.5 * held[0, 1]
     rig.run(8.0)                                                  # good samples again: resumes, arrives
     assert_resumed_and_arrived(rig, t_bad + 0.6)
@@ -284,7 +295,7 @@ def test_a_spill_fails_the_task_and_brakes_the_glass_to_rest():
     assert loop.glass_state(T0, [0.2, 0.4, 0.6, 0.0], T0)        # measured beyond theta_max
     out = loop.tick(T0 + 0.001, 1.0)
     assert out.state is TaskState.FAILED and 'spilled' in out.reason
-    assert -BRAKE_MAX - 1e-9 <= out.force < 0
+    assert -BRAKE_MAX - 1e-9 <= out.force < 0                     # against the motion (and the water)
     plant = GlassPlant(MODEL)
     plant.s = np.array([0.2, 0.4, 0.0, 0.0])
     now = T0
@@ -297,7 +308,10 @@ def test_a_spill_fails_the_task_and_brakes_the_glass_to_rest():
         out = loop.tick(now, now - T0 + 1.0)
         assert out.state is TaskState.FAILED
         plant.command(now, out.force, now)
-    assert abs(plant.s[1]) < 0.01 and abs(out.force) < 0.05     # at rest, no more motion commanded
+    # at rest, and nothing pushes it anywhere: the force only holds it against the water,
+    # which still rings (m g theta is the water's push on a still glass)
+    assert abs(plant.s[1]) < 0.01
+    assert abs(out.force) <= MODEL.m * MODEL.g * abs(math.sin(plant.s[2])) + 0.05
 
 
 def test_the_time_limit_fails_the_task():
@@ -322,3 +336,57 @@ def test_reference_out_of_the_plausible_box_is_refused():
     assert not loop.reference_twist(T0, 25.0, T0)
     assert loop.guard.rejected == 2
     assert loop.reference(T0, 1.0, T0) and loop.reference_twist(T0, 0.5, T0)
+
+
+def test_a_10_m_s_reference_twist_and_a_hand_5_m_below_the_seat_are_refused():
+    """The fault suite's bounds: 10 m/s was exactly the old limit and passed; the
+    fastest reference of the scenarios is 1.5 m/s (fast)."""
+    loop = make_loop()
+    assert loop.lim.hand_speed_abs_mps == 3.0
+    assert not loop.reference_twist(T0, 10.0, T0)
+    assert loop.reference_twist(T0, 1.5, T0)
+    start = np.array(P.glass.start)
+    assert not loop.reference(T0, 0.0, T0, position=start + [0.0, 0.0, -5.0])    # x fine, z not
+    assert "outside the workspace" in loop.guard.last_reject
+    assert not loop.reference(T0, 0.0, T0, position=[np.nan, 0.0, 0.0])
+    assert loop.guard.rejected == 3
+    assert loop.reference(T0, 0.2, T0, position=start + [0.2, 0.0, 0.0])
+
+
+def test_the_published_target_stays_continuous_when_the_estimate_snaps():
+    """A glass state after a gap: the dead-reckoned estimate snaps to it, the target does not."""
+    loop = make_loop()
+    loop.reference(T0, 1.0, T0)
+    loop.reference_twist(T0, 0.0, T0)
+    loop.glass_state(T0, [0.0, 0.0, 0.0, 0.0], T0)
+    out = loop.tick(T0 + 0.01, 0.01)
+    x0 = out.target[0]
+    loop.glass_state(T0 + 0.02, [0.045, 0.3, 0.0, 0.0], T0 + 0.02)   # the estimate jumps 45 mm
+    xs = [x0]
+    for k in range(2, 15):
+        now = T0 + 0.01 * k
+        loop.reference(now, 1.0, now)
+        out = loop.tick(now, now - T0)
+        xs.append(out.target[0])
+    assert out.estimate[0] > 0.045                                   # the estimate took the snap
+    steps = np.abs(np.diff(xs))
+    assert np.max(steps) <= loop.lim.target_speed_mps * 0.01 + 1e-9   # 1 m/s: 10 mm a tick
+    assert abs(xs[-1] - out.estimate[0]) < 0.01                      # and caught up
+    assert loop.status().values['target_limited'] > 0
+
+
+def test_after_a_hold_the_mpc_starts_from_the_glass_not_from_the_far_reference():
+    loop = make_loop()
+    loop.reference(T0, 0.0, T0)
+    loop.reference_twist(T0, 0.0, T0)
+    loop.glass_state(T0, [0.0, 0.0, 0.0, 0.0], T0)
+    assert loop.tick(T0 + 0.01, 0.01).state is TaskState.RUNNING
+    loop.reject('reference', "frame_id is 'map'")
+    assert loop.tick(T0 + 0.02, 0.02).state is TaskState.HOLDING
+    for k in range(3):
+        now = T0 + 0.03 + 0.01 * k
+        loop.reference(now, 1.0, now)                                 # the hand went on: 1 m ahead
+        loop.glass_state(now, [0.0, 0.0, 0.0, 0.0], now)
+    out = loop.tick(T0 + 0.06, 0.06)
+    assert out.state is TaskState.RUNNING and loop.resume.active
+    assert loop.resume.x_r < 0.01                                     # tracking from the glass

@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from assist_common.params.registry import load_scenario
 from assist_common.task_status import TaskState
@@ -54,3 +55,48 @@ def test_a_stale_command_is_dropped_and_a_spill_is_sticky():
     plant.step(0.27)
     st = plant.status()
     assert plant.spilled and st.state is TaskState.FAILED and st.values['spilled'] is True
+
+
+def test_an_implausible_force_is_refused_not_applied_and_holds_until_three_good_ones():
+    """10 kN (a foreign publisher, a unit error) is a fault, not a command to clip: F = 0."""
+    from assist_mpc.glass_plant import plausible_force_limit
+    assert plausible_force_limit(MODEL) == pytest.approx(3 * (MODEL.M + MODEL.m) * MODEL.g * math.tan(MODEL.theta_max))
+    plant = GlassPlant(MODEL)
+    plant.step(0.0)
+    assert plant.command(0.0, 1.0, 0.0)
+    plant.step(0.002)
+    assert plant.F == 1.0
+    for k in range(50):                                             # sustained, 0.1 s
+        now = 0.004 + 0.002 * k
+        assert not plant.command(now, 1.0e4, now)
+        plant.step(now)
+        assert plant.F == 0.0
+    st = plant.status()
+    assert st.state is TaskState.HOLDING and 'outside the plausible box' in st.reason
+    assert st.rejected_inputs == 50 and abs(plant.s[2]) < MODEL.theta_max
+    assert not plant.command(0.2, -plant.max_force - 0.1, 0.2)     # just beyond, either sign
+    assert plant.command(0.2, plant.max_force, 0.2) is True        # the bound itself is plausible
+    forces = []
+    for k in range(3):
+        now = 0.202 + 0.002 * k
+        plant.command(now, 0.5, now)
+        plant.step(now)
+        forces.append(plant.F)
+    assert forces == [0.0, 0.5, 0.5]                               # 3 good in a row: 0.2, 0.202, 0.204
+
+
+def test_a_command_refused_before_its_value_holds_like_any_refusal():
+    plant = GlassPlant(MODEL)
+    plant.step(0.0)
+    plant.command(0.0, 1.0, 0.0)
+    plant.step(0.002)
+    plant.refuse("frame_id is 'base_link', expected 'world'")
+    plant.step(0.004)
+    st = plant.status()
+    assert plant.F == 0.0 and st.state is TaskState.HOLDING and "frame_id is 'base_link'" in st.reason
+    assert st.rejected_inputs == 1
+
+
+def test_the_force_bound_must_be_positive():
+    with pytest.raises(ValueError):
+        GlassPlant(MODEL, max_force_n=0.0)

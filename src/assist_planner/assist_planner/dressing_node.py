@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from nav_msgs.msg import Path
 
-from assist_common import qos, topics
+from assist_common import topics
 from assist_common.node_main import spin_node
 from assist_common.ros_msgs import WORLD, InputError, check_pose, to_seconds
 from assist_common.task_status import TaskState
@@ -32,7 +32,7 @@ from .arm_axis import ArmAxis
 from .dressing_controller import DressingConfig, DressingController
 from .obstacle_prediction import AxisMotion
 from .planner_inputs import ARM_AXIS, dressing_streams
-from .planner_node import PlannerNode
+from .planner_node import INPUTS, PlannerNode
 from .planner_run import Tick
 from .ring_orientation import ring_rotation
 
@@ -49,7 +49,7 @@ class DressingPlanner(PlannerNode):
         self.rot = ring_rotation((1.0, 0.0, 0.0))
         self.predict = p.planner.predict_obstacles
         self.motion = AxisMotion(p.planner.input_timeout_s, self.bounds.max_speed_mps)
-        self.create_subscription(Path, topics.measured(ARM_AXIS, 'path'), self._path, qos.STREAM)
+        self.create_subscription(Path, topics.measured(ARM_AXIS, 'path'), self._path, INPUTS)
         self.start_loop()
         self.get_logger().info(f'dressing/{self.scen.name}: {p.planner.rate_hz} Hz, arm axis '
                                f'{"predicted to the tick" if self.predict else "as measured"}')

@@ -21,7 +21,7 @@ from __future__ import annotations
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
 
-from assist_common import qos, topics
+from assist_common import topics
 from assist_common.node_main import spin_node
 from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, to_seconds, xyz
 from assist_common.task_status import TaskState
@@ -30,7 +30,7 @@ from . import feeding_metrics, vec3
 from .feeding_controller import FeedingConfig, FeedingController, Obstacle
 from .obstacle_prediction import predict_obstacle
 from .planner_inputs import FEEDING_PARTS, HANDS, feeding_streams, twist_stream
-from .planner_node import PlannerNode
+from .planner_node import INPUTS, PlannerNode
 from .planner_run import Tick
 
 
@@ -47,12 +47,12 @@ class FeedingPlanner(PlannerNode):
         self.inputs = FEEDING_PARTS + tuple(twist_stream(h) for h in HANDS)
         for part in FEEDING_PARTS:
             if part == 'right_hand' and p.planner.use_tracker:
-                self.create_subscription(Odometry, topics.HAND_ESTIMATE, self._odom, qos.STREAM)
+                self.create_subscription(Odometry, topics.HAND_ESTIMATE, self._odom, INPUTS)
                 continue
-            self.create_subscription(PoseStamped, topics.measured(part, 'pose'), self._pose_cb(part), qos.STREAM)
+            self.create_subscription(PoseStamped, topics.measured(part, 'pose'), self._pose_cb(part), INPUTS)
             if part in HANDS:
                 self.create_subscription(TwistStamped, topics.measured(part, 'twist'), self._twist_cb(part),
-                                         qos.STREAM)
+                                         INPUTS)
         self.start_loop()
         self.get_logger().info(f'feeding/{self.scen.name}: {p.planner.rate_hz} Hz, '
                                f'{"tracker" if p.planner.use_tracker else "measured"} right hand, '

@@ -11,10 +11,16 @@ the subclass's :meth:`PlannerNode.advance`. This module only wires them:
   ``input_max_speed_mps``, ``input_jump_tol_m`` (:mod:`assist_planner.planner_inputs`),
   ``input_resume_after`` (good samples after a refusal before the tick runs again),
   ``status_rate_hz``;
-- inputs: subscriptions (added by the subclass) only check and store the newest sample
-  in the guard (under a lock shared with the tick); the subclass's :meth:`read_inputs`
-  gives the tick the obstacles predicted from their stamps to the tick time
-  (``planner.predict_obstacles``, :mod:`assist_planner.obstacle_prediction`);
+- inputs: subscriptions (added by the subclass, QoS :data:`INPUTS`: newest sample only, so
+  a lagging executor never hands the guard a backlog) only check and store the newest
+  sample in the guard (under a lock shared with the tick); the subclass's
+  :meth:`read_inputs` gives the tick the obstacles predicted from their stamps to the tick
+  time (``planner.predict_obstacles``, :mod:`assist_planner.obstacle_prediction`);
+- a refusal holds the very next tick: the tick reads the guard's hold reason and its inputs
+  under the lock, computes the step outside it, and publishes the step only if no sample
+  was refused meanwhile (``rejected_inputs`` unchanged, checked under the lock again);
+  otherwise X stays where it was, u = 0 (:meth:`PlannerRun.admit`, ``discarded_steps``). A refusal after that check
+  holds the next tick: at most one period late, whatever the executor's load;
 - the tick runs in a :class:`~assist_common.control_loop.ControlLoop` thread at
   ``planner.rate_hz``; Δt is measured on the node clock (so a replay under
   ``use_sim_time`` steps on bag time); every tick publishes /assist/ee_target (the
@@ -50,6 +56,11 @@ from .planner_inputs import Plausibility
 from .planner_run import PlannerRun, Tick
 
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
+MARKER_TICKS = 10000         # the path marker shows the last this many ticks (100 s at 100 Hz)
+
+
+#: How the planners read the person: best effort, newest only (assist_common.qos.INPUT).
+INPUTS = qos.INPUT
 
 
 class PlannerNode(Node):
@@ -140,20 +151,25 @@ class PlannerNode(Node):
         with self.lock:
             hold = self.guard.hold_reason(now)
             inputs = self.read_inputs(now) if hold is None else None
-        tick = self.run.tick(now, self.clock_.t(now), hold)
+            refused = self.guard.rejected
+        tick = self.run.tick(now, self.clock_.t(now), hold, refused)
         u = vec3.ZERO
         if tick.running:
             for name in self.inputs:
                 self.loop.stats.input_age(name, self.guard.age(name, now))
             x_new, u_new = self.advance(tick, inputs)
+            with self.lock:                  # refused while the step was computed: not published
+                admitted = self.run.admit(self.guard.rejected)
             if not (vec3.finite(x_new) and vec3.finite(u_new)):
                 self.run.finish(TaskState.FAILED, f'non-finite step refused: X = {x_new}, u = {u_new}')
+            elif not admitted:
+                pass                         # X stays, u = 0; the next tick holds on the refusal
             elif not self.run.ended:
                 self.x, u = x_new, u_new
         self.u = u
         self.pub_target.publish(pose_stamped(now, self.x, self.orientation()))
         self.pub_twist.publish(twist_stamped(now, u))
-        values = self.status_values()
+        values = {**self.status_values(), 'discarded_steps': self.run.discarded_steps}
         if self.run.ended and self.run.metrics is not None:
             values.update(self.run.metrics)
         self._status = TaskStatus(self.run.state, self.run.reason, self.run.t, self.guard.rejected, values)
@@ -178,4 +194,5 @@ class PlannerNode(Node):
                 more.append(plain_status(f'{self.get_name()}/loop', self.hw, OK if ok else WARN, msg, summary))
         self.status.publish(self._status, more)
         xs = self.run.logs.get('x', [])
-        self.pub_markers.publish(path_markers(self.clock_.now(), self.marker_ns, xs[::5] + [self.x], self.x))
+        path = xs[-MARKER_TICKS::5] + [self.x]          # bounded: an executor callback stays short
+        self.pub_markers.publish(path_markers(self.clock_.now(), self.marker_ns, path, self.x))

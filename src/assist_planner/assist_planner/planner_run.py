@@ -18,6 +18,12 @@ fresh and valid), and returns a :class:`Tick`:
    - ``holding``: the guard gave a reason (it becomes the tick's reason);
    - ``running``: the planner may take one Euler step of Δt (Δt = 0: no step).
 
+3. the step it computes may still be thrown away: the node takes its inputs under the
+   guard's lock, computes the step outside it, and :meth:`admit` s it only when the count
+   of refused samples is the one it read with the inputs (``refused`` of :meth:`tick`): a
+   sample refused while the step was computed makes the step unpublishable - X stays,
+   u = 0 - rather than one period late (``discarded_steps``).
+
 While running the node :meth:`record` s the samples the metrics need (task time first:
 a sample at the same t as the last recorded one replaces it, an earlier one is dropped,
 so a clock that did not advance between ticks, e.g. under ``use_sim_time``, leaves no
@@ -59,12 +65,16 @@ class PlannerRun:
         self.ticks = 0
         self.logs: dict[str, list] = {}
         self.metrics: dict | None = None
+        self.discarded_steps = 0
         self._last_now: float | None = None
+        self._refused: int | None = None
 
     # -- ticks -----------------------------------------------------------------------
-    def tick(self, now: float, t: float | None, hold_reason: str | None) -> Tick:
+    def tick(self, now: float, t: float | None, hold_reason: str | None, refused: int | None = None) -> Tick:
+        """``refused``: the guard's count of refused samples when the inputs were read."""
         dt = 0.0 if self._last_now is None else min(max(now - self._last_now, 0.0), self.max_step_s)
         self._last_now = now
+        self._refused = refused
         self.ticks += 1
         self.t = t
         if self.state.terminal:
@@ -78,6 +88,14 @@ class PlannerRun:
         else:
             self.state, self.reason = TaskState.RUNNING, ''
         return Tick(self.state, self.reason, t, dt if self.state is TaskState.RUNNING else 0.0)
+
+    def admit(self, refused_now: int | None) -> bool:
+        """Whether this tick's step may be published: no sample refused since :meth:`tick`
+        (counts as the guard's ``rejected``; None: not tracked, always admitted)."""
+        if self._refused is None or refused_now is None or refused_now == self._refused:
+            return True
+        self.discarded_steps += 1
+        return False
 
     def finish(self, state: TaskState, reason: str) -> None:
         """End the run (``done`` or ``failed``) and compute the metrics of the logs once."""

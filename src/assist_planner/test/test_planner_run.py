@@ -126,3 +126,16 @@ def test_the_x_that_reached_the_goal_is_in_the_metrics_when_the_clock_stood_stil
 def test_max_step_must_be_positive():
     with pytest.raises(ValueError):
         PlannerRun(10.0, 0.0)
+
+
+def test_a_step_computed_across_a_refusal_is_not_admitted():
+    """The node reads the guard (refused count 4) and computes; a sample refused meanwhile
+    (count 5) makes that step unpublishable, the next tick holds on the refusal itself."""
+    r = _run()
+    r.tick(T0, 0.0, None, refused=4)
+    assert r.admit(4) and r.discarded_steps == 0
+    tick = r.tick(T0 + 0.01, 0.01, None, refused=4)
+    assert tick.running
+    assert not r.admit(5) and r.discarded_steps == 1
+    assert r.tick(T0 + 0.02, 0.02, 'head: value is not finite', refused=5).state is TaskState.HOLDING
+    assert r.admit(None) and r.tick(T0 + 0.03, 0.03, None).running and r.admit(7)   # untracked

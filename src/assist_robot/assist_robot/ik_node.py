@@ -2,9 +2,10 @@
 
   sub /assist/ee_target   geometry_msgs/PoseStamped (world): the pose ``tcp`` should reach
   sub /assist/ee_twist    geometry_msgs/TwistStamped (world): feed-forward (optional)
-  sub /joint_states       sensor_msgs/JointState (UR joint names), qos.STREAM
-  sub /human/measured/... the person parts of the task (whole-arm clearance), qos.STREAM;
-                          with prediction also the pose parts' /twist
+  sub /joint_states       sensor_msgs/JointState (UR joint names)
+  sub /human/measured/... the person parts of the task (whole-arm clearance); with
+                          prediction also the pose parts' /twist
+                          (every subscription best effort, newest sample only: INPUTS)
   pub /forward_position_controller/commands  std_msgs/Float64MultiArray, 6, UR order,
                           control rate, qos.COMMAND
   pub /robot_description  std_msgs/String (URDF), latched, once
@@ -17,7 +18,11 @@
 The loop is :class:`assist_robot.tracking.IKTracker` (holds, guards, output limits: see
 there), ticked by a :class:`~assist_common.control_loop.ControlLoop` thread at
 ``robot.control_rate_hz``; subscriptions hand their samples to the tracker under a lock.
-While holding it keeps commanding the last command (never jumps). What the person is comes
+While holding it keeps commanding the last command (never jumps). A refused sample holds
+the very next tick: callbacks and the tick share one lock, and the tick computes and
+publishes its command under it, so no command computed before a refusal goes out after it.
+Person poses are refused for a wrong frame, a non-finite position or a quaternion that is
+not unit, whether or not the part's orientation is used. What the person is comes
 only from ``/human/measured/...`` (sizes from the task's person model,
 :func:`assist_robot.task_geometry.person_parts`). Where the task has
 ``planner.predict_obstacles`` (feeding, dressing; default true) the clearance is checked
@@ -61,6 +66,9 @@ from assist_robot.robot_markers import arm_markers
 from assist_robot.task_geometry import person_parts
 from assist_robot.tracking import (JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, TrackerConfig,
                                    person_twist)
+
+#: Every input read newest-only (why: assist_common.qos.INPUT).
+INPUTS = qos.INPUT
 
 MONITORING_OFF = ('person monitoring OFF: no person data used, whole-arm clearance NOT checked '
                   '(bench test only, nobody may be in the cell)')
@@ -127,19 +135,19 @@ class IKNode(Node):
         self.clear_msg = Float64()
         self.marker_pub = self.create_publisher(MarkerArray, topics.ROBOT_MARKERS, qos.STREAM)
         self.status = StatusPublisher(self, self.robot.name)
-        self.create_subscription(PoseStamped, topics.EE_TARGET, self.on_target, qos.STREAM)
-        self.create_subscription(TwistStamped, topics.EE_TWIST, self.on_twist, qos.STREAM)
-        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joints, qos.STREAM)
+        self.create_subscription(PoseStamped, topics.EE_TARGET, self.on_target, INPUTS)
+        self.create_subscription(TwistStamped, topics.EE_TWIST, self.on_twist, INPUTS)
+        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joints, INPUTS)
         for part in parts:
             if part.kind == 'pose':
                 self.create_subscription(PoseStamped, topics.measured(part.name, 'pose'),
-                                         self._on_person_pose(part.name, part.length > 0), qos.STREAM)
+                                         self._on_person_pose(part.name, part.length > 0), INPUTS)
             else:
                 self.create_subscription(Path, topics.measured(part.name, 'path'),
-                                         self._on_person_path(part.name), qos.STREAM)
+                                         self._on_person_path(part.name), INPUTS)
         for name in self.tracker.twist_parts:
             self.create_subscription(TwistStamped, topics.measured(name, 'twist'),
-                                     self._on_person_twist(name), qos.STREAM)
+                                     self._on_person_twist(name), INPUTS)
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
         self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
@@ -212,8 +220,8 @@ class IKNode(Node):
 
     def _on_person_pose(self, part: str, oriented: bool):
         def cb(msg: PoseStamped) -> None:
-            try:
-                pos, quat = check_pose(msg, check_orientation=oriented)
+            try:       # every person pose: frame, finite, unit quaternion (used or not)
+                pos, quat = check_pose(msg)
             except InputError as exc:
                 return self._refuse(part, str(exc))
             rot = Rotation.from_quat(quat).as_matrix() if oriented else None
@@ -252,9 +260,12 @@ class IKNode(Node):
     # -- control loop (ControlLoop thread) --------------------------------------------
     def tick(self, dt: float) -> None:
         now = self.now_s()
-        with self.lock:
+        with self.lock:              # computed and published before any later refusal lands
             res = self.tracker.tick(now, dt)
             ages = self.tracker.input_ages(now)
+            if res.q_cmd is not None:
+                self.cmd_msg.data = res.q_cmd.tolist()
+                self.cmd_pub.publish(self.cmd_msg)
         for name, age in ages.items():
             self.loop.stats.input_age(name, age)
         self.result = res
@@ -262,8 +273,6 @@ class IKNode(Node):
             return
         if res.state == 'holding':
             self.holds += 1
-        self.cmd_msg.data = res.q_cmd.tolist()
-        self.cmd_pub.publish(self.cmd_msg)
         if res.clearance is not None and math.isfinite(res.clearance.distance):
             self.min_clearance = min(self.min_clearance, res.clearance.distance)
             self.clear_msg.data = res.clearance.distance

@@ -342,3 +342,33 @@ def test_a_seed_just_beyond_a_limit_is_clipped_into_it():
     tr.set_target(robot.tcp_position(Q0), None, 0.0, 0.0)
     res = tr.tick(0.0, DT)
     assert res.state == 'running' and res.q_cmd[2] <= math.pi
+
+
+def test_a_person_pose_with_a_bad_quaternion_holds_the_next_tick():
+    """ik_node checks every person pose's quaternion (check_pose), used or not (a hand's
+    orientation is not), and hands the refusal to the tracker: the arm holds at the next
+    tick and resumes after three good samples."""
+    from assist_common.ros_msgs import InputError, check_pose, pose_stamped
+    with pytest.raises(InputError, match='quaternion'):
+        check_pose(pose_stamped(0.0, [0.6, 0.6, 0.6], (0.0, 0.0, 0.0, 0.5)))
+    robot, tr = _tracker((HAND,))
+    goal = robot.tcp_position(Q0) + [0.05, 0.0, 0.0]
+    hand = np.array([0.6, 0.6, 0.6])
+    _seed(tr)
+    res, q, t = _run(tr, goal, Q0.copy(), 0.0, 10, person=hand)
+    assert res.state == 'running'
+    t += DT
+    tr.refuse('right_hand', 'orientation quaternion has norm 0.5000, expected 1')
+    tr.set_joints(q, t, t)
+    tr.set_target(goal, None, t, t)
+    res = tr.tick(t, DT)
+    assert res.state == 'holding' and 'quaternion' in res.reason
+    np.testing.assert_array_equal(res.q_cmd, q)                  # not a step
+    states = []
+    for k in range(1, 4):
+        tk = t + k * DT
+        tr.set_joints(q, tk, tk)
+        tr.set_target(goal, None, tk, tk)
+        tr.set_person('right_hand', hand, tk, tk)
+        states.append(tr.tick(tk, DT).state)
+    assert states == ['holding', 'holding', 'running']
