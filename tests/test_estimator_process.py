@@ -83,7 +83,7 @@ def test_tracker_follows_the_true_hand_through_tremor_and_dropout():
     per_reason = {k: int(v) for k, v in last.items() if k.startswith('rejected_') and k != 'rejected_inputs'}
     assert int(last['rejected_inputs']) == sum(per_reason.values()), last     # the task-status total
     content = {k: n for k, n in per_reason.items() if k not in ('rejected_stale', 'rejected_future')}
-    assert all(n == 0 for n in content.values()), last
+    assert all(n == 0 for n in content.values()), {k: v for k, v in last.items() if k.startswith("rejected") or k in ("accepted", "status")}
     assert int(last.get('rejected_stale', 0)) + int(last.get('rejected_future', 0)) <= 0.05 * int(last['accepted']), last
 
 
