@@ -19,7 +19,6 @@ process's environment for the test, so in-process rclpy contexts created during 
 from __future__ import annotations
 
 import fnmatch
-import os
 from pathlib import Path
 
 import pytest
@@ -63,18 +62,9 @@ def _session_domain_id() -> int:
 
 @pytest.fixture
 def ros_domain(_session_domain_id):
-    keys = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')
-    old = {k: os.environ.get(k) for k in keys}
-    os.environ['ROS_DOMAIN_ID'] = str(_session_domain_id)
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    try:
-        yield _session_domain_id
-    finally:
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
+    from assist_bringup.processes import use_domain
+    with use_domain(_session_domain_id) as did:
+        yield did
 
 
 #: The topic and type of :func:`player_bag`'s messages.

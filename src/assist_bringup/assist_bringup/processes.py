@@ -52,8 +52,14 @@ def ros_env(domain_id: int) -> dict[str, str]:
 
 @contextmanager
 def isolated_domain() -> Iterator[int]:
-    """Sets ROS_DOMAIN_ID / localhost discovery in this process for the block."""
-    did = allocate_domain_id()
+    """Sets a free ROS_DOMAIN_ID / localhost discovery in this process for the block."""
+    with use_domain(allocate_domain_id()) as did:
+        yield did
+
+
+@contextmanager
+def use_domain(did: int) -> Iterator[int]:
+    """Sets ROS_DOMAIN_ID = ``did`` / localhost discovery in this process for the block."""
     old = {k: os.environ.get(k) for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
     os.environ['ROS_DOMAIN_ID'] = str(did)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
