@@ -47,6 +47,8 @@ def test_glass_graph_arrives_without_spilling():
                 js = [m for _, m in lis.messages['/glass/joint_states']]
                 targets = [m for _, m in lis.messages['/assist/ee_target']]
                 forces = [m for _, m in lis.messages['/glass/force_command']]
+                loops = {name: st for name in ('slosh_mpc/loop', 'glass_plant/loop', 'glass_plant')
+                         if (st := _status(lis.messages['/diagnostics'], name)) is not None}
         finally:
             for n in nodes:
                 n.stop()
@@ -54,7 +56,12 @@ def test_glass_graph_arrives_without_spilling():
     x = np.array([m.position[0] for m in js])
     assert np.all(np.abs(theta) < theta_max), f'max |theta| {np.abs(theta).max():.3f}'
     assert abs(x[-1] - 1.0) < 0.05
-    assert np.max(np.abs([m.velocity[0] for m in js])) < 0.5 * 1.2
+    # v_max = 0.5 m/s is the MPC's bound; a late controller tick may add a little (the plant
+    # drops a command older than 50 ms), the figures of both loops say how late it was.
+    timing = {n: {kv.key: kv.value for kv in st.values if kv.key in
+                  ('period_max_ms', 'late_ticks', 'lateness_max_ms', 'unforced_steps', 'rate_hz')}
+              for n, st in loops.items()}
+    assert np.max(np.abs([m.velocity[0] for m in js])) < 0.5 * 1.2, timing
     assert len(forces) > 50 and all(math.isfinite(f.wrench.force.x) for f in forces)
     tgt = targets[-1]
     assert tgt.header.frame_id == 'world'

@@ -39,8 +39,16 @@ def plausible_force_limit(model: CartPendulum) -> float:
     return PLAUSIBLE_FORCE_FACTOR * (model.M + model.m) * model.g * math.tan(model.theta_max)
 
 
+#: Default age [s] beyond which a force command is dropped (F = 0): five periods of slosh_mpc
+#: at 100 Hz. A stalled controller's last push then adds at most F·timeout/(M + m) to the
+#: glass's speed (0.14 m/s at the 2.75 N the 1 m step asks for, where 0.2 s allowed 0.55 m/s and
+#: let a glass meant for v_max = 0.5 m/s reach 0.96 m/s in a loaded CI run), as a servo driver's
+#: command watchdog does.
+COMMAND_TIMEOUT_S = 0.05
+
+
 class GlassPlant:
-    def __init__(self, model: CartPendulum, command_timeout_s: float = 0.2, max_step_s: float = 0.002,
+    def __init__(self, model: CartPendulum, command_timeout_s: float = COMMAND_TIMEOUT_S, max_step_s: float = 0.002,
                  max_elapsed_s: float = 0.1, resume_after: int = 3, max_force_n: float | None = None):
         self.model = model
         self.max_step, self.max_elapsed = max_step_s, max_elapsed_s

@@ -11,7 +11,7 @@ Publishes   /glass/joint_states   sensor_msgs/JointState: ``glass_x`` (prismatic
 A command in another frame than ``frame_id`` (``world``), non-finite, beyond ``max_force_n``
 (default 3 (M + m) g tan θ_max = 12.6 N: implausible, not clipped), out of order or from
 the future is refused and counted, and F = 0 until 3 good ones; without a valid command
-newer than ``command_timeout_s`` the plant applies F = 0 (status ``holding`` with the reason). Each step integrates the
+newer than ``command_timeout_s`` (0.05 s) the plant applies F = 0 (status ``holding`` with the reason). Each step integrates the
 ROS time elapsed since the last one (clamped to 0.1 s), in RK4 steps of at most ``max_step_s``.
 """
 from __future__ import annotations
@@ -32,7 +32,7 @@ from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
 from assist_mpc.cart_pendulum import CartPendulum
-from assist_mpc.glass_plant import GlassPlant, plausible_force_limit
+from assist_mpc.glass_plant import COMMAND_TIMEOUT_S, GlassPlant, plausible_force_limit
 
 HARDWARE_ID = 'glass'
 
@@ -43,7 +43,7 @@ class GlassPlantNode(Node):
         self.scenario = declare_scenario(self, 'glass')
         self.model = CartPendulum.from_params(self.scenario.params)
         rate = declare(self, 'rate_hz', 500.0, 10.0, 2000.0, 'plant step and publish rate, Hz')
-        timeout = declare(self, 'command_timeout_s', 0.2, 0.001, 10.0,
+        timeout = declare(self, 'command_timeout_s', COMMAND_TIMEOUT_S, 0.001, 10.0,
                           'a force command older than this is dropped (F = 0), s')
         max_step = declare(self, 'max_step_s', 0.002, 1e-5, 0.01, 'largest RK4 step, s')
         max_force = declare(self, 'max_force_n', round(plausible_force_limit(self.model), 4), 0.01, 1000.0,

@@ -100,3 +100,22 @@ def test_a_command_refused_before_its_value_holds_like_any_refusal():
 def test_the_force_bound_must_be_positive():
     with pytest.raises(ValueError):
         GlassPlant(MODEL, max_force_n=0.0)
+
+
+def test_a_stalled_controller_cannot_keep_pushing_the_glass():
+    """The controller stops mid-push (a loaded machine, a crash): its last force acts for at
+    most the default command timeout, so the impulse on the glass after the last command is
+    at most F·timeout (the momentum (M + m) v it can add)."""
+    from assist_mpc.glass_plant import COMMAND_TIMEOUT_S
+    plant = GlassPlant(MODEL)
+    F, dt = 2.75, 0.002
+    plant.step(0.0)
+    for k in range(1, 5):                               # a few good commands, then silence
+        plant.command(dt * k, F, dt * k)
+        plant.step(dt * k)
+    impulse = 0.0
+    for k in range(5, 250):                             # 0.5 s without a command
+        plant.step(dt * k)
+        impulse += plant.F * dt
+    assert plant.F == 0.0 and plant.status().state is TaskState.HOLDING
+    assert F * (COMMAND_TIMEOUT_S - dt) <= impulse <= F * (COMMAND_TIMEOUT_S + dt)

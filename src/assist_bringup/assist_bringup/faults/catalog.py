@@ -150,7 +150,7 @@ SESSIONS: tuple[Session, ...] = (
             'glass_mpc'),
     Session('glass_plant', 'glass_plant', 'assist_mpc', 'glass_plant', 'glass', 'fast', {}, 'plant', 0.002,
             (Input('force', topics.GLASS_FORCE, 'wrench', 100.0, qos='setpoint', timeout_param='command_timeout_s',
-                   timeout_s=0.2),),
+                   timeout_s=0.05),),
             'glass_force', publishes_start=False),
     Session('ik_node', 'ik_node', 'assist_robot', 'ik_node', 'feeding', 'no_obstacles', {}, 'ik', 0.002,
             (Input('target', topics.EE_TARGET, 'pose', 100.0, qos='setpoint', timeout_param='target_timeout_s'),
