@@ -120,6 +120,10 @@ def cmd_eval(args) -> int:
     return _module('assist_bringup.eval.command').main(args)
 
 
+def cmd_sweep(args) -> int:
+    return _module('assist_bringup.graph_sweep').main(args)
+
+
 def cmd_faults(args) -> int:
     return _module('assist_bringup.faults.command').main(args)
 
@@ -195,6 +199,15 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument('--out', default='report/eval', metavar='DIR', help='writes DIR/TASK/results.csv, curves, summary')
     sp.add_argument('--json', action='store_true', help='last stdout line: one JSON object of the summary')
     sp.set_defaults(func=cmd_eval)
+    sp = sub.add_parser('sweep', help='every scenario through `assist sim` and `assist run`, compared')
+    sp.add_argument('tasks', nargs='*', metavar='TASK', help='default: all four')
+    sp.add_argument('--scenario', action='append', metavar='NAME', help='only these scenarios')
+    sp.add_argument('--repeat', type=int, default=1, metavar='N', help='full sweeps (default 1)')
+    sp.add_argument('--bag', metavar='DIR', help='record each graph run to DIR/TASK_NAME_K')
+    sp.add_argument('--out', default='report/sweep', metavar='DIR', help='writes DIR/sweep.md and sweep.json')
+    sp.add_argument('--json', action='store_true', help='last stdout line: one JSON object of the counts')
+    sp.set_defaults(func=cmd_sweep)
+
     sp = sub.add_parser('faults', help='the fault-injection suite: every node alone, its inputs faulted')
     sp.add_argument('nodes', nargs='*', metavar='NODE', help='nodes to try (default: all nine)')
     sp.add_argument('--json', action='store_true', help='last stdout line: one JSON object of the counts')

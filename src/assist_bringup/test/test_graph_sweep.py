@@ -1,0 +1,38 @@
+"""The sweep's comparison of a graph run with the simulation (no processes)."""
+from assist_bringup.graph_sweep import Row, differences, loop_figures, markdown, outcome
+
+
+def test_outcome_compares_success_and_the_tasks_flag():
+    assert outcome('feeding', {'success': True, 'collision': False, 'x': 1}) == {'success': True, 'collision': False}
+    assert outcome('glass', {'success': False, 'spilled': True}) == {'success': False, 'spilled': True}
+    assert outcome('transport', {'success': True, 'collision': True}) == {'success': True}
+
+
+def test_differences_name_each_key_that_differs():
+    sim = {'success': True, 'collision': False}
+    assert differences('dressing', sim, dict(sim)) == []
+    d = differences('dressing', sim, {'success': False, 'collision': True})
+    assert d == ['success: sim True, graph False', 'collision: sim False, graph True']
+    assert differences('glass', {'success': True, 'spilled': False}, {'success': None}) == \
+        ['success: sim True, graph None', 'spilled: sim False, graph None']
+
+
+def test_loop_figures_flag_a_loop_below_99_percent_of_nominal():
+    run = {'loops': {'ik_node': {'rate_hz': 497.0, 'nominal_hz': 500.0, 'lateness_max_ms': 3.0},
+                     'ur_mock': {'rate_hz': 480.0, 'nominal_hz': 500.0, 'lateness_max_ms': 1.0},
+                     'feeding_planner': {'rate_hz': 50.0, 'nominal_hz': 100.0}}}
+    f = loop_figures(run)
+    assert set(f) == {'ik_node', 'ur_mock'}
+    assert f['ik_node']['ok'] and not f['ur_mock']['ok']
+    assert abs(f['ik_node']['late_periods_max'] - 1.5) < 1e-12
+
+
+def test_markdown_counts_agreement_and_slow_loops():
+    ok = Row('feeding', 'no_obstacles', 1, {'success': True, 'collision': False, 'completion_time_s': 10.0},
+             {'success': True, 'collision': False, 'completion_time_s': 9.9, 'min_arm_clearance_m': 0.07,
+              'loops': {'ik_node': {'rate_hz': 400.0, 'nominal_hz': 500.0}}}, 0, 20.0)
+    bad = Row('glass', 'slow', 1, {'success': True, 'spilled': False}, {'success': False, 'spilled': True}, 1, 15.0)
+    bad.diffs = differences('glass', bad.sim, bad.run)
+    md = markdown([ok, bad])
+    assert '1 of 2 runs agree' in md and '**no**: success: sim True, graph False' in md
+    assert 'Loops below 99 % of nominal: 1 (feeding/no_obstacles: ik_node 400 Hz)' in md
