@@ -1,13 +1,19 @@
-"""What a whole task graph costs, and what a loop costs: timer under the executor vs loop thread.
+"""What a whole task graph costs, and what a loop and a subscription cost, each beside its baseline.
 
 - ``graph.cpu[TASK]``: CPU time of all the task graph's node processes (not ``assist run``, no
-  recorder) divided by the wall time they ran, in % of one core (goal: < 50 %), sampled with
-  psutil from ``assist run TASK --scenario S --json``; beside it the node loops' own figures
-  (rate, period p99, late ticks) from the run's ``loops``.
-- ``loop.timer_vs_thread``: one process publishing a prebuilt ``JointState`` at 500 Hz for a few
-  seconds, once from an rclpy timer under ``rclpy.spin``, once from
+  recorder) divided by the wall time they ran, in % of one core, sampled with psutil from
+  ``assist run TASK --scenario S --json``: over the whole run (with each node's start-up:
+  imports, URDF, IK of the start pose) and ``graph.cpu_steady[TASK]`` over the last
+  ``STEADY_SHARE`` of each node's life, when the task runs (goal: < 50 %); per node beside it,
+  and the node loops' own figures (rate, period p99, late ticks) from the run's ``loops``.
+- ``loop.timer`` vs ``loop.thread``: one process publishing a prebuilt ``JointState`` at 500 Hz
+  for a few seconds, once from an rclpy timer under ``rclpy.spin``, once from
   :class:`assist_common.control_loop.ControlLoop`: achieved rate, CPU per tick, period p99,
   as a ratio from one run.
+- ``subscription.executor`` vs ``subscription.polled``: a 500 Hz ``JointState`` stream from
+  another process, received by a process with a 500 Hz ``ControlLoop``, once through an
+  executor callback (the baseline), once taken by the loop
+  (:mod:`assist_common.polled_subscriptions`): CPU of the receiving process per message.
 """
 from __future__ import annotations
 
@@ -24,11 +30,15 @@ CASES = [('feeding', 'no_obstacles'), ('dressing', 'static_45'), ('transport', '
          ('glass', 'slow')]
 
 
-def _graph_cpu(task: str, scenario: str) -> tuple[float, dict]:
+STEADY_SHARE = 0.6   # the steady figure: the last 60 % of each node's life (start-up excluded)
+
+
+def _graph_cpu(task: str, scenario: str) -> tuple[float, float, dict[str, float], dict]:
+    """(whole-run %, steady %, {node: steady %}, the run's metrics)."""
     proc = subprocess.Popen([sys.executable, '-m', 'assist_bringup.cli', 'run', task, '--scenario', scenario,
                              '--json'], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     runner = psutil.Process(proc.pid)
-    seen: dict[int, tuple[float, float, float]] = {}   # pid -> (first seen, last seen, cpu seconds)
+    series: dict[int, tuple[str, list[tuple[float, float]]]] = {}   # pid -> (node, [(t, cpu s)])
     while proc.poll() is None:
         try:
             kids = runner.children(recursive=True)
@@ -37,21 +47,29 @@ def _graph_cpu(task: str, scenario: str) -> tuple[float, dict]:
         now = time.monotonic()
         for k in kids:
             try:
-                if ' node ' not in ' '.join(k.cmdline()):
+                cmd = ' '.join(k.cmdline())
+                if ' node ' not in cmd:
                     continue
                 t = k.cpu_times()
-                first = seen.get(k.pid, (now, now, 0.0))[0]
-                seen[k.pid] = (first, now, t.user + t.system)
+                name = cmd.split(' node ', 1)[1].split(' --ros-args')[0].split()[-1]
+                series.setdefault(k.pid, (name, []))[1].append((now, t.user + t.system))
             except psutil.Error:
                 continue
         time.sleep(0.2)
     out = proc.stdout.read().strip().splitlines()
     metrics = json.loads(out[-1]) if out else {}
-    if not seen:
-        return float('nan'), metrics
-    wall = max(v[1] for v in seen.values()) - min(v[0] for v in seen.values())
-    cpu = sum(v[2] for v in seen.values())
-    return 100.0 * cpu / max(wall, 1e-9), metrics
+    if not series:
+        return float('nan'), float('nan'), {}, metrics
+    first = min(s[0][0] for _, s in series.values())
+    last = max(s[-1][0] for _, s in series.values())
+    whole = 100.0 * sum(s[-1][1] for _, s in series.values()) / max(last - first, 1e-9)
+    steady: dict[str, float] = {}
+    for name, s in series.values():
+        t0 = s[0][0] + (1.0 - STEADY_SHARE) * (s[-1][0] - s[0][0])
+        a = next(x for x in s if x[0] >= t0)
+        b = s[-1]
+        steady[name] = 100.0 * (b[1] - a[1]) / max(b[0] - a[0], 1e-9)
+    return whole, sum(steady.values()), steady, metrics
 
 
 _LOOP = textwrap.dedent('''
@@ -90,6 +108,76 @@ _LOOP = textwrap.dedent('''
 ''')
 
 
+_PUBLISH = textwrap.dedent('''
+    import sys, time
+    import rclpy
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+    from assist_common import qos
+    from assist_common.control_loop import ControlLoop
+    rclpy.init()
+    node = Node('bench_publisher')
+    pub = node.create_publisher(JointState, '/bench_stream', qos.JOINT_STATES)
+    msg = JointState(name=['a', 'b', 'c', 'd', 'e', 'f'], position=[0.0] * 6)
+    loop = ControlLoop(500.0, lambda dt: pub.publish(msg), 'bench_pub')
+    time.sleep(float(sys.argv[1]))
+    loop.stop()
+''')
+
+_RECEIVE = textwrap.dedent('''
+    import sys, time, resource, json
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+    from assist_common import qos
+    from assist_common.control_loop import ControlLoop
+    from assist_common.polled_subscriptions import PolledSubscriptions
+    mode, seconds = sys.argv[1], float(sys.argv[2])
+    rclpy.init()
+    node = Node('bench_receiver')
+    got = [0]
+    def cb(msg):
+        got[0] += 1
+    if mode == 'executor':
+        node.create_subscription(JointState, '/bench_stream', cb, qos.INPUT)
+        loop = ControlLoop(500.0, lambda dt: None, 'bench_rx')
+    else:
+        polled = PolledSubscriptions(node)
+        polled.create(JointState, '/bench_stream', cb, qos.INPUT)
+        loop = ControlLoop(500.0, lambda dt: polled.take_all(), 'bench_rx')
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    end = time.monotonic() + 3.0
+    while got[0] == 0 and time.monotonic() < end:
+        ex.spin_once(timeout_sec=0.05)
+    got[0] = 0
+    r0 = resource.getrusage(resource.RUSAGE_SELF)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < seconds:
+        ex.spin_once(timeout_sec=0.1)
+    r1 = resource.getrusage(resource.RUSAGE_SELF)
+    loop.stop()
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    print(json.dumps({'messages_per_s': got[0] / seconds, 'cpu_us_per_message': 1e6 * cpu / max(got[0], 1),
+                      'cpu_percent': 100.0 * cpu / seconds}))
+''')
+
+
+def _receive(mode: str, seconds: float = 4.0) -> dict:
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    env.setdefault('ROS_DOMAIN_ID', '97')
+    pub = subprocess.Popen([sys.executable, '-c', _PUBLISH, str(seconds + 8.0)], env=env,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        out = subprocess.run([sys.executable, '-c', _RECEIVE, mode, str(seconds)], capture_output=True,
+                             text=True, env=env, timeout=120)
+    finally:
+        pub.terminate()
+        pub.wait(10)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def _loop(mode: str, seconds: float = 4.0) -> dict:
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     env.setdefault('ROS_DOMAIN_ID', '97')
@@ -107,10 +195,22 @@ def run():
                     'compared_with': 'rclpy timer at 500 Hz under the executor (baseline)'})
         out.append({'name': f'loop.thread.{key}', 'value': thread[key], 'unit': unit,
                     'compared_with': f'ControlLoop thread at 500 Hz; thread/timer = {ratio:.2f}'})
+    executor, polled = _receive('executor'), _receive('polled')
+    for key, unit in (('messages_per_s', '1/s'), ('cpu_us_per_message', 'us'), ('cpu_percent', '% core')):
+        ratio = polled[key] / executor[key] if executor[key] else float('nan')
+        out.append({'name': f'subscription.executor.{key}', 'value': executor[key], 'unit': unit,
+                    'compared_with': '500 Hz JointState through an executor callback (baseline)'})
+        out.append({'name': f'subscription.polled.{key}', 'value': polled[key], 'unit': unit,
+                    'compared_with': f'taken by the 500 Hz loop; polled/executor = {ratio:.2f}'})
     for task, scenario in CASES:
-        pct, metrics = _graph_cpu(task, scenario)
-        out.append({'name': f'graph.cpu[{task}/{scenario}]', 'value': pct, 'unit': '% core',
-                    'compared_with': 'goal < 50 % of one core (all node processes, no recorder)'})
+        whole, steady, per_node, metrics = _graph_cpu(task, scenario)
+        out.append({'name': f'graph.cpu[{task}/{scenario}]', 'value': whole, 'unit': '% core',
+                    'compared_with': 'whole run incl. each node\'s start-up (all node processes, no recorder)'})
+        out.append({'name': f'graph.cpu_steady[{task}/{scenario}]', 'value': steady, 'unit': '% core',
+                    'compared_with': 'goal < 50 % of one core; while the task runs (last 60 % of each node\'s life)'})
+        for node, pct in sorted(per_node.items()):
+            out.append({'name': f'graph.cpu_steady[{task}/{node}]', 'value': pct, 'unit': '% core',
+                        'compared_with': 'one node of the graph, while the task runs'})
         for node, loop in sorted((metrics.get('loops') or {}).items()):
             if not isinstance(loop, dict) or 'rate_hz' not in loop:
                 continue

@@ -1,11 +1,19 @@
-"""An rclpy node, in its own context and executor thread, that records topics.
+"""An rclpy node, in its own context and thread, that records topics.
 
-Used by ``assist run`` to measure a graph from its own topics, and by tests.
+Used by ``assist run`` to measure a graph from its own topics, and by tests. The recorded
+topics are taken in batches every ``POLL_S`` by the listener's thread
+(:mod:`assist_common.polled_subscriptions`), each stamped with its middleware receive time, so
+a 500 Hz ``/joint_states`` does not cost an executor wake-up per message (``assist run``
+took about 37 % of a core that way, on the cores the graph it measures needs); the executor
+only serves :meth:`TopicListener.subscribe` callbacks.
 """
 from __future__ import annotations
 
 import threading
 import time
+
+POLL_S = 0.01       # recorded topics are taken this often
+RECORD_DEPTH = 200  # per topic: 0.4 s of a 500 Hz stream between two takes
 
 
 class TopicListener:
@@ -27,18 +35,23 @@ class TopicListener:
         from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                                qos_profile_sensor_data)
 
+        from assist_common.polled_subscriptions import PolledSubscriptions
         from assist_common.qos import LATCHED
         reliable_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                                   reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+        record_qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
+                                reliability=qos_profile_sensor_data.reliability,
+                                durability=qos_profile_sensor_data.durability)
 
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node(name, context=self.context)
         self.messages: dict[str, list] = {t: [] for t in topics}
         self._lock = threading.Lock()
+        self.polled = PolledSubscriptions(self.node, max_per_take=RECORD_DEPTH)
         for topic, kind in topics.items():
-            q = LATCHED if topic in latched else reliable_qos if topic in reliable else qos_profile_sensor_data
-            self.node.create_subscription(kind, topic, self._cb(topic), q)
+            q = LATCHED if topic in latched else reliable_qos if topic in reliable else record_qos
+            self.polled.create(kind, topic, self._cb(topic), q, with_info=True)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
@@ -46,14 +59,21 @@ class TopicListener:
         self._thread.start()
 
     def _cb(self, topic):
-        def cb(msg):
+        def cb(msg, info):
+            # the receive time on the steady clock: now, less how long ago the middleware got it
+            ago = (time.time_ns() - info.get('received_timestamp', 0)) * 1e-9
+            t = time.monotonic() - (ago if 0.0 <= ago < 1.0 else 0.0)
             with self._lock:
-                self.messages[topic].append((time.monotonic(), msg))
+                self.messages[topic].append((t, msg))
         return cb
 
     def _spin(self):
+        next_take = time.monotonic()
         while self._running and self.context.ok():
-            self.executor.spin_once(timeout_sec=0.05)
+            self.executor.spin_once(timeout_sec=max(0.0, min(POLL_S, next_take - time.monotonic())))
+            if time.monotonic() >= next_take:
+                self.polled.take_all()
+                next_take = time.monotonic() + POLL_S
 
     def count(self, topic: str) -> int:
         with self._lock:

@@ -1,6 +1,7 @@
 """glass_plant: the glass of water as a plant - :class:`assist_mpc.glass_plant.GlassPlant`
 (the nonlinear cart–pendulum, eqs. 2.44–2.45, RK4) stepped in a :class:`ControlLoop` thread
-at ``rate_hz`` (500 Hz) from the newest force command.
+at ``rate_hz`` (500 Hz) from the newest force command, which the loop takes itself at the start
+of each tick (:mod:`assist_common.polled_subscriptions`).
 
 Subscribes  /glass/force_command  geometry_msgs/WrenchStamped (force.x, N; SETPOINT QoS)
 Publishes   /glass/joint_states   sensor_msgs/JointState: ``glass_x`` (prismatic, m, relative
@@ -27,6 +28,7 @@ from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
+from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_msgs import header, to_seconds
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
@@ -53,7 +55,8 @@ class GlassPlantNode(Node):
         self.lock = threading.Lock()
         self.loop_error = ''
         self.clock_ = TaskClock(self, service=False)
-        self.create_subscription(WrenchStamped, topics.GLASS_FORCE, self.on_force, qos.SETPOINT)
+        self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
+        self.inputs.create(WrenchStamped, topics.GLASS_FORCE, self.on_force, qos.SETPOINT)
         self.pub = self.create_publisher(JointState, topics.GLASS_JOINT_STATES, qos.JOINT_STATES)
         self.status = StatusPublisher(self, HARDWARE_ID)
         self.create_timer(0.1, self.publish_diag)   # 10 Hz: a hold of a few 100 ms is always seen
@@ -77,6 +80,7 @@ class GlassPlantNode(Node):
                                    throttle_duration_sec=1.0)
 
     def tick(self, dt: float) -> None:
+        self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step
         now = self.clock_.now()
         with self.lock:
             s = self.plant.step(now)

@@ -13,7 +13,10 @@ Publishes   /glass/force_command   WrenchStamped (force.x, N), at 1/dt (SETPOINT
             /diagnostics           TaskStatus 'slosh_mpc' (state, reason, t, rejected_inputs,
                                    solver figures incl. solve_time_p99_ms) and 'slosh_mpc/loop'
 
-The loop is :class:`assist_mpc.glass_loop.GlassLoop` in a :class:`ControlLoop` thread at 1/dt:
+The loop is :class:`assist_mpc.glass_loop.GlassLoop` in a :class:`ControlLoop` thread at 1/dt,
+which reads its subscriptions itself at the start of each tick (the newest sample of each,
+:mod:`assist_common.polled_subscriptions`; the executor serves ``~/start``, /assist/start and
+the diagnostics timer):
 a bad or stale input (reference, twist, glass state) holds the glass - it decelerates to
 rest within its slosh limit, never faster (:mod:`assist_mpc.glass_brake`) -, a spill or the
 time limit fails the task and brakes, the force is bounded by ``force_limit_n``. A reference
@@ -38,6 +41,7 @@ from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
+from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_msgs import InputError, check_pose, check_twist, header, pose_stamped, to_seconds, twist_stamped
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
@@ -83,9 +87,10 @@ class SloshMpcNode(Node):
         self.lock = threading.Lock()
         self.loop_error = ''
         self.clock_ = TaskClock(self)
-        self.create_subscription(PoseStamped, topics.measured('right_hand', 'pose'), self.on_pose, INPUTS)
-        self.create_subscription(TwistStamped, topics.measured('right_hand', 'twist'), self.on_twist, INPUTS)
-        self.create_subscription(JointState, topics.GLASS_JOINT_STATES, self.on_joints, INPUTS)
+        self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
+        self.inputs.create(PoseStamped, topics.measured('right_hand', 'pose'), self.on_pose, INPUTS)
+        self.inputs.create(TwistStamped, topics.measured('right_hand', 'twist'), self.on_twist, INPUTS)
+        self.inputs.create(JointState, topics.GLASS_JOINT_STATES, self.on_joints, INPUTS)
         self.pub_force = self.create_publisher(WrenchStamped, topics.GLASS_FORCE, qos.SETPOINT)
         self.pub_target = self.create_publisher(PoseStamped, topics.EE_TARGET, qos.SETPOINT)
         self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
@@ -101,7 +106,7 @@ class SloshMpcNode(Node):
     def _warn(self, text: str) -> None:
         self.get_logger().warn(text, throttle_duration_sec=1.0)
 
-    # ---- inputs (executor thread: store only) -------------------------------------------
+    # ---- inputs (loop thread, from PolledSubscriptions.take_all: store only) -------------
     def on_pose(self, msg: PoseStamped) -> None:
         now = self.clock_.now()
         try:
@@ -141,6 +146,7 @@ class SloshMpcNode(Node):
 
     # ---- control (loop thread) ------------------------------------------------------------
     def tick(self, dt: float) -> None:
+        self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step
         now = self.clock_.now()
         with self.lock:
             out = self.core.tick(now, self.clock_.t(now))

@@ -9,7 +9,8 @@
   pub /forward_position_controller/commands  std_msgs/Float64MultiArray, 6, UR order,
                           control rate, qos.COMMAND
   pub /robot_description  std_msgs/String (URDF), latched, once
-  pub /robot/clearance    std_msgs/Float64: whole-arm clearance to the person, m
+  pub /robot/clearance    std_msgs/Float64: whole-arm clearance to the person, m: the
+                          smallest since the previous message, at most CLEARANCE_HZ (100 Hz)
   pub /robot/markers      visualization_msgs/MarkerArray, 10 Hz
   pub /diagnostics        TaskStatus 'ik_node' (waiting / running / holding, reason, clearance,
                           errors), 'ik_node/loop' (loop timing, input ages) and, with
@@ -17,7 +18,9 @@
 
 The loop is :class:`assist_robot.tracking.IKTracker` (holds, guards, output limits: see
 there), ticked by a :class:`~assist_common.control_loop.ControlLoop` thread at
-``robot.control_rate_hz``; subscriptions hand their samples to the tracker under a lock.
+``robot.control_rate_hz``. The loop reads its subscriptions itself at the start of each tick
+(:mod:`assist_common.polled_subscriptions`: no executor wake-up per message); their callbacks
+hand the samples to the tracker under a lock, the executor runs markers and diagnostics.
 While holding it keeps commanding the last command (never jumps). A refused sample holds
 the very next tick: callbacks and the tick share one lock, and the tick computes and
 publishes its command under it, so no command computed before a refusal goes out after it.
@@ -55,6 +58,7 @@ from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
+from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, to_seconds
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.task_clock import TaskClock
@@ -69,6 +73,10 @@ from assist_robot.tracking import (JOINTS, PERSON_MONITORING, TARGET, TWIST, IKT
 
 #: Every input read newest-only (why: assist_common.qos.INPUT).
 INPUTS = qos.INPUT
+
+#: /robot/clearance is a monitoring stream: each message carries the smallest clearance of
+#: the ticks since the previous one, so no minimum is lost at a fifth of the 500 Hz loop.
+CLEARANCE_HZ = 100.0
 
 MONITORING_OFF = ('person monitoring OFF: no person data used, whole-arm clearance NOT checked '
                   '(bench test only, nobody may be in the cell)')
@@ -133,20 +141,24 @@ class IKNode(Node):
         desc.publish(String(data=self.robot.urdf))
         self.clear_pub = self.create_publisher(Float64, topics.ROBOT_CLEARANCE, qos.STREAM)
         self.clear_msg = Float64()
+        self._clear_every = max(1, round(r.control_rate_hz / CLEARANCE_HZ))
+        self._clear_window = math.inf
+        self._clear_ticks = 0
         self.marker_pub = self.create_publisher(MarkerArray, topics.ROBOT_MARKERS, qos.STREAM)
         self.status = StatusPublisher(self, self.robot.name)
-        self.create_subscription(PoseStamped, topics.EE_TARGET, self.on_target, INPUTS)
-        self.create_subscription(TwistStamped, topics.EE_TWIST, self.on_twist, INPUTS)
-        self.create_subscription(JointState, topics.JOINT_STATES, self.on_joints, INPUTS)
+        self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
+        self.inputs.create(PoseStamped, topics.EE_TARGET, self.on_target, INPUTS)
+        self.inputs.create(TwistStamped, topics.EE_TWIST, self.on_twist, INPUTS)
+        self.inputs.create(JointState, topics.JOINT_STATES, self.on_joints, INPUTS)
         for part in parts:
             if part.kind == 'pose':
-                self.create_subscription(PoseStamped, topics.measured(part.name, 'pose'),
+                self.inputs.create(PoseStamped, topics.measured(part.name, 'pose'),
                                          self._on_person_pose(part.name, part.length > 0), INPUTS)
             else:
-                self.create_subscription(Path, topics.measured(part.name, 'path'),
+                self.inputs.create(Path, topics.measured(part.name, 'path'),
                                          self._on_person_path(part.name), INPUTS)
         for name in self.tracker.twist_parts:
-            self.create_subscription(TwistStamped, topics.measured(name, 'twist'),
+            self.inputs.create(TwistStamped, topics.measured(name, 'twist'),
                                      self._on_person_twist(name), INPUTS)
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
@@ -178,7 +190,7 @@ class IKNode(Node):
             self.tracker.refuse(name, reason)
         self._refused(name)
 
-    # -- inputs (executor thread) ----------------------------------------------------
+    # -- inputs (the control loop thread, from PolledSubscriptions.take_all) ------------
     def on_target(self, msg: PoseStamped) -> None:
         try:
             pos, quat = check_pose(msg)
@@ -259,6 +271,7 @@ class IKNode(Node):
 
     # -- control loop (ControlLoop thread) --------------------------------------------
     def tick(self, dt: float) -> None:
+        self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step
         now = self.now_s()
         with self.lock:              # computed and published before any later refusal lands
             res = self.tracker.tick(now, dt)
@@ -275,8 +288,12 @@ class IKNode(Node):
             self.holds += 1
         if res.clearance is not None and math.isfinite(res.clearance.distance):
             self.min_clearance = min(self.min_clearance, res.clearance.distance)
-            self.clear_msg.data = res.clearance.distance
-            self.clear_pub.publish(self.clear_msg)
+            self._clear_window = min(self._clear_window, res.clearance.distance)
+            self._clear_ticks += 1
+            if self._clear_ticks >= self._clear_every:
+                self.clear_msg.data = self._clear_window
+                self.clear_pub.publish(self.clear_msg)
+                self._clear_window, self._clear_ticks = math.inf, 0
 
     # -- executor timers -----------------------------------------------------------------
     def publish_markers(self) -> None:

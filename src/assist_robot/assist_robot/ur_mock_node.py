@@ -13,7 +13,9 @@ speed and acceleration limits (:mod:`assist_robot.joint_motion`). Commands are r
 as a real controller would - wrong length, NaN/inf, outside the joint limits, a step
 beyond the speed limit (``speed_tolerance``) - logged, counted and reported; the
 previous command stays. The motion and ``/joint_states`` run in a
-:class:`~assist_common.control_loop.ControlLoop` thread at ``rate_hz``.
+:class:`~assist_common.control_loop.ControlLoop` thread at ``rate_hz``; the loop reads the
+commands itself at the start of each tick (:mod:`assist_common.polled_subscriptions`), the
+executor only runs the diagnostics timer and the parameter services.
 """
 from __future__ import annotations
 
@@ -29,6 +31,7 @@ from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
+from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
@@ -69,7 +72,8 @@ class URMock(Node):
         self.msg.name = list(JOINT_NAMES)
         self.msg.effort = []
         self.status = StatusPublisher(self, 'ur_mock')
-        self.create_subscription(Float64MultiArray, topics.JOINT_COMMANDS, self.on_command, qos.COMMAND)
+        self.inputs = PolledSubscriptions(self)     # read by the motion loop, not the executor
+        self.inputs.create(Float64MultiArray, topics.JOINT_COMMANDS, self.on_command, qos.COMMAND)
         self.create_timer(0.5, self.publish_diagnostics)
         self.get_logger().info(f'{task}/{self.scenario.name}: {robot.name} at {p.robot.base_xyz}, '
                                f'q0 = {[round(float(x), 3) for x in q0]}, {self.rate:g} Hz')
@@ -98,6 +102,7 @@ class URMock(Node):
             self.get_logger().warn(f'command refused ({self.rejected}): {exc}', throttle_duration_sec=1.0)
 
     def tick(self, dt: float) -> None:
+        self.inputs.take_all()
         with self.lock:
             q = self.tracker.step(min(dt, MAX_DT_S)).tolist()
             v = self.tracker.v.tolist()
