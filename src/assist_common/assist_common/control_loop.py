@@ -17,9 +17,16 @@ assignment when that matters). :attr:`stats` is a :class:`LoopStats`. ``stop()``
 ends the thread (``spin_node`` calls the node's ``stop()``, which should call it).
 An exception in ``tick`` is logged by the caller's ``on_error`` and ends the loop;
 ``error`` holds it so the node can report it and exit.
+
+The GIL: while the executor thread runs Python (a diagnostics message, a marker array), a
+loop thread that wakes at its deadline waits for the interpreter's switch interval (5 ms by
+default) before it may run - two and a half periods at 500 Hz. Starting a loop lowers the
+process's switch interval (:func:`sys.setswitchinterval`) to at most a quarter of its period
+(0.5 ms at 500 Hz), so the wait is bounded by that instead.
 """
 from __future__ import annotations
 
+import sys
 import threading
 import time
 from contextlib import contextmanager
@@ -64,6 +71,8 @@ class ControlLoop:
 
     def start(self) -> None:
         if self._thread.ident is None:   # once
+            if sys.getswitchinterval() > self.period / 4:
+                sys.setswitchinterval(self.period / 4)
             self._thread.start()
 
     def _run(self) -> None:

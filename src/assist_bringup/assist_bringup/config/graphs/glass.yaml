@@ -6,5 +6,5 @@ nodes:
   # The 100 Hz MPC loop has a deadline: run it and its plant at a higher priority.
   - {package: assist_mpc, executable: glass_plant, nice: -10}
   - {package: assist_mpc, executable: slosh_mpc, nice: -10}
-  - {package: assist_robot, executable: ik_node}
-  - {package: assist_robot, executable: ur_mock}
+  - {package: assist_robot, executable: ik_node, nice: -10}
+  - {package: assist_robot, executable: ur_mock, nice: -10}
