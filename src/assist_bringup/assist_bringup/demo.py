@@ -2,9 +2,16 @@
 
 Runs ``assist run TASK --scenario NAME --bag bags/TASK_NAME --json`` for each
 task, showing progress, then writes the report and prints a summary table.
+
+``python -m assist_bringup.demo --repeat N [--no-report]`` plays the four runs N times in a
+row (each run's bag replaces the previous one) and ends with the success count per task and
+the slowest loop rates seen - how the live graph's repeatability is measured. Exit 0 when
+every run produced metrics (and the report was written), 2 otherwise; a task that ran but
+failed is a row of the table, not an error.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import shutil
 import subprocess
@@ -14,6 +21,8 @@ from pathlib import Path
 
 DEMO = [('feeding', 'moving_hand_f2'), ('dressing', 'dynamic_a1'),
         ('transport', 'tremor_q0.1_r10'), ('glass', 'fast')]
+#: Loops whose slowest rate the repeat summary shows.
+WATCHED = ('ik_node', 'ur_mock', 'slosh_mpc', 'glass_plant')
 
 
 def _assist(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
@@ -21,11 +30,11 @@ def _assist(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
                           text=True, timeout=timeout)
 
 
-def main() -> int:
-    root = Path.cwd()
-    rows, t_start = [], time.monotonic()
+def _one_pass(root: Path, k: int, n: int, t_start: float) -> list[dict]:
+    rows = []
     for i, (task, scenario) in enumerate(DEMO, 1):
-        print(f'[{i}/{len(DEMO)}] {task} / {scenario} ... ', end='', flush=True)
+        prefix = f'[{i}/{len(DEMO)}]' if n == 1 else f'[run {k}/{n}, {i}/{len(DEMO)}]'
+        print(f'{prefix} {task} / {scenario} ... ', end='', flush=True)
         t0 = time.monotonic()
         bag = root / 'bags' / f'{task}_{scenario}'
         shutil.rmtree(bag, ignore_errors=True)
@@ -40,16 +49,50 @@ def main() -> int:
         rows.append(metrics)
         print(f"{'ok' if metrics.get('success') else 'FAILED'} in {time.monotonic() - t0:.1f} s "
               f"(total {time.monotonic() - t_start:.0f} s)", flush=True)
-    print('[report] assist report --out report ... ', end='', flush=True)
-    rep = _assist('report', '--out', 'report', timeout=1200)
-    print('ok' if rep.returncode == 0 else f'failed\n{rep.stderr[-2000:]}')
+    return rows
+
+
+def _slowest(rows: list[dict]) -> dict[str, float]:
+    worst: dict[str, float] = {}
+    for r in rows:
+        for name, loop in (r.get('loops') or {}).items():
+            if name in WATCHED and loop.get('rate_hz') is not None:
+                worst[name] = min(worst.get(name, float('inf')), float(loop['rate_hz']))
+    return worst
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='python -m assist_bringup.demo')
+    ap.add_argument('--repeat', type=int, default=1, metavar='N', help='play the four runs N times')
+    ap.add_argument('--no-report', action='store_true', help='skip `assist report` at the end')
+    args = ap.parse_args(argv)
+    root = Path.cwd()
+    t_start = time.monotonic()
+    passes = [_one_pass(root, k, args.repeat, t_start) for k in range(1, args.repeat + 1)]
+    rows = passes[-1]
+    rep_ok = True
+    if not args.no_report:
+        print('[report] assist report --out report ... ', end='', flush=True)
+        rep = _assist('report', '--out', 'report', timeout=1200)
+        rep_ok = rep.returncode == 0
+        print('ok' if rep_ok else f'failed\n{rep.stderr[-2000:]}')
     print('\n| task | scenario | success | completion_time_s | bag |\n|---|---|---|---|---|')
     for r in rows:
         print(f"| {r['task']} | {r['scenario']} | {r.get('success')} | {r.get('completion_time_s', '-')} "
               f"| {r.get('bag', '-')} |")
+    if args.repeat > 1:
+        print(f'\nOver {args.repeat} runs:')
+        for i, (task, scenario) in enumerate(DEMO):
+            ok = sum(bool(p[i].get('success')) for p in passes)
+            print(f'  {task} / {scenario}: {ok} of {args.repeat} succeeded')
+        worst = _slowest([r for p in passes for r in p])
+        print('  slowest loop rates: ' + ', '.join(f'{k} {v:.1f} Hz' for k, v in sorted(worst.items())))
+        all_ok = sum(all(r.get('success') for r in p) for p in passes)
+        print(f'  all four tasks succeeded in {all_ok} of {args.repeat} runs')
     print(f"\nreport: {root / 'report' / 'README.md'}   bags: {root / 'bags'}   "
           f"total {time.monotonic() - t_start:.0f} s")
-    return 0 if all(r.get('success') is not None for r in rows) and rep.returncode == 0 else 2
+    produced = all(r.get('success') is not None for p in passes for r in p)
+    return 0 if produced and rep_ok else 2
 
 
 if __name__ == '__main__':

@@ -147,7 +147,7 @@ def sweep(tasks: list[str], repeat: int, out: Path, bag_dir: Path | None = None,
             row.diffs = differences(task, row.sim, row.run)
             rows.append(row)
             bar.console.print(f'{task}/{name} #{k}: ' + ('agree' if row.agree else 'DIFFER ' + '; '.join(row.diffs))
-                              + f'  [{_fmt_loops(run)}]')
+                              + f'  ({_fmt_loops(run)})', markup=False, highlight=False)
             (out / 'sweep.json').write_text(json.dumps([r.__dict__ | {'agree': r.agree} for r in rows], indent=1))
             (out / 'sweep.md').write_text(markdown(rows))
             bar.advance(job)
