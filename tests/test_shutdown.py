@@ -185,3 +185,28 @@ def test_clean_exit_on_signal(node_runs, kind):
     bad = [ln for ln in run.stderr.read_text(errors='replace').splitlines() if ERROR_LINE.search(ln)]
     assert not bad, f'{exe} after {kind}: error lines on stderr:\n' + '\n'.join(bad[:20]) + f'\n{run.log()}'
     assert elapsed <= EXIT_BOUND_S, f'{exe} took {elapsed:.2f} s after {kind} (bound {EXIT_BOUND_S} s)\n{run.log()}'
+
+
+@pytest.mark.parametrize('sig', [signal.SIGTERM, signal.SIGKILL], ids=['sigterm', 'sigkill'])
+def test_a_killed_assist_run_leaves_no_node_running(sig):
+    """`assist run` stopped by SIGTERM unwinds and stops its nodes; killed by SIGKILL (what
+    subprocess.run does to its child on Ctrl-C) its nodes get SIGTERM from the kernel
+    (PR_SET_PDEATHSIG) and end on their own. Either way, none is left running."""
+    import psutil
+    run = subprocess.Popen([sys.executable, '-m', 'assist_bringup.cli', 'run', 'feeding', '--scenario',
+                            'no_obstacles', '--json'], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    parent = psutil.Process(run.pid)
+    nodes = []
+    end = time.monotonic() + UP_TIMEOUT_S
+    while time.monotonic() < end and len(nodes) < 4 and run.poll() is None:
+        nodes = [p for p in parent.children(recursive=True) if ' node ' in ' '.join(p.cmdline())]
+        time.sleep(0.2)
+    assert len(nodes) == 4, f'the graph did not come up: {run.poll()}, {run.stderr.read().decode()[-500:] if run.poll() is not None else ""}'
+    run.send_signal(sig)
+    run.wait(EXIT_TIMEOUT_S)
+    gone, alive = psutil.wait_procs(nodes, timeout=EXIT_TIMEOUT_S)
+    for p in alive:
+        p.kill()
+    assert not alive, f'{len(alive)} node(s) still running after {sig.name} to assist run'
+    if sig == signal.SIGTERM:
+        assert run.returncode == 130

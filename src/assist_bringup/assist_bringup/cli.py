@@ -217,7 +217,15 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _sigterm_as_interrupt(*_) -> None:
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
+    import signal
+    # SIGTERM (kill, a CI timeout, a process manager) unwinds like Ctrl-C, so `assist run`
+    # stops its nodes and recorder in its `finally` (exit 130); `assist node` installs its own.
+    signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

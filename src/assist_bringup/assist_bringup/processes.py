@@ -8,6 +8,9 @@
   ``nice`` (the graph description's) goes to the node as ``ASSIST_NICE`` in the process
   environment, which :func:`assist_common.node_main.spin_node` applies (as the launch files
   pass it); 0 leaves the variable out, so the node runs at the caller's priority.
+  On Linux the node gets SIGTERM when the thread that started it dies (``PR_SET_PDEATHSIG``),
+  however it dies: a runner killed with SIGKILL (``subprocess.run`` does that to its child on
+  Ctrl-C) leaves no node running.
 """
 from __future__ import annotations
 
@@ -22,6 +25,25 @@ from pathlib import Path
 from typing import Any, Iterator
 
 _LOCKS: list = []
+_PR_SET_PDEATHSIG = 1
+
+
+def _load_prctl():
+    if not sys.platform.startswith('linux'):
+        return None
+    try:
+        import ctypes
+        return ctypes.CDLL('libc.so.6', use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+
+
+_PRCTL = _load_prctl()   # resolved here: the child after fork only calls it (no import, no lock)
+
+
+def _die_with_parent() -> None:
+    """preexec_fn of a node: SIGTERM when the parent thread exits."""
+    _PRCTL(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
 
 
 def allocate_domain_id(lo: int = 20, hi: int = 100) -> int:
@@ -101,7 +123,8 @@ class NodeProcess:
         self.log_path = log_dir / f'{package}.{executable}.log'
         self._log = open(self.log_path, 'w')
         self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
-                                     start_new_session=True)
+                                     start_new_session=True,
+                                     preexec_fn=_die_with_parent if _PRCTL is not None else None)
 
     def alive(self) -> bool:
         return self.proc.poll() is None
