@@ -77,9 +77,12 @@ def test_launch_nodes_carry_priority_and_start(task):
             assert spec['additional_env'] == {'ASSIST_NICE': str(n.nice)}
         else:
             assert 'ASSIST_NICE' not in spec.get('additional_env', {})
-    if task == 'glass':   # the MPC loop and its plant run at a higher priority
-        nice = {s['executable']: s.get('additional_env', {}).get('ASSIST_NICE') for s in specs}
-        assert nice['slosh_mpc'] == '-10' and nice['glass_plant'] == '-10' and nice['ik_node'] is None
+    # every control loop with a deadline (the 500 Hz arm loops, the MPC and its plant) runs at
+    # a higher priority; the simulated person and the planners at the caller's
+    nice = {s['executable']: s.get('additional_env', {}).get('ASSIST_NICE') for s in specs}
+    assert nice['ik_node'] == '-10' and nice['ur_mock'] == '-10' and nice['human_sim'] is None
+    if task == 'glass':
+        assert nice['slosh_mpc'] == '-10' and nice['glass_plant'] == '-10'
 
 
 def test_launch_description_builds_nodes_from_the_specs(monkeypatch):
