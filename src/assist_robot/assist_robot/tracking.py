@@ -29,7 +29,11 @@ Each tick (dt [s]):
    a refused sample not yet recovered), when the measured arm is farther than
    ``max_lag_rad`` from the command (it does not follow: wait for it), or when the target
    stalled (error above ``stall_error_m`` and not shrinking for ``stall_s``);
-3. otherwise one :class:`DiffIK` step (with the fresh feed-forward twist), through the
+3. otherwise one :class:`DiffIK` step (with the fresh feed-forward twist), toward the target
+   carried forward to the tick time with that twist, p(now) = p + v·a and
+   R(now) = exp(ω·a)·R with a = now − stamp clamped to [0, ``target_lead_max_s``] (the
+   planner's 100 Hz target is up to a period and a delivery old when a 500 Hz tick uses it;
+   without the lead the arm trails its own setpoint by v·a and steps every 10 ms), through the
    output guard :class:`~assist_robot.joint_motion.CommandLimiter` (no joint steps more
    than v_max · ``period_s``, none leaves its limits; a non-finite step holds);
 4. whole-arm clearance at the new q: below ``min_clearance_m`` and not growing
@@ -44,6 +48,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from assist_common.input_guard import InputGuard, StreamSpec
 
@@ -86,6 +91,7 @@ class TrackerConfig:
     tool_radius_m: float = 0.02
     period_s: float = 0.002              # control period: the step limit is v_max * period_s
     max_dt_s: float = 0.02               # longest integration step of one tick
+    target_lead_max_s: float = 0.02      # the target is carried forward with its twist at most this
     max_lag_rad: float = 0.3
     stall_error_m: float = 0.01
     stall_s: float = 1.0
@@ -298,6 +304,11 @@ class IKTracker:
             v_ff, w_ff = twist
             if self.ik.s.position_only or r is None:
                 w_ff = None
+        if v_ff is not None:
+            lead = min(max(now - g.stamp(TARGET), 0.0), cfg.target_lead_max_s)
+            p = p + v_ff * lead
+            if w_ff is not None and r is not None:
+                r = pin.exp3(w_ff * lead) @ r
         dt = min(max(float(dt), 0.0), cfg.max_dt_s) if math.isfinite(dt) else 0.0
         step = self.ik.step(self.q_cmd, p, r, dt, v_ff, w_ff)
         err = step.pos_error

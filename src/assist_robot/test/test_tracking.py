@@ -372,3 +372,29 @@ def test_a_person_pose_with_a_bad_quaternion_holds_the_next_tick():
         tr.set_person('right_hand', hand, tk, tk)
         states.append(tr.tick(tk, DT).state)
     assert states == ['holding', 'holding', 'running']
+
+
+def test_the_target_is_carried_forward_with_its_twist_to_the_tick_time():
+    """A target stamped 8 ms before the tick, moving at 0.1 m/s: the step aims at where it is
+    now (p + v·a), so the error the IK reports is to that point; the lead is capped at
+    target_lead_max_s; without a twist the target is used as measured."""
+    robot, tr = _tracker(target_lead_max_s=0.02)
+    tcp = robot.tcp_position(Q0)
+    _seed(tr, t=0.0)
+    v = np.array([0.1, 0.0, 0.0])
+    tr.set_joints(Q0, 0.008, 0.008)
+    tr.set_target(tcp, None, 0.0, 0.0)
+    tr.set_twist(v, [0.0, 0.0, 0.0], 0.0, 0.0)
+    res = tr.tick(0.008, DT)
+    assert res.state == 'running' and res.pos_error == pytest.approx(0.1 * 0.008, rel=1e-6)
+    robot, tr = _tracker(target_lead_max_s=0.004)
+    _seed(tr, t=0.0)
+    tr.set_joints(Q0, 0.008, 0.008)
+    tr.set_target(tcp, None, 0.0, 0.0)
+    tr.set_twist(v, [0.0, 0.0, 0.0], 0.0, 0.0)
+    assert tr.tick(0.008, DT).pos_error == pytest.approx(0.1 * 0.004, rel=1e-6)    # capped
+    robot, tr = _tracker()
+    _seed(tr, t=0.0)
+    tr.set_joints(Q0, 0.008, 0.008)
+    tr.set_target(tcp, None, 0.0, 0.0)
+    assert tr.tick(0.008, DT).pos_error == pytest.approx(0.0, abs=1e-9)             # no twist: no lead
