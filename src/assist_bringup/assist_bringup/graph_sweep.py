@@ -2,9 +2,12 @@
 
 For each scenario of the selected tasks (default: all 28) and each of ``repeat`` sweeps, the
 scenario runs once in the simulation (``assist sim TASK --scenario NAME --json``) and once as
-its ROS 2 graph (``assist run ... --json``, optionally with ``--bag``). Two results *agree*
-when they have the same ``success`` and the same outcome flag of the task (``collision`` for
-feeding and dressing, ``spilled`` for glass; transport has none). Beside the outcome the
+its ROS 2 graph (``assist run ... --json``, optionally with ``--bag``), and once more in the
+simulation at ``GRAPH_DT`` (0.01 s: the graph's controllers tick at 100 Hz, where the thesis
+steps at its Δt). Two results *agree* when they have the same ``success`` and the same outcome
+flag of the task (``collision`` for feeding and dressing, ``spilled`` for glass; transport has
+none); a graph run that differs from the simulation at the thesis Δt but agrees with the one at
+``GRAPH_DT`` is marked so (the step size explains the difference). Beside the outcome the
 table keeps what the graph alone measures: the whole-arm clearance, and the loops' rates
 (the slowest ik_node / ur_mock / slosh_mpc / glass_plant tick rate against nominal, the
 largest lateness in periods).
@@ -27,6 +30,8 @@ from assist_common.params.registry import SCENARIOS
 OUTCOME_FLAG = {'feeding': 'collision', 'dressing': 'collision', 'glass': 'spilled'}
 #: Loops whose rate the table shows, with the figure it is held to (fraction of nominal).
 RATE_GOALS = {'ik_node': 0.99, 'ur_mock': 0.99, 'slosh_mpc': 0.99, 'glass_plant': 0.99}
+#: The step of the graph's controllers (100 Hz), for the second simulation.
+GRAPH_DT = 0.01
 
 
 def outcome(task: str, metrics: dict) -> dict:
@@ -69,10 +74,15 @@ class Row:
     run_exit: int
     seconds: float
     diffs: list[str] = field(default_factory=list)
+    sim_graph_dt: dict = field(default_factory=dict)
 
     @property
     def agree(self) -> bool:
         return not self.diffs
+
+    @property
+    def agree_at_graph_dt(self) -> bool:
+        return bool(self.sim_graph_dt) and not differences(self.task, self.sim_graph_dt, self.run)
 
 
 def _assist(args: list[str], timeout: float) -> tuple[int, dict, str]:
@@ -105,18 +115,27 @@ def _fmt_loops(m: dict) -> str:
 
 
 def markdown(rows: list[Row]) -> str:
-    lines = ['| task | scenario | sweep | `assist sim` success / time s | `assist run` success / time s '
+    lines = ['| task | scenario | sweep | `assist sim` (thesis Δt) success / time s '
+             f'| `assist sim --dt {GRAPH_DT:g}` | `assist run` success / time s '
              '| agree | whole-arm clearance m | loops: rate / nominal (largest lateness) |',
-             '|---|---|---|---|---|---|---|---|']
+             '|---|---|---|---|---|---|---|---|---|']
     for r in rows:
+        if r.agree:
+            verdict = 'yes'
+        elif r.agree_at_graph_dt:
+            verdict = f'with Δt {GRAPH_DT:g} (thesis Δt: ' + '; '.join(r.diffs) + ')'
+        else:
+            verdict = '**no**: ' + '; '.join(r.diffs)
         lines.append(f'| {r.task} | {r.scenario} | {r.sweep} | {r.sim.get("success")} / {_fmt_time(r.sim)} '
+                     f'| {r.sim_graph_dt.get("success")} / {_fmt_time(r.sim_graph_dt)} '
                      f'| {r.run.get("success")} / {_fmt_time(r.run)} '
-                     f'| {"yes" if r.agree else "**no**: " + "; ".join(r.diffs)} '
-                     f'| {_fmt_clearance(r.run)} | {_fmt_loops(r.run)} |')
+                     f'| {verdict} | {_fmt_clearance(r.run)} | {_fmt_loops(r.run)} |')
     n_agree = sum(r.agree for r in rows)
+    n_dt = sum(r.agree_at_graph_dt and not r.agree for r in rows)
     slow = sorted({f'{r.task}/{r.scenario}: {n} {f["rate_hz"]:.0f} Hz' for r in rows
                    for n, f in loop_figures(r.run).items() if not f['ok']})
-    lines += ['', f'{n_agree} of {len(rows)} runs agree with the simulation.',
+    lines += ['', f'{n_agree} of {len(rows)} runs agree with the simulation at the thesis Δt, '
+                  f'{n_dt} more with the simulation at Δt {GRAPH_DT:g}.',
               f'Loops below 99 % of nominal: {len(slow)}' + (' (' + '; '.join(slow) + ')' if slow else '') + '.']
     return '\n'.join(lines) + '\n'
 
@@ -129,6 +148,7 @@ def sweep(tasks: list[str], repeat: int, out: Path, bag_dir: Path | None = None,
     rows: list[Row] = []
     out.mkdir(parents=True, exist_ok=True)
     sims: dict[tuple[str, str], dict] = {}
+    sims_dt: dict[tuple[str, str], dict] = {}
     with Progress(TextColumn('{task.description}'), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   transient=False) as bar:
         job = bar.add_task('sweep', total=len(jobs))
@@ -136,6 +156,8 @@ def sweep(tasks: list[str], repeat: int, out: Path, bag_dir: Path | None = None,
             bar.update(job, description=f'sweep {k}/{repeat} {task}/{name}')
             if (task, name) not in sims:     # the simulation is deterministic: once is enough
                 _, sims[(task, name)], _ = _assist(['sim', task, '--scenario', name, '--json'], timeout)
+                _, sims_dt[(task, name)], _ = _assist(['sim', task, '--scenario', name, '--dt', str(GRAPH_DT),
+                                                       '--json'], timeout)
             args = ['run', task, '--scenario', name, '--json']
             if bag_dir is not None:
                 args += ['--bag', str(bag_dir / f'{task}_{name}_{k}')]
@@ -143,12 +165,15 @@ def sweep(tasks: list[str], repeat: int, out: Path, bag_dir: Path | None = None,
             rc, run, err = _assist(args, timeout)
             if not run:
                 run = {'success': None, 'error': err}
-            row = Row(task, name, k, sims[(task, name)], run, rc, time.monotonic() - t0)
+            row = Row(task, name, k, sims[(task, name)], run, rc, time.monotonic() - t0,
+                      sim_graph_dt=sims_dt[(task, name)])
             row.diffs = differences(task, row.sim, row.run)
             rows.append(row)
             bar.console.print(f'{task}/{name} #{k}: ' + ('agree' if row.agree else 'DIFFER ' + '; '.join(row.diffs))
                               + f'  ({_fmt_loops(run)})', markup=False, highlight=False)
-            (out / 'sweep.json').write_text(json.dumps([r.__dict__ | {'agree': r.agree} for r in rows], indent=1))
+            (out / 'sweep.json').write_text(json.dumps([r.__dict__ | {'agree': r.agree,
+                                                                   'agree_at_graph_dt': r.agree_at_graph_dt}
+                                                        for r in rows], indent=1))
             (out / 'sweep.md').write_text(markdown(rows))
             bar.advance(job)
     return rows

@@ -33,6 +33,12 @@ def test_markdown_counts_agreement_and_slow_loops():
               'loops': {'ik_node': {'rate_hz': 400.0, 'nominal_hz': 500.0}}}, 0, 20.0)
     bad = Row('glass', 'slow', 1, {'success': True, 'spilled': False}, {'success': False, 'spilled': True}, 1, 15.0)
     bad.diffs = differences('glass', bad.sim, bad.run)
-    md = markdown([ok, bad])
-    assert '1 of 2 runs agree' in md and '**no**: success: sim True, graph False' in md
+    dt = Row('feeding', 'moving_hand_f4', 1, {'success': False, 'collision': True},
+             {'success': True, 'collision': False}, 0, 20.0, sim_graph_dt={'success': True, 'collision': False})
+    dt.diffs = differences('feeding', dt.sim, dt.run)
+    assert not dt.agree and dt.agree_at_graph_dt and not bad.agree_at_graph_dt
+    md = markdown([ok, bad, dt])
+    assert '1 of 3 runs agree with the simulation at the thesis Δt, 1 more' in md
+    assert '**no**: success: sim True, graph False' in md
+    assert 'with Δt 0.01 (thesis Δt: success: sim False, graph True' in md
     assert 'Loops below 99 % of nominal: 1 (feeding/no_obstacles: ik_node 400 Hz)' in md
