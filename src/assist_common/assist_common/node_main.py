@@ -54,8 +54,6 @@ def spin_node(factory: Callable[[], object], args: list[str] | None = None,
             if text and text != '0':
                 print(text.splitlines()[0], file=sys.stderr, flush=True)
             return 2 if text not in ('', '0') else 0
-        if executor_factory is None and os.environ.get('ASSIST_EXECUTOR') == 'events':
-            from rclpy.experimental import EventsExecutor as executor_factory
         executor = (executor_factory or SingleThreadedExecutor)()
         executor.add_node(node)
         while not stop.is_set():
