@@ -57,13 +57,13 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.callback_groups import CallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from assist_common import qos as shared_qos
 from assist_common.param_ranges import declare
+from assist_common.polled_subscriptions import NotInExecutor
 from assist_bags.bag.background_writer import BackgroundWriter
 from assist_bags.bag.decode import message_class
 from assist_bags.bag.metadata import TopicInfo
@@ -108,21 +108,7 @@ def parse_topics(text: str) -> list[str]:
     return [t for t in re.split(r'[\s,]+', text.strip()) if t]
 
 
-class PolledGroup(CallbackGroup):
-    """A callback group the executor never runs: its subscriptions are not in any wait set;
-    the recorder's receive thread takes their messages itself."""
-
-    def can_execute(self, entity) -> bool:
-        return False
-
-    def beginning_execution(self, entity) -> bool:
-        return False
-
-    def ending_execution(self, entity) -> None:
-        pass
-
-
-def _never_called(*_) -> None:  # the executor never runs a PolledGroup subscription
+def _never_called(*_) -> None:  # the executor never runs a NotInExecutor subscription
     raise AssertionError('recorder subscription callback run by an executor')
 
 
@@ -162,7 +148,7 @@ class Recorder(Node):
         self.subs: dict = {}
         self.skipped: dict[str, str] = {}
         self._last_error_log = 0.0
-        self._polled = PolledGroup()
+        self._polled = NotInExecutor()
         self._order = ReceiveOrder()   # used by the receive thread only
         self._cpu_mark = (time.monotonic(), time.process_time(), 0)
         self.diag = self.create_publisher(DiagnosticArray, '/diagnostics', shared_qos.COMMAND)
