@@ -148,9 +148,13 @@ def write_section(out_dir: Path) -> str:
               f"- Fig. 2.4, Q = 0.01, R = 100 \"diverges from the reference\" when measurements are missing: ours "
               f"{100 * b['max_error_dropout_m']:.1f} cm error in the dropout vs {100 * g['max_error_dropout_m']:.1f} cm for "
               f"Q = 0.1, R = 10, and lag {b['lag_s']:.2f} s — the estimate overshoots the first corner and is still "
-              "moving upward when the samples stop. Same finding; ours also fails the 10 cm (half-box) bound.",
+              "moving upward when the samples stop. Same finding; ours also "
+              + ("fails" if not b['success'] else "stays within") + " the 10 cm (half-box) bound.",
               f"- Not in the thesis: direct imitation through the dropout holds the last sample, {100 * d['max_error_dropout_m']:.1f} cm "
-              "behind when samples resume, so direct_tremor fails the half-box bound (exit code 1). "
+              "behind when samples resume, so direct_tremor "
+              + ("fails the half-box bound (exit code 1). " if not d['success'] else
+                 "stays within the half-box bound (10 cm), just. ")
+              + 
               "The thesis never ran direct imitation with a dropout.",
               '', 'Q/R grid (seed 0): the error/smoothness trade-off is set by the ratio r/q (cells on one diagonal nearly agree); '
               'r/q = 100 is the knee; r/q ≥ 10⁴ lags by more than 10 cm RMS.\n',
