@@ -153,13 +153,13 @@ class IKNode(Node):
         for part in parts:
             if part.kind == 'pose':
                 self.inputs.create(PoseStamped, topics.measured(part.name, 'pose'),
-                                         self._on_person_pose(part.name, part.length > 0), INPUTS)
+                                   self._on_person_pose(part.name, part.length > 0), INPUTS)
             else:
                 self.inputs.create(Path, topics.measured(part.name, 'path'),
-                                         self._on_person_path(part.name), INPUTS)
+                                   self._on_person_path(part.name), INPUTS)
         for name in self.tracker.twist_parts:
             self.inputs.create(TwistStamped, topics.measured(name, 'twist'),
-                                     self._on_person_twist(name), INPUTS)
+                               self._on_person_twist(name), INPUTS)
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
         self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
