@@ -52,6 +52,13 @@ IntPair = Annotated[list[int], Field(min_length=2, max_length=2)]
 Label = Annotated[str, Field(pattern=r'^[A-Za-z_][A-Za-z0-9_.-]*$')]
 
 
+def _ordered_pair(v):
+    """A [low, high] pair with low <= high (the ends of a range factor)."""
+    if v[0] > v[1]:
+        raise ValueError(f'low {v[0]} is above high {v[1]}')
+    return v
+
+
 class Uniform(Strict):
     """x ~ U[lo, hi) (x = lo when lo = hi)."""
 
@@ -60,9 +67,7 @@ class Uniform(Strict):
     @field_validator('uniform')
     @classmethod
     def _ordered(cls, v):
-        if v[0] > v[1]:
-            raise ValueError(f'low {v[0]} is above high {v[1]}')
-        return v
+        return _ordered_pair(v)
 
     @property
     def low(self) -> float:
@@ -88,9 +93,7 @@ class Integers(Strict):
     @field_validator('integers')
     @classmethod
     def _ordered(cls, v):
-        if v[0] > v[1]:
-            raise ValueError(f'low {v[0]} is above high {v[1]}')
-        return v
+        return _ordered_pair(v)
 
     @property
     def low(self) -> int:
