@@ -43,7 +43,7 @@ class StreamSpec:
 
 
 class _Stream:
-    __slots__ = ('spec', 'value', 'stamp', 'good_run', 'fault')
+    __slots__ = ('spec', 'value', 'stamp', 'good_run', 'fault', 'lo', 'hi', 'numbers')
 
     def __init__(self, spec: StreamSpec):
         self.spec = spec
@@ -51,9 +51,15 @@ class _Stream:
         self.stamp: float | None = None
         self.good_run = 0
         self.fault: str | None = None
+        self.numbers: np.ndarray | None = None      # the accepted value's numbers (jump check)
+        self.lo = self.hi = None
+        if spec.box is not None:
+            self.lo, self.hi = (np.asarray(b, float).ravel() for b in spec.box)
 
 
 def _numbers(value: Any) -> np.ndarray | None:
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value.ravel()
     try:
         return np.asarray(value, float).ravel()
     except (TypeError, ValueError):
@@ -75,11 +81,13 @@ class InputGuard:
                numbers: Iterable[float] | None = None) -> bool:
         """Store the sample if valid (True); else count it, remember why and return False."""
         s = self.streams[name]
-        reason = self._check(s, stamp_s, value, now_s, numbers)
+        arr = _numbers(value if numbers is None else
+                       (numbers if isinstance(numbers, np.ndarray) else list(numbers)))
+        reason = self._check(s, stamp_s, arr, now_s)
         if reason is not None:
             self.reject(name, reason)
             return False
-        s.value, s.stamp = value, stamp_s
+        s.value, s.stamp, s.numbers = value, stamp_s, arr
         s.good_run += 1
         if s.fault is not None and s.good_run >= self.resume_after:
             s.fault = None
@@ -93,11 +101,10 @@ class InputGuard:
         self.rejected += 1
         self.last_reject = s.fault
 
-    def _check(self, s: _Stream, stamp: float, value: Any, now: float, numbers) -> str | None:
+    def _check(self, s: _Stream, stamp: float, arr: np.ndarray | None, now: float) -> str | None:
         if not math.isfinite(stamp):
             return 'stamp is not finite'
-        arr = _numbers(value if numbers is None else list(numbers))
-        if arr is not None and not np.all(np.isfinite(arr)):
+        if arr is not None and not np.isfinite(arr).all():
             return 'value is not finite'
         if stamp > now + self.future_tol:
             return f'stamp is {stamp - now:.3f} s in the future'
@@ -105,21 +112,20 @@ class InputGuard:
             return f'stamp is {now - stamp:.3f} s old (timeout {s.spec.timeout_s} s)'
         if s.stamp is not None and stamp < s.stamp:
             return f'stamp goes back by {s.stamp - stamp:.3f} s'
-        if arr is not None and s.spec.box is not None:
-            lo, hi = (np.asarray(b, float).ravel() for b in s.spec.box)
-            if arr.shape != lo.shape:
-                return f'value has {arr.size} numbers, expected {lo.size}'
-            if np.any(arr < lo) or np.any(arr > hi):
+        if arr is not None and s.lo is not None:
+            if arr.shape != s.lo.shape:
+                return f'value has {arr.size} numbers, expected {s.lo.size}'
+            if (arr < s.lo).any() or (arr > s.hi).any():
                 return f'value {np.round(arr, 3).tolist()} outside the plausible box'
-        if arr is not None and s.spec.max_speed is not None and s.value is not None:
-            last = _numbers(s.value)
-            if last is not None and last.shape != arr.shape:
+        if arr is not None and s.spec.max_speed is not None and s.numbers is not None:
+            last = s.numbers
+            if last.shape != arr.shape:
                 return f'value has {arr.size} numbers, the stream had {last.size}'
-            if last is not None:
-                jump = float(np.linalg.norm(arr - last))
-                allowed = s.spec.max_speed * max(stamp - s.stamp, 0.0) + s.spec.jump_tol
-                if jump > allowed:
-                    return f'jumps by {jump:.3f} in {stamp - s.stamp:.3f} s (allowed {allowed:.3f})'
+            d = arr - last
+            jump = math.sqrt(float(d @ d))
+            allowed = s.spec.max_speed * max(stamp - s.stamp, 0.0) + s.spec.jump_tol
+            if jump > allowed:
+                return f'jumps by {jump:.3f} in {stamp - s.stamp:.3f} s (allowed {allowed:.3f})'
         return None
 
     # -- reading ---------------------------------------------------------------------

@@ -10,6 +10,7 @@ duration p99, and ``age_<input>_p50/p99``; :meth:`LoopStats.rate_ok` is the freq
 """
 from __future__ import annotations
 
+import math
 from collections import deque
 
 import numpy as np
@@ -41,7 +42,7 @@ class LoopStats:
         self.ticks += 1
 
     def input_age(self, name: str, age_s: float) -> None:
-        if np.isfinite(age_s):
+        if math.isfinite(age_s):
             self.ages.setdefault(name, deque(maxlen=self._window)).append(age_s)
 
     def rate_hz(self) -> float:

@@ -17,8 +17,10 @@ WORLD = 'world'
 
 
 def to_time(seconds: float) -> Time:
-    sec = math.floor(seconds)
-    return Time(sec=int(sec), nanosec=int(round((seconds - sec) * 1e9)) % 1_000_000_000)
+    """builtin_interfaces/Time of ``seconds``, rounded to the nanosecond (a fraction that
+    rounds up to a whole second carries into ``sec``)."""
+    sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def to_seconds(stamp: Time) -> float:
@@ -76,12 +78,12 @@ def check_pose(msg: PoseStamped, frame: str = WORLD, check_orientation: bool = T
     if msg.header.frame_id != frame:
         raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{frame}'")
     p, q = xyz(msg.pose.position), xyzw(msg.pose.orientation)
-    if not np.all(np.isfinite(p)):
+    if not np.isfinite(p).all():
         raise InputError(f'position is not finite: {p.tolist()}')
     if check_orientation:
-        if not np.all(np.isfinite(q)):
+        if not np.isfinite(q).all():
             raise InputError(f'orientation is not finite: {q.tolist()}')
-        n = float(np.linalg.norm(q))
+        n = math.sqrt(float(q @ q))
         if abs(n - 1.0) > 1e-3:
             raise InputError(f'orientation quaternion has norm {n:.4f}, expected 1')
     return p, q
@@ -91,6 +93,6 @@ def check_twist(msg: TwistStamped, frame: str = WORLD) -> tuple[np.ndarray, np.n
     if msg.header.frame_id != frame:
         raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{frame}'")
     v, w = xyz(msg.twist.linear), xyz(msg.twist.angular)
-    if not (np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
+    if not (np.isfinite(v).all() and np.isfinite(w).all()):
         raise InputError(f'twist is not finite: {v.tolist()} {w.tolist()}')
     return v, w

@@ -29,7 +29,7 @@ from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
-from assist_common.ros_msgs import header, to_seconds
+from assist_common.ros_msgs import to_seconds, to_time
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
@@ -58,6 +58,8 @@ class GlassPlantNode(Node):
         self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
         self.inputs.create(WrenchStamped, topics.GLASS_FORCE, self.on_force, qos.SETPOINT)
         self.pub = self.create_publisher(JointState, topics.GLASS_JOINT_STATES, qos.JOINT_STATES)
+        self.state_msg = JointState()
+        self.state_msg.name = ['glass_x', 'slosh_theta']
         self.status = StatusPublisher(self, HARDWARE_ID)
         self.create_timer(0.1, self.publish_diag)   # 10 Hz: a hold of a few 100 ms is always seen
         self.loop = ControlLoop(rate, self.tick, 'glass_plant', on_error=self.on_loop_error)
@@ -87,8 +89,8 @@ class GlassPlantNode(Node):
             F = self.plant.F
             age = self.plant.guard.age('force', now)
         self.loop.stats.input_age('force', age)
-        msg = JointState(header=header(now, ''))
-        msg.name = ['glass_x', 'slosh_theta']
+        msg = self.state_msg          # prebuilt: names once, values each tick
+        msg.header.stamp = to_time(now)
         msg.position = [float(s[0]), float(s[2])]
         msg.velocity = [float(s[1]), float(s[3])]
         msg.effort = [float(F), 0.0]

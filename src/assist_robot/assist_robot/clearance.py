@@ -23,25 +23,33 @@ _EPS = 1e-12
 
 
 def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    """(n, m) closest distances [m] between segments p0[i]-p1[i] (n, 3) and q0[k]-q1[k] (m, 3)."""
-    d1 = (p1 - p0)[:, None, :]                     # (n,1,3)
-    d2 = (q1 - q0)[None, :, :]                     # (1,m,3)
-    r = p0[:, None, :] - q0[None, :, :]            # (n,m,3)
-    a = np.sum(d1 * d1, axis=-1)                   # (n,1)
-    e = np.sum(d2 * d2, axis=-1)                   # (1,m)
-    f = np.sum(d2 * r, axis=-1)                    # (n,m)
-    c = np.sum(d1 * r, axis=-1)
-    b = np.sum(d1 * d2, axis=-1)
+    """(n, m) closest distances [m] between segments p0[i]-p1[i] (n, 3) and q0[k]-q1[k] (m, 3).
+
+    Ericson (Real-Time Collision Detection, 5.1.9) over all pairs at once, on the pairs'
+    dot products only: with d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0, a = d1·d1, e = d2·d2,
+    b = d1·d2, c = d1·r, f = d2·r, the parameters are s = clamp((b f - c e) / (a e - b²)),
+    t = (b s + f) / e, and where t leaves [0, 1] it is clamped and s = clamp((b t - c) / a)
+    (a point segment, e = 0, is the t < 0 case: s = clamp(-c / a); a = 0 gives b = c = 0,
+    so s = 0). The distance is |r + s d1 - t d2|, expanded:
+    r·r + a s² + e t² + 2 s c - 2 t f - 2 s t b (clamped at 0 against round-off).
+    """
+    d1, d2 = p1 - p0, q1 - q0
+    a = np.einsum('ij,ij->i', d1, d1)[:, None]            # (n,1)
+    e = np.einsum('ij,ij->i', d2, d2)[None, :]            # (1,m)
+    b = d1 @ d2.T                                         # (n,m)
+    c = np.einsum('ij,ij->i', d1, p0)[:, None] - d1 @ q0.T
+    f = p0 @ d2.T - np.einsum('ij,ij->i', d2, q0)[None, :]
+    rr = (np.einsum('ij,ij->i', p0, p0)[:, None] + np.einsum('ij,ij->i', q0, q0)[None, :]
+          - 2.0 * (p0 @ q0.T))
+    a_s, e_s = np.maximum(a, _EPS), np.maximum(e, _EPS)
     denom = a * e - b * b
-    # s on the first segment (clamped), then t on the second, then s again (Ericson 5.1.9).
-    s = np.where(denom > _EPS, np.clip((b * f - c * e) / np.maximum(denom, _EPS), 0.0, 1.0), 0.0)
-    t = np.where(e > _EPS, (b * s + f) / np.maximum(e, _EPS), 0.0)
+    s = np.where(denom > _EPS, (b * f - c * e) / np.maximum(denom, _EPS), 0.0)
+    np.clip(s, 0.0, 1.0, out=s)
+    t = np.where(e > _EPS, (b * s + f) / e_s, -1.0)       # a point: the t < 0 branch
     t_c = np.clip(t, 0.0, 1.0)
-    s_point = np.where(a > _EPS, np.clip(-c / np.maximum(a, _EPS), 0.0, 1.0), 0.0)  # second is a point
-    s = np.where(e > _EPS, s, s_point)
-    s = np.where(t != t_c, np.where(a > _EPS, np.clip((b * t_c - c) / np.maximum(a, _EPS), 0.0, 1.0), 0.0), s)
-    diff = (p0[:, None, :] + d1 * s[..., None]) - (q0[None, :, :] + d2 * t_c[..., None])
-    return np.sqrt(np.sum(diff * diff, axis=-1))
+    s = np.where(t != t_c, np.clip((b * t_c - c) / a_s, 0.0, 1.0), s)
+    d2_ = rr + a * s * s + e * t_c * t_c + 2.0 * (s * c - t_c * f - s * t_c * b)
+    return np.sqrt(np.maximum(d2_, 0.0))
 
 
 @dataclass
@@ -95,9 +103,9 @@ def arm_clearance(points: np.ndarray, link_radius: float, tool_radius: float,
         return ClearanceResult(float('inf'), -1, '')
     p0, p1 = points[:-1], points[1:]
     d = segment_distances(p0, p1, person.a, person.b)
-    radii = np.full(len(p0), link_radius)
-    radii[-1] = tool_radius
-    d = d - radii[:, None] - person.radius[None, :]
+    d -= person.radius[None, :]
+    d[:-1] -= link_radius
+    d[-1] -= tool_radius
     d[-1, ~person.tool] = np.inf
-    i, k = np.unravel_index(int(np.argmin(d)), d.shape)
+    i, k = divmod(int(d.argmin()), d.shape[1])
     return ClearanceResult(float(d[i, k]), int(i), person.names[k])

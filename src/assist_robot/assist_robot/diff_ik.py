@@ -23,6 +23,7 @@ iteration-count variance.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,8 +59,12 @@ def pose_error(p_target, r_target, p, r) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(p_target, float) - p, pin.log3(np.asarray(r_target, float) @ r.T)
 
 
+def _norm(v: np.ndarray) -> float:
+    return math.sqrt(float(v @ v))
+
+
 def _sat(v: np.ndarray, cap: float) -> np.ndarray:
-    n = float(np.linalg.norm(v))
+    n = _norm(v)
     return v * (cap / n) if n > cap else v
 
 
@@ -70,6 +75,7 @@ class DiffIK:
         self.lower = np.asarray(robot.limits.lower, float)
         self.upper = np.asarray(robot.limits.upper, float)
         self.vmax = np.asarray(robot.limits.velocity, float)
+        self._eye = {3: np.eye(3), 6: np.eye(6)}
 
     def step(self, q, p_target, r_target=None, dt: float = 0.002, v_ff=None, w_ff=None,
              gain: float | None = None, limit_velocity: bool = True) -> IKStep:
@@ -99,13 +105,14 @@ class DiffIK:
         free = np.ones(6, bool)
         limited = False
         qd = np.zeros(6)
-        for _ in range(3):
-            jf = j[:, free]
-            a = jf @ jf.T + max(lam2, 1e-10) * np.eye(j.shape[0])   # floor: frozen joints can drop rank
+        eye = self._eye[j.shape[0]]
+        for it in range(3):
+            jf = j if it == 0 else j[:, free]      # every joint free on the first pass
+            a = jf @ jf.T + max(lam2, 1e-10) * eye   # floor: frozen joints can drop rank
             qd = np.zeros(6)
             qd[free] = jf.T @ np.linalg.solve(a, xd)
             if limit_velocity:
-                ratio = float(np.max(np.abs(qd) / self.vmax))
+                ratio = float((np.abs(qd) / self.vmax).max())
                 if ratio > 1.0:
                     qd /= ratio
                     limited = True
@@ -115,9 +122,9 @@ class DiffIK:
                 break
             free &= ~out
             limited = True
-        q_next = np.clip(q + qd * dt, self.lower, self.upper)
-        return IKStep(q_next, qd, float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r)),
-                      float(np.prod(sv)), sigma_min, float(np.sqrt(lam2)), limited)
+        q_next = np.minimum(np.maximum(q + qd * dt, self.lower), self.upper)
+        return IKStep(q_next, qd, _norm(e_p), _norm(e_r),
+                      float(sv.prod()), sigma_min, math.sqrt(lam2), limited)
 
     def solve(self, q0, p_target, r_target=None, tol_p: float = 1e-5, tol_r: float = 1e-4,
               max_iter: int = 500) -> tuple[np.ndarray, bool, IKStep]:

@@ -45,10 +45,10 @@ import math
 import threading
 
 import numpy as np
+import pinocchio as pin
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
-from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
@@ -80,6 +80,12 @@ CLEARANCE_HZ = 100.0
 
 MONITORING_OFF = ('person monitoring OFF: no person data used, whole-arm clearance NOT checked '
                   '(bench test only, nobody may be in the cell)')
+
+
+def rotation_matrix(quat_xyzw: np.ndarray) -> np.ndarray:
+    """3x3 rotation of a (near-)unit quaternion (x, y, z, w), normalised first (as scipy's
+    ``Rotation.from_quat``; Pinocchio's Eigen quaternion: a tenth of its cost per sample)."""
+    return pin.Quaternion(np.asarray(quat_xyzw, float)).normalized().toRotationMatrix()
 
 
 def _yaml_off_is_off(node, name: str) -> None:
@@ -196,7 +202,7 @@ class IKNode(Node):
             pos, quat = check_pose(msg)
         except InputError as exc:
             return self._refuse(TARGET, str(exc))
-        rot = Rotation.from_quat(quat).as_matrix()
+        rot = rotation_matrix(quat)
         with self.lock:
             ok = self.tracker.set_target(pos, rot, to_seconds(msg.header.stamp), self.now_s())
         if not ok:
@@ -220,11 +226,10 @@ class IKNode(Node):
             missing = [n for n in JOINT_NAMES if n not in names]
             if missing:
                 return self._refuse(JOINTS, f'lacks {", ".join(missing)}')
-            self._joint_index = (names, [names.index(n) for n in JOINT_NAMES])
+            self._joint_index = (names, np.array([names.index(n) for n in JOINT_NAMES]))
         elif len(msg.position) != len(names):
             return self._refuse(JOINTS, f'{len(msg.position)} positions for {len(names)} names')
-        pos = msg.position
-        q = np.array([pos[i] for i in self._joint_index[1]], float)
+        q = np.asarray(msg.position, float)[self._joint_index[1]]   # a copy, UR order
         with self.lock:
             ok = self.tracker.set_joints(q, to_seconds(msg.header.stamp), self.now_s())
         if not ok:
@@ -236,7 +241,7 @@ class IKNode(Node):
                 pos, quat = check_pose(msg)
             except InputError as exc:
                 return self._refuse(part, str(exc))
-            rot = Rotation.from_quat(quat).as_matrix() if oriented else None
+            rot = rotation_matrix(quat) if oriented else None
             with self.lock:
                 ok = self.tracker.set_person(part, pos, to_seconds(msg.header.stamp), self.now_s(), rot)
             if not ok:

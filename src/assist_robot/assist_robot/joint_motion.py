@@ -50,15 +50,16 @@ def check_command(values, n: int = 6) -> np.ndarray:
         raise CommandError(f'command is not a list of numbers: {values!r}') from None
     if a.size != n:
         raise CommandError(f'command has {a.size} values, expected {n} (UR joint order)')
-    if not np.all(np.isfinite(a)):
+    if not np.isfinite(a).all():
         raise CommandError(f'command is not finite: {a.tolist()}')
     return a
 
 
 def check_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
     """:class:`CommandError` when a joint of ``q`` lies outside [lower, upper]."""
-    out = np.flatnonzero((q < lower) | (q > upper))
-    if out.size:
+    bad = (q < lower) | (q > upper)
+    if bad.any():
+        out = np.flatnonzero(bad)
         raise CommandError(f'command outside the joint limits (joints {out.tolist()}): '
                            f'{np.round(q, 4).tolist()}')
 
@@ -84,12 +85,13 @@ class CommandLimiter:
         q_next = check_command(q_next, n)
         check_limits(q_prev, self.lower, self.upper)
         dq = q_next - q_prev
-        ratio = float(np.max(np.abs(dq) / self.max_step))
+        ratio = float((np.abs(dq) / self.max_step).max())
         limited = ratio > 1.0
         if limited:
             dq = dq / ratio
-        q_out = np.clip(q_prev + dq, self.lower, self.upper)
-        limited = limited or bool(np.any(q_out != q_prev + dq))
+        q_step = q_prev + dq
+        q_out = np.minimum(np.maximum(q_step, self.lower), self.upper)
+        limited = limited or bool((q_out != q_step).any())
         if limited:
             self.limited += 1
         return q_out, limited
@@ -130,8 +132,9 @@ class JointTracker:
         if allowed is not None:
             ref = self.q if self._accepted_at is None else self.target
             step = np.abs(q_cmd - ref)
-            too_far = np.flatnonzero(step > allowed)
-            if too_far.size:
+            over = step > allowed
+            if over.any():
+                too_far = np.flatnonzero(over)
                 i = int(too_far[np.argmax(step[too_far] / allowed[too_far])])
                 raise CommandError(f'command steps joint {i} by {step[i]:.4f} rad, beyond its speed '
                                    f'limit (allowed {allowed[i]:.4f} rad)')
@@ -144,7 +147,8 @@ class JointTracker:
         e = self.target - self.q
         v_des = np.sign(e) * np.minimum(np.minimum(self.v_max, np.sqrt(2.0 * self.a_max * np.abs(e))),
                                         np.abs(e) / dt)
-        dv = np.clip(v_des - self.v, -self.a_max * dt, self.a_max * dt)
+        dv_max = self.a_max * dt
+        dv = np.minimum(np.maximum(v_des - self.v, -dv_max), dv_max)
         self.v = self.v + dv
         self.q = self.q + self.v * dt
         return self.q

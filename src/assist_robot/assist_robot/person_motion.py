@@ -56,7 +56,7 @@ class PersonMotion:
     @property
     def moving(self) -> bool:
         """Some capsule end has a non-zero velocity."""
-        return bool(np.any(self._va) or np.any(self._vb))
+        return bool(self._va.any() or self._vb.any())
 
     # -- samples ---------------------------------------------------------------------
     def set(self, name: str, a, b, radius: float, tool: bool, stamp: float) -> None:
@@ -96,6 +96,6 @@ class PersonMotion:
         if not self.moving:
             return self.person
         p = self.person
-        tau = np.clip(now - self._stamp[:len(p)], 0.0, self.max_horizon_s)[:, None]
+        tau = np.minimum(np.maximum(now - self._stamp[:len(p)], 0.0), self.max_horizon_s)[:, None]
         return Person(list(p.names), p.a + self._va[:len(p)] * tau, p.b + self._vb[:len(p)] * tau,
                       p.radius.copy(), p.tool.copy())

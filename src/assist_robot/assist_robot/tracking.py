@@ -293,7 +293,7 @@ class IKTracker:
         reason = g.hold_reason(now)
         if reason is not None:
             return self._hold(reason, person)
-        lag = float(np.max(np.abs(self.q_cmd - g.value(JOINTS))))
+        lag = float(np.abs(self.q_cmd - g.value(JOINTS)).max())
         if lag > cfg.max_lag_rad:
             return self._hold(f'the arm is {lag:.3f} rad from the command (> {cfg.max_lag_rad} rad): '
                               f'waiting for it', person)

@@ -1,0 +1,52 @@
+"""ros_msgs: stamps to and from builtin_interfaces/Time, and the pose / twist checks."""
+import math
+
+import pytest
+from geometry_msgs.msg import PoseStamped, TwistStamped
+
+from assist_common.ros_msgs import InputError, check_pose, check_twist, to_seconds, to_time
+
+
+@pytest.mark.parametrize('seconds', [0.0, 1.5, 1234567.123456789, 17.000000001])
+def test_to_time_round_trips_to_the_nanosecond(seconds):
+    t = to_time(seconds)
+    assert 0 <= t.nanosec < 1_000_000_000
+    assert abs(to_seconds(t) - seconds) < 2e-9
+
+
+def test_a_fraction_rounding_up_to_a_second_carries():
+    t = to_time(5.9999999999)           # 0.1 ns short of 6 s
+    assert (t.sec, t.nanosec) == (6, 0)  # not (5, 0): a stamp a second back
+
+
+def _pose(frame='world', q=(0.0, 0.0, 0.0, 1.0), p=(0.1, 0.2, 0.3)):
+    m = PoseStamped()
+    m.header.frame_id = frame
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = p
+    o = m.pose.orientation
+    o.x, o.y, o.z, o.w = q
+    return m
+
+
+def test_check_pose_accepts_a_unit_quaternion_in_world():
+    p, q = check_pose(_pose())
+    assert p.tolist() == [0.1, 0.2, 0.3] and q.tolist() == [0.0, 0.0, 0.0, 1.0]
+
+
+@pytest.mark.parametrize('msg, what', [
+    (_pose(frame='map'), 'frame_id'),
+    (_pose(p=(math.nan, 0.0, 0.0)), 'position is not finite'),
+    (_pose(q=(0.0, 0.0, math.inf, 1.0)), 'orientation is not finite'),
+    (_pose(q=(0.0, 0.0, 0.0, 0.9)), 'norm 0.9000'),
+])
+def test_check_pose_refuses(msg, what):
+    with pytest.raises(InputError, match=what):
+        check_pose(msg)
+
+
+def test_check_twist_refuses_non_finite_values():
+    m = TwistStamped()
+    m.header.frame_id = 'world'
+    m.twist.angular.z = math.nan
+    with pytest.raises(InputError, match='not finite'):
+        check_twist(m)
