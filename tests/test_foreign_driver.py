@@ -201,7 +201,8 @@ def test_chain_reaches_done_with_a_foreign_tracker_and_driver(task):
         world = OutsideWorld(lis, task, scen.params)
         stack.callback(world.stop)
         procs = [stack.enter_context(NodeProcess(n.package, n.executable, {'scenario': scenario, **n.params},
-                                                 domain_id=did, nice=n.nice)) for n in nodes]
+                                                 domain_id=did, nice=n.nice,
+                                                 rt_priority=n.realtime_priority)) for n in nodes]
         assert _wait(lambda: set(chain) <= set(lis.node_names()), UP_TIMEOUT_S, procs), _logs(procs)
         # ik_node, fed /joint_states by the test's driver, holds the arm where it is until the start
         assert _wait(lambda: world.commands >= 10, UP_TIMEOUT_S, procs), _logs(procs)

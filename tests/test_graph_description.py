@@ -61,8 +61,8 @@ def test_params_file_carries_overrides_with_ros_types(tmp_path):
 @pytest.mark.parametrize('task', list(SCENARIOS))
 def test_launch_nodes_carry_priority_and_start(task):
     """What `ros2 launch` starts (launch_ros Node arguments): the graph's nodes in order,
-    the graph's `nice` as ASSIST_NICE in the node's environment (node_main applies it),
-    and human_sim publishing /assist/start, since nothing else does under ros2 launch."""
+    the graph's `nice` as ASSIST_NICE and `realtime_priority` as ASSIST_RT_PRIORITY in the
+    node's environment (node_main and the control loop apply them), and human_sim publishing /assist/start, since nothing else does under ros2 launch."""
     from assist_bringup.launch_description import node_specs
     scenario = SCENARIOS[task][-1]
     specs = node_specs(task, scenario)
@@ -73,16 +73,21 @@ def test_launch_nodes_carry_priority_and_start(task):
         params = spec['parameters'][0]
         assert params['scenario'] == scenario and params['use_sim_time'] is False
         assert params.get('publish_start') is (True if n.package == 'human_sim' else None)
-        if n.nice:
-            assert spec['additional_env'] == {'ASSIST_NICE': str(n.nice)}
-        else:
-            assert 'ASSIST_NICE' not in spec.get('additional_env', {})
+        env = spec.get('additional_env', {})
+        assert env.get('ASSIST_NICE') == (str(n.nice) if n.nice else None)
+        assert env.get('ASSIST_RT_PRIORITY') == (str(n.realtime_priority) if n.realtime_priority else None)
     # every control loop with a deadline (the 500 Hz arm loops, the MPC and its plant) runs at
     # a higher priority; the simulated person and the planners at the caller's
     nice = {s['executable']: s.get('additional_env', {}).get('ASSIST_NICE') for s in specs}
     assert nice['ik_node'] == '-10' and nice['ur_mock'] == '-10' and nice['human_sim'] is None
     if task == 'glass':
         assert nice['slosh_mpc'] == '-10' and nice['glass_plant'] == '-10'
+    # SCHED_FIFO by rate, the hardware side highest (ros2_control runs its loop at 50)
+    rt = {s['executable']: int(s.get('additional_env', {}).get('ASSIST_RT_PRIORITY', 0)) for s in specs}
+    assert rt['ur_mock'] == 50 and rt['ik_node'] == 45 and rt['human_sim'] == 0
+    assert all(rt[n] == 0 for n in rt if n.endswith(('planner', 'controller', 'tracker')))
+    if task == 'glass':
+        assert rt['glass_plant'] == 50 and rt['slosh_mpc'] == 40
 
 
 def test_launch_description_builds_nodes_from_the_specs(monkeypatch):
@@ -122,4 +127,5 @@ def test_launch_description_builds_nodes_from_the_specs(monkeypatch):
     nodes = opaque[0].kwargs['function']({'scenario': 'slow', 'use_sim_time': 'true'})
     assert len(nodes) == len(made) == len(node_specs('glass', 'slow'))
     assert made == node_specs('glass', 'slow', use_sim_time=True)
-    assert {m['executable']: m.get('additional_env') for m in made}['slosh_mpc'] == {'ASSIST_NICE': '-10'}
+    assert {m['executable']: m.get('additional_env') for m in made}['slosh_mpc'] == {'ASSIST_NICE': '-10',
+                                                                                  'ASSIST_RT_PRIORITY': '40'}

@@ -10,8 +10,12 @@ Each node entry: ``package``, ``executable``, optional ``name``, ``params``
 the hand tracker when ``planner.use_tracker``) and ``nice`` (scheduling priority, an
 increment as ``nice -n N`` takes: negative for control loops with deadlines; ``assist run``
 and the launch files both pass it to the node as the environment variable ``ASSIST_NICE``,
-which :func:`assist_common.node_main.spin_node` applies when permitted). ``controller``
-names the node whose ``/diagnostics`` task state ends the run.
+which :func:`assist_common.node_main.spin_node` applies when permitted) and
+``realtime_priority`` (1..99: the node's control-loop thread asks for ``SCHED_FIFO`` at it,
+passed as ``ASSIST_RT_PRIORITY``; :mod:`assist_common.control_loop`). Priorities follow the
+rates, highest for the hardware side, as ros2_control runs its loop at 50: ur_mock and
+glass_plant 50, ik_node 45, slosh_mpc 40; planners and the person simulation stay normal
+processes. ``controller`` names the node whose ``/diagnostics`` task state ends the run.
 
 The task starts on the latched ``/assist/start``: ``assist run`` publishes it (human_sim
 runs with ``publish_start:=false`` and follows it); under ``ros2 launch`` human_sim
@@ -38,6 +42,7 @@ class GraphNode(BaseModel):
     remappings: dict[str, str] = Field(default_factory=dict)
     when: Optional[str] = None
     nice: int = Field(default=0, ge=-20, le=19)
+    realtime_priority: int = Field(default=0, ge=0, le=99)   # 0: normal scheduling
 
     @property
     def node_name(self) -> str:
@@ -63,6 +68,16 @@ class TaskGraph(BaseModel):
                     continue
             out.append(n)
         return out
+
+
+def graph_env(node: GraphNode) -> dict[str, str]:
+    """The environment a node gets from its entry: ``ASSIST_NICE``, ``ASSIST_RT_PRIORITY``."""
+    env = {}
+    if node.nice:
+        env['ASSIST_NICE'] = str(node.nice)
+    if node.realtime_priority:
+        env['ASSIST_RT_PRIORITY'] = str(node.realtime_priority)
+    return env
 
 
 def graph_path(task: str) -> Path:

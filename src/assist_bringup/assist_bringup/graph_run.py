@@ -8,7 +8,7 @@ machine never hear each other. Order: recorder (with ``--bag``), then the robot
 and controllers, then human_sim (``publish_start:=false``). Once every node is up,
 the run itself publishes the latched ``/assist/start`` (``std_msgs/Header``, frame
 ``world``) whose stamp, ``START_DELAY_S`` later, is task time 0; every node, human_sim
-included, follows it. Each node's ``nice`` goes to it as ``ASSIST_NICE``.
+included, follows it. Each node's ``nice`` goes to it as ``ASSIST_NICE``, its ``realtime_priority`` as ``ASSIST_RT_PRIORITY``.
 The run ends when the controller's task status on ``/diagnostics`` (read with
 :func:`assist_common.diagnostics.task_status_of`) is ``done`` or ``failed``, or at the
 scenario's time limit. Metrics are computed from the graph's own topics
@@ -149,7 +149,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int
         def start(n, params=None):
             p = NodeProcess(n.package, n.executable, {**n.params, **(params or {})}, domain_id=did,
                             extra_args=extra + [a for k, v in n.remappings.items() for a in ('-r', f'{k}:={v}')],
-                            log_dir=work, nice=n.nice)
+                            log_dir=work, nice=n.nice, rt_priority=n.realtime_priority)
             procs.append(p)
             return p
 

@@ -10,13 +10,15 @@ What the description adds to each node:
   human_sim also gets ``publish_start: true`` (under ``ros2 launch`` nothing else publishes
   ``/assist/start``; ``assist run`` passes false and publishes it itself).
 - ``additional_env``: ``ASSIST_NICE`` = the entry's ``nice`` when not 0, applied by the node
-  itself (:func:`assist_common.node_main.spin_node`), exactly as under ``assist run``.
+  itself (:func:`assist_common.node_main.spin_node`), and ``ASSIST_RT_PRIORITY`` = its
+  ``realtime_priority`` when not 0 (its control loop's thread applies it), exactly as under
+  ``assist run``.
 """
 from __future__ import annotations
 
 from typing import Any
 
-from .graph import load_graph
+from .graph import graph_env, load_graph
 from assist_common.params.registry import SCENARIOS, load_scenario
 
 START_PUBLISHER = 'human_sim'   # the package whose node publishes /assist/start under ros2 launch
@@ -34,8 +36,9 @@ def node_specs(task: str, scenario: str, use_sim_time: bool = False) -> list[dic
         spec: dict[str, Any] = dict(package=n.package, executable=n.executable, name=n.node_name,
                                     parameters=[ros_params], remappings=list(n.remappings.items()),
                                     output='screen')
-        if n.nice:
-            spec['additional_env'] = {'ASSIST_NICE': str(n.nice)}
+        env = graph_env(n)
+        if env:
+            spec['additional_env'] = env
         out.append(spec)
     return out
 

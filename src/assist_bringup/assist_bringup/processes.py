@@ -7,7 +7,9 @@
   process (as ``ros2 run`` would), in its own process group, with its log kept. Its
   ``nice`` (the graph description's) goes to the node as ``ASSIST_NICE`` in the process
   environment, which :func:`assist_common.node_main.spin_node` applies (as the launch files
-  pass it); 0 leaves the variable out, so the node runs at the caller's priority.
+  pass it); 0 leaves the variable out, so the node runs at the caller's priority. Its
+  ``rt_priority`` (the graph's ``realtime_priority``) goes as ``ASSIST_RT_PRIORITY``: the
+  node's control-loop thread asks for SCHED_FIFO at it (:mod:`assist_common.control_loop`).
   On Linux the node gets SIGTERM when the thread that started it dies (``PR_SET_PDEATHSIG``),
   however it dies: a runner killed with SIGKILL (``subprocess.run`` does that to its child on
   Ctrl-C) leaves no node running.
@@ -108,7 +110,7 @@ class NodeProcess:
 
     def __init__(self, package: str, executable: str, params: dict[str, Any] | None = None,
                  domain_id: int | None = None, extra_args: list[str] | None = None,
-                 log_dir: Path | None = None, nice: int = 0):
+                 log_dir: Path | None = None, nice: int = 0, rt_priority: int = 0):
         self.name = f'{package}/{executable}'
         args = [sys.executable, '-m', 'assist_bringup.cli', 'node', package, executable, '--ros-args']
         for k, v in (params or {}).items():
@@ -116,9 +118,12 @@ class NodeProcess:
         args += extra_args or []
         env = ros_env(domain_id if domain_id is not None else int(os.environ.get('ROS_DOMAIN_ID', '0')))
         env.pop('ASSIST_NICE', None)
+        env.pop('ASSIST_RT_PRIORITY', None)
         if nice:
             env['ASSIST_NICE'] = str(int(nice))
-        self.nice = int(nice)
+        if rt_priority:
+            env['ASSIST_RT_PRIORITY'] = str(int(rt_priority))
+        self.nice, self.rt_priority = int(nice), int(rt_priority)
         log_dir = Path(log_dir or tempfile.mkdtemp(prefix='assist-node-'))
         self.log_path = log_dir / f'{package}.{executable}.log'
         self._log = open(self.log_path, 'w')

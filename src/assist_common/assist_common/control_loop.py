@@ -23,9 +23,21 @@ loop thread that wakes at its deadline waits for the interpreter's switch interv
 default) before it may run - two and a half periods at 500 Hz. Starting a loop lowers the
 process's switch interval (:func:`sys.setswitchinterval`) to at most a quarter of its period
 (0.5 ms at 500 Hz), so the wait is bounded by that instead.
+
+Real-time scheduling, as ros2_control's controller manager (``thread_priority``, 50) and the
+UR driver run their loops: with ``ASSIST_RT_PRIORITY`` = p (1..99) in the environment (the
+graph description's ``realtime_priority``, passed by ``assist run`` and the launch files) the
+loop thread - only it, not the executor or the middleware's threads - asks for ``SCHED_FIFO``
+at priority p when it starts, so a deadline wakes it ahead of every normal process instead of
+after the scheduler's next slice. Where that is not permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO
+0) the loop runs at normal priority and says so on stderr; :attr:`realtime_priority` (and the
+stats' ``realtime_priority``) is the priority the thread got, 0 for normal scheduling. The
+kernel's real-time throttling (``sched_rt_runtime_us``) still leaves the rest of the machine a
+share should a tick ever spin.
 """
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -35,6 +47,38 @@ from typing import Callable, Iterator
 from .loop_stats import LoopStats
 
 _pending: list['ControlLoop'] | None = None   # autostarted inside deferred_start(), not started yet
+
+RT_PRIORITY_ENV = 'ASSIST_RT_PRIORITY'
+
+
+def requested_rt_priority() -> int:
+    """The SCHED_FIFO priority asked for in ``ASSIST_RT_PRIORITY`` (0: none, or not valid,
+    said on stderr)."""
+    raw = os.environ.get(RT_PRIORITY_ENV, '').strip()
+    if not raw:
+        return 0
+    try:
+        prio = int(raw)
+    except ValueError:
+        prio = -1
+    if not 1 <= prio <= 99:
+        print(f'{RT_PRIORITY_ENV}={raw!r} is not a priority in 1..99; normal scheduling',
+              file=sys.stderr, flush=True)
+        return 0
+    return prio
+
+
+def _make_realtime(priority: int) -> int:
+    """SCHED_FIFO at ``priority`` for the calling thread; the priority got (0: not permitted)."""
+    if priority <= 0 or not hasattr(os, 'sched_setscheduler'):
+        return 0
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))   # 0: this thread
+    except OSError as exc:
+        print(f'SCHED_FIFO {priority} not permitted here ({exc.strerror}); the loop runs at '
+              f'normal priority', file=sys.stderr, flush=True)
+        return 0
+    return priority
 
 
 @contextmanager
@@ -55,8 +99,11 @@ def deferred_start() -> Iterator[None]:
 
 class ControlLoop:
     def __init__(self, rate_hz: float, tick: Callable[[float], None], name: str = 'control',
-                 on_error: Callable[[BaseException], None] | None = None, autostart: bool = True):
+                 on_error: Callable[[BaseException], None] | None = None, autostart: bool = True,
+                 rt_priority: int | None = None):
         self.period = 1.0 / float(rate_hz)
+        self.rt_requested = requested_rt_priority() if rt_priority is None else int(rt_priority)
+        self.realtime_priority = 0          # what the thread got (set when it starts)
         self.tick_fn = tick
         self.stats = LoopStats(rate_hz)
         self.error: BaseException | None = None
@@ -76,6 +123,7 @@ class ControlLoop:
             self._thread.start()
 
     def _run(self) -> None:
+        self.realtime_priority = self.stats.realtime_priority = _make_realtime(self.rt_requested)
         t_start = time.monotonic()
         k = 1   # the first tick one period after the start, as a timer's
         last = None

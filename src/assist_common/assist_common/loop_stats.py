@@ -26,6 +26,7 @@ class LoopStats:
         self.ages: dict[str, deque[float]] = {}
         self.ticks = 0
         self.late_ticks = 0
+        self.realtime_priority = 0      # SCHED_FIFO priority of the loop thread (0: normal)
         self._last_start: float | None = None
         self._window = window
 
@@ -62,6 +63,7 @@ class LoopStats:
             'period_max_ms': round(float(p.max()) * 1e3, 3),
             'late_ticks': self.late_ticks, 'lateness_max_ms': round(float(late.max()) * 1e3, 3),
             'duration_p99_ms': round(float(np.percentile(d, 99)) * 1e3, 3),
+            'realtime_priority': self.realtime_priority,
         }
         for name, a in self.ages.items():
             arr = np.asarray(a)

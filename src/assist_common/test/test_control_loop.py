@@ -241,3 +241,56 @@ def test_stats_follow_the_ticks(monkeypatch):
 def test_stop_event_is_a_threading_event_by_default():
     loop = ControlLoop(10.0, lambda dt: None, autostart=False)
     assert isinstance(loop._stop, threading.Event)
+
+
+# --- real-time scheduling ---------------------------------------------------------------
+def _policy_of(loop):
+    import os
+    return os.sched_getscheduler(loop._thread.native_id)
+
+
+def test_a_realtime_loop_thread_gets_sched_fifo_or_says_it_did_not(monkeypatch, capfd):
+    """ASSIST_RT_PRIORITY: the loop thread (only it) asks for SCHED_FIFO; where that is not
+    permitted it runs normally and reports priority 0. Either way the report is the truth."""
+    import os
+    monkeypatch.setenv(control_loop.RT_PRIORITY_ENV, '10')
+    ticks = []
+    loop = ControlLoop(200.0, ticks.append, name='rt')
+    try:
+        assert _until(lambda: len(ticks) >= 3)
+        policy = _policy_of(loop)
+        if loop.realtime_priority:
+            assert policy == os.SCHED_FIFO and loop.realtime_priority == 10
+            assert os.sched_getparam(loop._thread.native_id).sched_priority == 10
+        else:
+            assert policy == os.SCHED_OTHER and 'not permitted' in capfd.readouterr().err
+        assert loop.stats.summary()['realtime_priority'] == loop.realtime_priority
+        assert os.sched_getscheduler(0) == os.SCHED_OTHER        # the caller's thread is untouched
+    finally:
+        loop.stop(timeout=WAIT)
+
+
+@pytest.mark.parametrize('raw', ['high', '0', '100', '-5'])
+def test_a_priority_outside_1_to_99_runs_normally_and_says_so(monkeypatch, capfd, raw):
+    import os
+    monkeypatch.setenv(control_loop.RT_PRIORITY_ENV, raw)
+    ticks = []
+    loop = ControlLoop(200.0, ticks.append, name='rt_bad')
+    try:
+        assert _until(lambda: len(ticks) >= 2)
+        assert loop.realtime_priority == 0 and _policy_of(loop) == os.SCHED_OTHER
+    finally:
+        loop.stop(timeout=WAIT)
+    assert 'not a priority in 1..99' in capfd.readouterr().err
+
+
+def test_no_priority_asked_is_normal_scheduling(monkeypatch):
+    import os
+    monkeypatch.delenv(control_loop.RT_PRIORITY_ENV, raising=False)
+    ticks = []
+    loop = ControlLoop(200.0, ticks.append, name='rt_none')
+    try:
+        assert _until(lambda: len(ticks) >= 2)
+        assert loop.realtime_priority == 0 and _policy_of(loop) == os.SCHED_OTHER
+    finally:
+        loop.stop(timeout=WAIT)

@@ -4,5 +4,5 @@ controller: dressing_planner
 nodes:
   - {package: human_sim, executable: human_sim}
   - {package: assist_planner, executable: dressing_planner}
-  - {package: assist_robot, executable: ik_node, nice: -10}
-  - {package: assist_robot, executable: ur_mock, nice: -10}
+  - {package: assist_robot, executable: ik_node, nice: -10, realtime_priority: 45}
+  - {package: assist_robot, executable: ur_mock, nice: -10, realtime_priority: 50}

@@ -10,5 +10,5 @@ nodes:
   - {package: assist_estimator, executable: hand_tracker, when: planner.use_tracker,
      params: {kf.q: 0.01, kf.r: 0.0001}}
   - {package: assist_planner, executable: feeding_planner}
-  - {package: assist_robot, executable: ik_node, nice: -10}
-  - {package: assist_robot, executable: ur_mock, nice: -10}
+  - {package: assist_robot, executable: ik_node, nice: -10, realtime_priority: 45}
+  - {package: assist_robot, executable: ur_mock, nice: -10, realtime_priority: 50}

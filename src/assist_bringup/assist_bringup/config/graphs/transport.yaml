@@ -9,5 +9,6 @@ nodes:
   # Kalman tracker bridges; the arm's clearance watch keeps the last measured hand for up to
   # 1.5 s (at 0.1 m/s it is then at most 15 cm stale, the box is 20 cm long) instead of
   # stopping the co-carried box in every dropout.
-  - {package: assist_robot, executable: ik_node, nice: -10, params: {person_timeout_s: 1.5}}
-  - {package: assist_robot, executable: ur_mock, nice: -10}
+  - {package: assist_robot, executable: ik_node, nice: -10, realtime_priority: 45,
+     params: {person_timeout_s: 1.5}}
+  - {package: assist_robot, executable: ur_mock, nice: -10, realtime_priority: 50}
