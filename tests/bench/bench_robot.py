@@ -1,5 +1,14 @@
-"""One differential-IK step and one whole-arm clearance evaluation (issue 6 budget: 50 / 100 us)."""
+"""One differential-IK step and one whole-arm clearance evaluation (issue 6 budget: 50 / 100 us),
+and one whole IKTracker tick (inputs, guard, IK step, limits, clearance) run back to back
+against the same tick paced as the 500 Hz loop paces it (a 2 ms sleep before each): the CPU a
+tick costs in a node is the paced figure, since a thread that wakes from a sleep starts with
+cold caches (on this machine the paced tick costs about twice the hot one).
+"""
+import threading
+import time
 import timeit
+
+import numpy as np
 
 from assist_common.params.registry import load_scenario
 from assist_robot import scene_sim, task_geometry
@@ -7,6 +16,53 @@ from assist_robot.diff_ik import DiffIK, IKSettings
 from assist_robot.kinematics import RobotModel
 from assist_robot.clearance import arm_clearance
 from assist_robot.placement import initial_configuration
+from assist_robot.tracking import IKTracker, TrackerConfig
+
+PACED_TICKS = 1500
+
+
+def _tracker_ticks(n: int, pause_s: float) -> float:
+    """Thread CPU [s] per IKTracker tick of the feeding graph (its four person parts,
+    predicted), each with a fresh joint state, a 100 Hz target and twist and 30 Hz parts;
+    ``pause_s`` of sleep before each tick."""
+    p = load_scenario('feeding', 'two_hands').params
+    robot = RobotModel.for_task('feeding', p)
+    parts = task_geometry.person_parts('feeding', p)
+    tr = IKTracker(robot, IKSettings(position_only=p.robot.ik_mode == 'position'),
+                   TrackerConfig(predict_person=True), parts)
+    q, _ = initial_configuration('feeding', p, robot)
+    tp, rot = task_geometry.start_pose('feeding', p)
+    person = scene_sim.person_at_start('feeding', p)
+    centre = {n_: (person.a[i] + person.b[i]) / 2 for i, n_ in enumerate(person.names)}
+    dt = 0.002
+    for k in range(3):
+        tr.set_joints(q, -0.004 + k * dt, -0.004 + k * dt)
+    cpu = [0.0]
+
+    def body():
+        nonlocal q
+        for k in range(n):
+            if pause_s:
+                time.sleep(pause_s)
+            t = k * dt
+            c = time.thread_time()
+            tr.set_joints(q, t, t)
+            if k % 5 == 0:
+                tr.set_target(tp + [0.02 * np.sin(t), 0.0, 0.0], rot, t, t)
+                tr.set_twist([0.02 * np.cos(t), 0.0, 0.0], [0.0, 0.0, 0.0], t, t)
+            if k % 15 == 0:
+                for part in parts:
+                    tr.set_person(part.name, centre.get(part.name, tp + 0.4), t, t)
+                    if part.kind == 'pose':
+                        tr.set_person_twist(part.name, [0.0, 0.01, 0.0], t, t)
+            res = tr.tick(t, dt)
+            cpu[0] += time.thread_time() - c
+            if res.q_cmd is not None:
+                q = res.q_cmd
+    th = threading.Thread(target=body)
+    th.start()
+    th.join()
+    return cpu[0] / n
 
 
 def run():
@@ -29,6 +85,13 @@ def run():
                     'unit': 'us', 'compared_with': 'issue 6 goal: < 50 us'})
         out.append({'name': f'robot.clearance[{task}/{len(person)} parts]', 'value': t_cl * 1e6,
                     'unit': 'us', 'compared_with': 'issue 6 goal: < 100 us (incl. FK of the chain)'})
+    hot = _tracker_ticks(PACED_TICKS, 0.0)
+    paced = _tracker_ticks(PACED_TICKS, 0.002)
+    out.append({'name': 'robot.tracker_tick[hot]', 'value': hot * 1e6, 'unit': 'us',
+                'compared_with': 'IKTracker tick of the feeding graph with its inputs, back to back (CPU)'})
+    out.append({'name': 'robot.tracker_tick[paced 2 ms]', 'value': paced * 1e6, 'unit': 'us',
+                'compared_with': f'the same with a 2 ms sleep before each tick, as in ik_node; '
+                                 f'paced/hot = {paced / hot:.2f}'})
     return out
 
 
