@@ -56,6 +56,12 @@ CLOCK_JUMP_S = 3.0
 BACKWARDS_START_S = 0.1
 JUMP_M = 10.0
 JUMP_RAD = 1.0
+# A joint command's jump: beyond anything ur_mock may accept as motion. It allows a step of
+# (1 + speed_tolerance) v_max min(gap, 0.2 s) from the last accepted command - 0.94 rad for the
+# UR5's 3.14 rad/s after a 0.2 s gap - and the clean test stream swings 0.3 rad peak to peak,
+# so a sustained 1 rad jump was accepted once the refused run outlasted ~0.15 s on a falling
+# stretch of the swing (the fault suite's flaky `ur_mock:command:jump`): 2 rad is not.
+COMMAND_JUMP_RAD = 2.0
 BEYOND_LIMIT_RAD = 0.3
 BAD_POSITION = (0.0, 0.0, -5.0)
 BAD_SPEED = (10.0, 0.0, 0.0)
@@ -84,7 +90,8 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
     Kind('names', INVALID, 'joint names of another driver'),
     Kind('length', INVALID, 'one value or point missing'),
     Kind('bounds', INVALID, 'a value outside physical bounds'),
-    Kind('jump', INVALID, f'a {JUMP_M:g} m (or {JUMP_RAD:g} rad) jump, sustained'),
+    Kind('jump', INVALID, f'a {JUMP_M:g} m (or {JUMP_RAD:g} rad, {COMMAND_JUMP_RAD:g} rad in a joint command) '
+                          f'jump, sustained'),
     Kind('future', INVALID, f'stamped {FUTURE_S:g} s in the future'),
     Kind('backwards', INVALID, 'stamps running backwards'),
     Kind('clock_jump', INVALID, f'the publisher clock jumps {CLOCK_JUMP_S:g} s ahead, then back'),
@@ -208,7 +215,7 @@ def corrupt(kind: str, shape: str, good: Sample, ctx: FaultContext) -> Sample | 
         elif shape == 'ur_joints':
             _set(s, 'position', 0, float(s.fields['position'][0]) + JUMP_RAD)
         elif shape == 'ur_command':
-            _set(s, 'data', 0, float(s.fields['data'][0]) + JUMP_RAD)
+            _set(s, 'data', 0, float(s.fields['data'][0]) + COMMAND_JUMP_RAD)
         elif shape == 'glass_joints':
             i = _glass_index(s, 'glass_x')
             _set(s, 'position', i, float(s.fields['position'][i]) + JUMP_M)
