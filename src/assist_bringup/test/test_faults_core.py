@@ -39,7 +39,7 @@ def test_corrupt_joint_and_command_kinds():
     assert len(corrupt('length', 'ur_joints', js, ctx).fields['position']) == 5
     assert corrupt('bounds', 'ur_joints', js, ctx).fields['position'][2] > 3.14
     cmd = Sample(None, None, {'data': [0.1] * 6})
-    assert corrupt('jump', 'ur_command', cmd, ctx).fields['data'][0] == pytest.approx(1.1)
+    assert corrupt('jump', 'ur_command', cmd, ctx).fields['data'][0] == pytest.approx(0.1 + kinds.COMMAND_JUMP_RAD)
     glass = Sample(1.0, '', {'names': ['glass_x', 'slosh_theta'], 'position': [0.2, 0.01], 'velocity': [0, 0]})
     assert corrupt('bounds', 'glass_joints', glass, ctx).fields['position'][1] == kinds.BAD_THETA_RAD
     assert corrupt('jump', 'glass_joints', glass, ctx).fields['position'][0] == pytest.approx(10.2)
