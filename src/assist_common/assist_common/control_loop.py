@@ -99,11 +99,9 @@ def deferred_start() -> Iterator[None]:
 
 class ControlLoop:
     def __init__(self, rate_hz: float, tick: Callable[[float], None], name: str = 'control',
-                 on_error: Callable[[BaseException], None] | None = None, autostart: bool = True,
-                 rt_priority: int | None = None):
+                 on_error: Callable[[BaseException], None] | None = None, autostart: bool = True):
         self.period = 1.0 / float(rate_hz)
-        self.rt_requested = requested_rt_priority() if rt_priority is None else int(rt_priority)
-        self.realtime_priority = 0          # what the thread got (set when it starts)
+        self.rt_requested = requested_rt_priority()
         self.tick_fn = tick
         self.stats = LoopStats(rate_hz)
         self.error: BaseException | None = None
@@ -123,7 +121,7 @@ class ControlLoop:
             self._thread.start()
 
     def _run(self) -> None:
-        self.realtime_priority = self.stats.realtime_priority = _make_realtime(self.rt_requested)
+        self.stats.realtime_priority = _make_realtime(self.rt_requested)
         t_start = time.monotonic()
         k = 1   # the first tick one period after the start, as a timer's
         last = None
@@ -151,6 +149,11 @@ class ControlLoop:
         self._stop.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout)
+
+    @property
+    def realtime_priority(self) -> int:
+        """The SCHED_FIFO priority the loop thread got (0: normal scheduling, or not started)."""
+        return self.stats.realtime_priority
 
     @property
     def running(self) -> bool:

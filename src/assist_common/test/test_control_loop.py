@@ -270,23 +270,14 @@ def test_a_realtime_loop_thread_gets_sched_fifo_or_says_it_did_not(monkeypatch, 
         loop.stop(timeout=WAIT)
 
 
-@pytest.mark.parametrize('raw', ['high', '0', '100', '-5'])
-def test_a_priority_outside_1_to_99_runs_normally_and_says_so(monkeypatch, capfd, raw):
+@pytest.mark.parametrize('raw', ['high', '0', '100', '-5', None])
+def test_no_valid_priority_is_normal_scheduling(monkeypatch, capfd, raw):
+    """No ASSIST_RT_PRIORITY: normal scheduling, silently; one outside 1..99: the same, said."""
     import os
-    monkeypatch.setenv(control_loop.RT_PRIORITY_ENV, raw)
-    ticks = []
-    loop = ControlLoop(200.0, ticks.append, name='rt_bad')
-    try:
-        assert _until(lambda: len(ticks) >= 2)
-        assert loop.realtime_priority == 0 and _policy_of(loop) == os.SCHED_OTHER
-    finally:
-        loop.stop(timeout=WAIT)
-    assert 'not a priority in 1..99' in capfd.readouterr().err
-
-
-def test_no_priority_asked_is_normal_scheduling(monkeypatch):
-    import os
-    monkeypatch.delenv(control_loop.RT_PRIORITY_ENV, raising=False)
+    if raw is None:
+        monkeypatch.delenv(control_loop.RT_PRIORITY_ENV, raising=False)
+    else:
+        monkeypatch.setenv(control_loop.RT_PRIORITY_ENV, raw)
     ticks = []
     loop = ControlLoop(200.0, ticks.append, name='rt_none')
     try:
@@ -294,3 +285,5 @@ def test_no_priority_asked_is_normal_scheduling(monkeypatch):
         assert loop.realtime_priority == 0 and _policy_of(loop) == os.SCHED_OTHER
     finally:
         loop.stop(timeout=WAIT)
+    said = 'not a priority in 1..99' in capfd.readouterr().err
+    assert said == (raw is not None)

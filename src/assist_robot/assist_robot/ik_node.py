@@ -45,7 +45,6 @@ import math
 import threading
 
 import numpy as np
-import pinocchio as pin
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
@@ -65,7 +64,7 @@ from assist_common.task_clock import TaskClock
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
 from assist_robot.diff_ik import IKSettings
-from assist_robot.kinematics import RobotModel
+from assist_robot.kinematics import RobotModel, rotation_matrix
 from assist_robot.robot_markers import arm_markers
 from assist_robot.task_geometry import person_parts
 from assist_robot.tracking import (JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, TrackerConfig,
@@ -80,12 +79,6 @@ CLEARANCE_HZ = 100.0
 
 MONITORING_OFF = ('person monitoring OFF: no person data used, whole-arm clearance NOT checked '
                   '(bench test only, nobody may be in the cell)')
-
-
-def rotation_matrix(quat_xyzw: np.ndarray) -> np.ndarray:
-    """3x3 rotation of a (near-)unit quaternion (x, y, z, w), normalised first (as scipy's
-    ``Rotation.from_quat``; Pinocchio's Eigen quaternion: a tenth of its cost per sample)."""
-    return pin.Quaternion(np.asarray(quat_xyzw, float)).normalized().toRotationMatrix()
 
 
 def _yaml_off_is_off(node, name: str) -> None:

@@ -112,3 +112,10 @@ class RobotModel:
 def manipulability(jac: np.ndarray) -> float:
     """Yoshikawa's measure sqrt(det(J J^T)); units m^3/rad^3-ish for [v; w] rows."""
     return float(np.sqrt(max(np.linalg.det(jac @ jac.T), 0.0)))
+
+
+def rotation_matrix(quat_xyzw) -> np.ndarray:
+    """3x3 rotation of a (near-)unit quaternion (x, y, z, w), normalised first, as scipy's
+    ``Rotation.from_quat`` gives it; Pinocchio's Eigen quaternion costs a tenth of scipy's per
+    sample, which counts in ik_node's 500 Hz input path."""
+    return pin.Quaternion(np.asarray(quat_xyzw, float)).normalized().toRotationMatrix()

@@ -1,9 +1,10 @@
 """Pinocchio models (from example-robot-data or generated from DH) against UR's DH FK."""
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from assist_robot.dh import DH_TABLES, dh_fk
-from assist_robot.kinematics import RobotModel, manipulability
+from assist_robot.kinematics import RobotModel, manipulability, rotation_matrix
 from assist_robot.urdf import MODELS
 
 
@@ -43,3 +44,15 @@ def test_base_placement_moves_the_tcp_rigidly():
     a = RobotModel.build('ur10').tcp_position(q)
     b = RobotModel.build('ur10', base_xyz=(1.0, 2.0, 3.0)).tcp_position(q)
     np.testing.assert_allclose(b - a, [1.0, 2.0, 3.0], atol=1e-12)
+
+
+def test_rotation_matrix_matches_scipy_and_normalises():
+    """ik_node's quaternion -> matrix (Pinocchio) equals scipy's, for a slightly non-unit
+    quaternion too (check_pose lets |q| be 1 +- 1e-3 through)."""
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        q = rng.normal(size=4)
+        q *= (1.0 + rng.uniform(-1e-3, 1e-3)) / np.linalg.norm(q)
+        r = rotation_matrix(q)
+        assert np.allclose(r, Rotation.from_quat(q).as_matrix(), atol=1e-12)
+        assert np.allclose(r @ r.T, np.eye(3), atol=1e-12)
