@@ -82,12 +82,14 @@ def test_launch_nodes_carry_priority_and_start(task):
     assert nice['ik_node'] == '-10' and nice['ur_mock'] == '-10' and nice['human_sim'] is None
     if task == 'glass':
         assert nice['slosh_mpc'] == '-10' and nice['glass_plant'] == '-10'
-    # SCHED_FIFO by rate, the hardware side highest (ros2_control runs its loop at 50)
+    # every loop on SCHED_FIFO, by rate, the hardware side highest (ros2_control runs its loop
+    # at 50), the simulated person lowest; all above 1, the executors' priority
     rt = {s['executable']: int(s.get('additional_env', {}).get('ASSIST_RT_PRIORITY', 0)) for s in specs}
-    assert rt['ur_mock'] == 50 and rt['ik_node'] == 45 and rt['human_sim'] == 0
-    assert all(rt[n] == 0 for n in rt if n.endswith(('planner', 'controller', 'tracker')))
+    assert rt['ur_mock'] == 50 and rt['ik_node'] == 45 and rt['human_sim'] == 20
+    assert all(rt[n] == 30 for n in rt if n.endswith(('planner', 'controller', 'tracker')))
     if task == 'glass':
         assert rt['glass_plant'] == 50 and rt['slosh_mpc'] == 40
+    assert min(rt.values()) > 1
 
 
 def test_launch_description_builds_nodes_from_the_specs(monkeypatch):

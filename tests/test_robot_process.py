@@ -136,18 +136,34 @@ def test_target_stream_drives_mock_ur_and_clearance_stop():
             assert mock.alive() and ik.alive()
 
 
+def _thread_policies(pid):
+    """{thread id: (policy, priority)} of a running process."""
+    import os
+    out = {}
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        try:
+            out[int(tid)] = (os.sched_getscheduler(int(tid)), os.sched_getparam(int(tid)).sched_priority)
+        except OSError:
+            pass
+    return out
+
+
 def test_ur_mock_is_heard_by_plain_reliable_readers_and_ik_runs_without_person_monitoring():
     """ur_mock publishes /joint_states as the UR joint_state_broadcaster (reliable) and
     /diagnostics reliably: a plain ``create_subscription(JointState, '/joint_states', cb, 10)``
     and a reliable /diagnostics reader hear it. ik_node with person_monitoring off tracks a
-    target with no person stream at all, and says so at WARN in /diagnostics."""
+    target with no person stream at all, and says so at WARN in /diagnostics. ur_mock runs
+    as the graph runs it (real-time priority 50): its loop thread on SCHED_FIFO 50, the
+    executor (main) thread on SCHED_FIFO 1, every other thread normal - or, where the machine
+    refuses real-time scheduling, every thread normal and the loop status says 0."""
     params = load_scenario('feeding', 'no_obstacles').params
     robot = RobotModel.for_task('feeding', params)
     target = np.array(params.path.start) + np.array([0.0, -0.05, 0.04])
     reliable_joints, reliable_diag = [], []
     with isolated_domain() as did:
         with Listener(TOPICS) as lis, \
-                NodeProcess('assist_robot', 'ur_mock', {'scenario': 'no_obstacles'}, domain_id=did) as mock, \
+                NodeProcess('assist_robot', 'ur_mock', {'scenario': 'no_obstacles'}, domain_id=did,
+                            rt_priority=50) as mock, \
                 NodeProcess('assist_robot', 'ik_node', {'scenario': 'no_obstacles', 'person_monitoring': 'off'},
                             domain_id=did) as ik:
             lis.subscribe(JointState, '/joint_states', reliable_joints.append, 10)   # reliable, depth 10
@@ -177,6 +193,14 @@ def test_ur_mock_is_heard_by_plain_reliable_readers_and_ik_runs_without_person_m
             assert warn and warn[-1].level == DiagnosticStatus.WARN and 'OFF' in warn[-1].message
             loop = {kv.key: kv.value for kv in _statuses(lis, 'ur_mock/loop')[-1].values}
             assert float(loop['nominal_hz']) == 500.0 and int(loop['ticks']) > 0
+            import os
+            policies = _thread_policies(mock.proc.pid)
+            fifo = sorted(prio for tid, (pol, prio) in policies.items() if pol == os.SCHED_FIFO)
+            if int(loop['realtime_priority']):
+                assert int(loop['realtime_priority']) == 50 and int(loop['executor_realtime_priority']) == 1
+                assert fifo == [1, 50] and policies[mock.proc.pid] == (os.SCHED_FIFO, 1), policies
+            else:
+                assert fifo == [] and int(loop['executor_realtime_priority']) == 0, policies
             assert 'age_target_p50_ms' in {kv.key for kv in _statuses(lis, 'ik_node/loop')[-1].values}
             assert not lis.messages['/robot/clearance']          # no clearance without a person
             assert 'person monitoring OFF' in ik.log_tail(200)

@@ -12,10 +12,12 @@ increment as ``nice -n N`` takes: negative for control loops with deadlines; ``a
 and the launch files both pass it to the node as the environment variable ``ASSIST_NICE``,
 which :func:`assist_common.node_main.spin_node` applies when permitted) and
 ``realtime_priority`` (1..99: the node's control-loop thread asks for ``SCHED_FIFO`` at it,
-passed as ``ASSIST_RT_PRIORITY``; :mod:`assist_common.control_loop`). Priorities follow the
-rates, highest for the hardware side, as ros2_control runs its loop at 50: ur_mock and
-glass_plant 50, ik_node 45, slosh_mpc 40; planners and the person simulation stay normal
-processes. ``controller`` names the node whose ``/diagnostics`` task state ends the run.
+passed as ``ASSIST_RT_PRIORITY``; :mod:`assist_common.control_loop`; the node's executor
+thread then runs at priority 1). Priorities follow the rates, highest for the hardware side,
+as ros2_control runs its loop at 50: ur_mock and glass_plant 50, ik_node 45, slosh_mpc 40, the
+100 Hz planners, imitation controller and hand tracker 30, the simulated person 20. Every loop
+of a graph is real-time: with the planners left normal, a recorded feeding run had their
+ticks up to 2.6 periods late behind the recorder. ``controller`` names the node whose ``/diagnostics`` task state ends the run.
 
 The task starts on the latched ``/assist/start``: ``assist run`` publishes it (human_sim
 runs with ``publish_start:=false`` and follows it); under ``ros2 launch`` human_sim

@@ -10,7 +10,8 @@ none); a graph run that differs from the simulation at the thesis Δt but agrees
 ``GRAPH_DT`` is marked so (the step size explains the difference). Beside the outcome the
 table keeps what the graph alone measures: the whole-arm clearance, and the loops' rates
 (the slowest ik_node / ur_mock / slosh_mpc / glass_plant tick rate against nominal, the
-largest lateness in periods).
+largest lateness in periods), and below the table every loop of the graph (planners and
+human_sim too) that had a tick more than two periods late (:func:`very_late_loops`).
 
 Writes ``OUT/sweep.json`` (every run's metrics) and ``OUT/sweep.md`` (one row per scenario
 and sweep). Exit 0 when every pair agrees, 1 otherwise.
@@ -61,6 +62,19 @@ def loop_figures(metrics: dict) -> dict[str, dict]:
         out[name] = {'rate_hz': rate, 'nominal_hz': nominal, 'share': rate / nominal,
                      'late_periods_max': float(loop.get('lateness_max_ms', 0.0)) * 1e-3 * nominal,
                      'ok': rate >= RATE_GOALS[name] * nominal}
+    return out
+
+
+def very_late_loops(metrics: dict) -> dict[str, tuple[int, float, float]]:
+    """Every loop of the run with ticks more than two periods late: {node: (how many, the
+    largest lateness in periods, when it came in s after the loop's first tick)}."""
+    out = {}
+    for name, loop in (metrics.get('loops') or {}).items():
+        if not isinstance(loop, dict) or not loop.get('nominal_hz') or not loop.get('late_ticks_2p'):
+            continue
+        out[name] = (int(loop['late_ticks_2p']),
+                     float(loop.get('lateness_max_ms', 0.0)) * 1e-3 * float(loop['nominal_hz']),
+                     float(loop.get('lateness_max_at_s', float('nan'))))
     return out
 
 
@@ -134,9 +148,15 @@ def markdown(rows: list[Row]) -> str:
     n_dt = sum(r.agree_at_graph_dt and not r.agree for r in rows)
     slow = sorted({f'{r.task}/{r.scenario}: {n} {f["rate_hz"]:.0f} Hz' for r in rows
                    for n, f in loop_figures(r.run).items() if not f['ok']})
+    n_loops = sum(len([v for v in (r.run.get('loops') or {}).values() if isinstance(v, dict) and 'rate_hz' in v])
+                  for r in rows)
+    late = [f'{r.task}/{r.scenario}: {n} {k}× (≤ {worst:.1f} T, at {at:.1f} s)' for r in rows
+            for n, (k, worst, at) in sorted(very_late_loops(r.run).items())]
     lines += ['', f'{n_agree} of {len(rows)} runs agree with the simulation at the thesis Δt, '
                   f'{n_dt} more with the simulation at Δt {GRAPH_DT:g}.',
-              f'Loops below 99 % of nominal: {len(slow)}' + (' (' + '; '.join(slow) + ')' if slow else '') + '.']
+              f'Loops below 99 % of nominal: {len(slow)}' + (' (' + '; '.join(slow) + ')' if slow else '') + '.',
+              f'Loops (of {n_loops}, every node\'s) with a tick more than two periods late: {len(late)}'
+              + (' (' + '; '.join(late) + ')' if late else '') + '.']
     return '\n'.join(lines) + '\n'
 
 

@@ -27,13 +27,24 @@ process's switch interval (:func:`sys.setswitchinterval`) to at most a quarter o
 Real-time scheduling, as ros2_control's controller manager (``thread_priority``, 50) and the
 UR driver run their loops: with ``ASSIST_RT_PRIORITY`` = p (1..99) in the environment (the
 graph description's ``realtime_priority``, passed by ``assist run`` and the launch files) the
-loop thread - only it, not the executor or the middleware's threads - asks for ``SCHED_FIFO``
-at priority p when it starts, so a deadline wakes it ahead of every normal process instead of
-after the scheduler's next slice. Where that is not permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO
+loop thread asks for ``SCHED_FIFO`` at priority p when it starts, so a deadline wakes it ahead
+of every normal process instead of after the scheduler's next slice. Where that is not permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO
 0) the loop runs at normal priority and says so on stderr; :attr:`realtime_priority` (and the
 stats' ``realtime_priority``) is the priority the thread got, 0 for normal scheduling. The
 kernel's real-time throttling (``sched_rt_runtime_us``) still leaves the rest of the machine a
 share should a tick ever spin.
+
+The executor thread follows at the lowest real-time priority, ``EXECUTOR_RT_PRIORITY`` (1):
+:func:`~assist_common.node_main.spin_node` calls :func:`make_executor_realtime` once the node
+is built, before its loops start; the middleware's threads, created with the node, keep normal
+scheduling. Why, measured: the GIL has no priority inheritance. When the executor thread holds
+it (a diagnostics message, a marker array) and a normal process takes its core, the loop
+thread that woke at its deadline waits for a thread that is not running - up to a scheduler
+slice. Feeding ``moving_hand_f2`` recorded to a bag, five runs (two with a core kept busy):
+with only the loop threads on SCHED_FIFO, 4 of 5 runs had ticks more than two periods late in
+``ik_node`` or ``ur_mock`` (up to 9.6 periods); with the executors at priority 1 as well, one
+tick in one run (2.35 periods). Priority 1 is below every loop thread of the graph, so
+another process's deadline still comes first.
 """
 from __future__ import annotations
 
@@ -41,6 +52,7 @@ import os
 import sys
 import threading
 import time
+import weakref
 from contextlib import contextmanager
 from typing import Callable, Iterator
 
@@ -49,6 +61,9 @@ from .loop_stats import LoopStats
 _pending: list['ControlLoop'] | None = None   # autostarted inside deferred_start(), not started yet
 
 RT_PRIORITY_ENV = 'ASSIST_RT_PRIORITY'
+EXECUTOR_RT_PRIORITY = 1     # SCHED_FIFO priority of the executor thread of a real-time node
+_executor_priority = 0       # what make_executor_realtime() got in this process
+_loops: 'weakref.WeakSet[ControlLoop]' = weakref.WeakSet()   # this process's loops, to tell them
 
 
 def requested_rt_priority() -> int:
@@ -81,6 +96,20 @@ def _make_realtime(priority: int) -> int:
     return priority
 
 
+def make_executor_realtime() -> int:
+    """With ``ASSIST_RT_PRIORITY`` set (a real-time node), put the calling thread - the
+    executor's - on ``SCHED_FIFO`` at :data:`EXECUTOR_RT_PRIORITY`; the priority got (0: none
+    asked for, or not permitted, said on stderr). The process's loops report it as
+    ``executor_realtime_priority``."""
+    global _executor_priority
+    if requested_rt_priority() <= 0:
+        return 0
+    _executor_priority = _make_realtime(EXECUTOR_RT_PRIORITY)
+    for loop in list(_loops):
+        loop.stats.executor_realtime_priority = _executor_priority
+    return _executor_priority
+
+
 @contextmanager
 def deferred_start() -> Iterator[None]:
     """Autostarted loops created in the block start when it ends without an exception."""
@@ -104,6 +133,8 @@ class ControlLoop:
         self.rt_requested = requested_rt_priority()
         self.tick_fn = tick
         self.stats = LoopStats(rate_hz)
+        self.stats.executor_realtime_priority = _executor_priority
+        _loops.add(self)
         self.error: BaseException | None = None
         self._on_error = on_error
         self._stop = threading.Event()

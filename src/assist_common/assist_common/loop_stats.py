@@ -3,10 +3,13 @@
 :class:`LoopStats` keeps the last ``window`` ticks: period (time between tick starts,
 steady clock), tick duration and lateness (start after the deadline), and per input the
 age at use (now − stamp, node clock). :meth:`LoopStats.summary` gives the figures
-``/diagnostics`` carries: rate, period mean/p99/max, late ticks (later than one period),
-duration p99, and ``age_<input>_p50/p99``; :meth:`LoopStats.rate_ok` is the frequency check
-(robot_localization style): WARN when the measured rate falls more than ``tolerance``
-(5 %) below nominal.
+``/diagnostics`` carries: rate, period mean/p99/max and duration p99 over the window; over the
+loop's whole life the late ticks (``late_ticks``: started more than one period after their
+deadline), the very late ones (``late_ticks_2p``: more than two periods), the largest
+lateness (``lateness_max_ms``) and when it came (``lateness_max_at_s``, seconds after the
+first tick: start-up or task); and ``age_<input>_p50/p99``. :meth:`LoopStats.rate_ok` is
+the frequency check (robot_localization style): WARN when the measured rate falls more
+than ``tolerance`` (5 %) below nominal.
 """
 from __future__ import annotations
 
@@ -25,8 +28,13 @@ class LoopStats:
         self.lateness: deque[float] = deque(maxlen=window)
         self.ages: dict[str, deque[float]] = {}
         self.ticks = 0
-        self.late_ticks = 0
+        self.late_ticks = 0             # started more than one period late (whole life)
+        self.late_ticks_2p = 0          # more than two periods late (whole life)
+        self.lateness_max = 0.0         # s, whole life
+        self.lateness_max_at = 0.0      # s after the first tick, when it happened
+        self._first_start: float | None = None
         self.realtime_priority = 0      # SCHED_FIFO priority of the loop thread (0: normal)
+        self.executor_realtime_priority = 0   # ... and of the node's executor thread
         self._last_start: float | None = None
         self._window = window
 
@@ -38,8 +46,14 @@ class LoopStats:
         self.durations.append(end - start)
         late = 0.0 if deadline is None else max(start - deadline, 0.0)
         self.lateness.append(late)
+        if self._first_start is None:
+            self._first_start = start
+        if late > self.lateness_max:
+            self.lateness_max, self.lateness_max_at = late, start - self._first_start
         if late > self.period_nominal:
             self.late_ticks += 1
+            if late > 2.0 * self.period_nominal:
+                self.late_ticks_2p += 1
         self.ticks += 1
 
     def input_age(self, name: str, age_s: float) -> None:
@@ -55,15 +69,17 @@ class LoopStats:
     def summary(self) -> dict[str, float | int]:
         p = np.asarray(self.periods) if self.periods else np.zeros(1)
         d = np.asarray(self.durations) if self.durations else np.zeros(1)
-        late = np.asarray(self.lateness) if self.lateness else np.zeros(1)
         out: dict[str, float | int] = {
             'rate_hz': round(self.rate_hz(), 2), 'nominal_hz': self.nominal_hz, 'ticks': self.ticks,
             'period_mean_ms': round(float(p.mean()) * 1e3, 3),
             'period_p99_ms': round(float(np.percentile(p, 99)) * 1e3, 3),
             'period_max_ms': round(float(p.max()) * 1e3, 3),
-            'late_ticks': self.late_ticks, 'lateness_max_ms': round(float(late.max()) * 1e3, 3),
+            'late_ticks': self.late_ticks, 'late_ticks_2p': self.late_ticks_2p,
+            'lateness_max_ms': round(self.lateness_max * 1e3, 3),
+            'lateness_max_at_s': round(self.lateness_max_at, 3),
             'duration_p99_ms': round(float(np.percentile(d, 99)) * 1e3, 3),
             'realtime_priority': self.realtime_priority,
+            'executor_realtime_priority': self.executor_realtime_priority,
         }
         for name, a in self.ages.items():
             arr = np.asarray(a)

@@ -14,7 +14,9 @@
   permit it (a negative value without privileges) the node runs at normal priority and says
   so in one line.
 - The node is built inside :func:`~assist_common.control_loop.deferred_start`: its
-  control loops start once the constructor has returned.
+  control loops start once the constructor has returned. Just before, in a real-time node
+  (``ASSIST_RT_PRIORITY`` set), the executor thread goes to ``SCHED_FIFO`` priority 1
+  (:func:`~assist_common.control_loop.make_executor_realtime`: why, there).
 - Teardown order: ``node.stop()`` if the node has one (its loop threads), then the
   executor, the node, the context.
 """
@@ -37,7 +39,7 @@ def spin_node(factory: Callable[[], object], args: list[str] | None = None,
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from .control_loop import deferred_start
+    from .control_loop import deferred_start, make_executor_realtime
 
     _apply_priority()
     stop = threading.Event()
@@ -49,6 +51,7 @@ def spin_node(factory: Callable[[], object], args: list[str] | None = None,
         try:
             with deferred_start():
                 node = factory()
+                make_executor_realtime()    # this thread spins the executor; loops start after
         except (SystemExit, ValueError, ParameterException) as exc:
             text = str(exc)
             if text and text != '0':

@@ -287,3 +287,39 @@ def test_no_valid_priority_is_normal_scheduling(monkeypatch, capfd, raw):
         loop.stop(timeout=WAIT)
     said = 'not a priority in 1..99' in capfd.readouterr().err
     assert said == (raw is not None)
+
+
+@pytest.mark.parametrize('raw', ['30', None])
+def test_the_executor_thread_of_a_realtime_node_gets_priority_1(monkeypatch, capfd, raw):
+    """make_executor_realtime: with ASSIST_RT_PRIORITY the calling thread goes to SCHED_FIFO 1
+    (or stays normal where refused, said); without it nothing changes. A loop started after
+    reports what the executor got."""
+    import os
+    monkeypatch.setattr(control_loop, '_executor_priority', 0)
+    if raw is None:
+        monkeypatch.delenv(control_loop.RT_PRIORITY_ENV, raising=False)
+    else:
+        monkeypatch.setenv(control_loop.RT_PRIORITY_ENV, raw)
+    seen = {}
+
+    def executor_thread():      # not pytest's own thread: it must stay normal
+        seen['got'] = control_loop.make_executor_realtime()
+        seen['policy'] = os.sched_getscheduler(0)
+        seen['prio'] = os.sched_getparam(0).sched_priority
+
+    t = threading.Thread(target=executor_thread)
+    t.start()
+    t.join(WAIT)
+    err = capfd.readouterr().err
+    if raw is None:
+        assert seen == {'got': 0, 'policy': os.SCHED_OTHER, 'prio': 0} and err == ''
+    elif seen['got']:
+        assert seen['got'] == control_loop.EXECUTOR_RT_PRIORITY == 1
+        assert seen['policy'] == os.SCHED_FIFO and seen['prio'] == 1
+    else:
+        assert seen['policy'] == os.SCHED_OTHER and 'not permitted' in err
+    loop = ControlLoop(100.0, lambda dt: None, name='after', autostart=False)
+    loop.start()
+    loop.stop(timeout=WAIT)
+    assert loop.stats.summary()['executor_realtime_priority'] == seen['got']
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER

@@ -23,7 +23,7 @@ def test_summary_of_a_perfect_100_hz_loop():
     assert s['period_p99_ms'] == pytest.approx(10.0, abs=1e-3)
     assert s['period_max_ms'] == pytest.approx(10.0, abs=1e-3)
     assert s['duration_p99_ms'] == pytest.approx(2.0, abs=1e-3)
-    assert s['late_ticks'] == 0 and s['lateness_max_ms'] == 0.0
+    assert s['late_ticks'] == 0 and s['late_ticks_2p'] == 0 and s['lateness_max_ms'] == 0.0
     assert st.rate_ok()
 
 
@@ -73,8 +73,21 @@ def test_late_ticks_count_only_beyond_one_period():
     lateness = [0.0, 0.005, 0.0099, 0.0101, 0.030]
     _run(st, [d + l for d, l in zip(deadlines, lateness)], deadlines=deadlines)
     s = st.summary()
-    assert s['late_ticks'] == 2
+    assert s['late_ticks'] == 2 and s['late_ticks_2p'] == 1     # only the 30 ms one beyond 2 periods
     assert s['lateness_max_ms'] == pytest.approx(30.0, abs=1e-3)
+
+
+def test_lateness_counts_cover_the_whole_life_not_the_window():
+    st = LoopStats(500.0, window=10)            # period 2 ms
+    st.tick(0.0125, 0.013, deadline=0.002)      # 10.5 ms late, long before the window
+    deadlines = [0.02 + 0.002 * k for k in range(50)]
+    _run(st, deadlines, duration=0.0001, deadlines=deadlines)
+    s = st.summary()
+    assert s['lateness_max_ms'] == pytest.approx(10.5, abs=1e-3)
+    assert s['lateness_max_at_s'] == 0.0                     # the first tick
+    assert s['late_ticks'] == 1 and s['late_ticks_2p'] == 1
+    st.tick(0.2125, 0.213, deadline=0.19)                    # 22.5 ms late, 0.2 s after the first
+    assert st.summary()['lateness_max_at_s'] == pytest.approx(0.2, abs=1e-6)
 
 
 def test_early_start_is_not_negative_lateness():

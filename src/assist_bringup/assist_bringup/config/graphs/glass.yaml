@@ -2,7 +2,7 @@
 task: glass
 controller: slosh_mpc
 nodes:
-  - {package: human_sim, executable: human_sim}
+  - {package: human_sim, executable: human_sim, realtime_priority: 20}
   # The 100 Hz MPC loop has a deadline: run it and its plant at a higher priority.
   - {package: assist_mpc, executable: glass_plant, nice: -10, realtime_priority: 50}
   - {package: assist_mpc, executable: slosh_mpc, nice: -10, realtime_priority: 40}
