@@ -7,7 +7,8 @@ age at use (now − stamp, node clock). :meth:`LoopStats.summary` gives the figu
 loop's whole life the late ticks (``late_ticks``: started more than one period after their
 deadline), the very late ones (``late_ticks_2p``: more than two periods), the largest
 lateness (``lateness_max_ms``) and when it came (``lateness_max_at_s``, seconds after the
-first tick: start-up or task); and ``age_<input>_p50/p99``. :meth:`LoopStats.rate_ok` is
+first tick: start-up or task), and the longest tick (``duration_max_ms``: a late tick after a
+long one was held up by the tick, not the scheduler); and ``age_<input>_p50/p99``. :meth:`LoopStats.rate_ok` is
 the frequency check (robot_localization style): WARN when the measured rate falls more
 than ``tolerance`` (5 %) below nominal.
 """
@@ -32,6 +33,7 @@ class LoopStats:
         self.late_ticks_2p = 0          # more than two periods late (whole life)
         self.lateness_max = 0.0         # s, whole life
         self.lateness_max_at = 0.0      # s after the first tick, when it happened
+        self.duration_max = 0.0         # s, the longest tick (whole life)
         self._first_start: float | None = None
         self.realtime_priority = 0      # SCHED_FIFO priority of the loop thread (0: normal)
         self.executor_realtime_priority = 0   # ... and of the node's executor thread
@@ -44,6 +46,8 @@ class LoopStats:
             self.periods.append(start - self._last_start)
         self._last_start = start
         self.durations.append(end - start)
+        if end - start > self.duration_max:
+            self.duration_max = end - start
         late = 0.0 if deadline is None else max(start - deadline, 0.0)
         self.lateness.append(late)
         if self._first_start is None:
@@ -78,6 +82,7 @@ class LoopStats:
             'lateness_max_ms': round(self.lateness_max * 1e3, 3),
             'lateness_max_at_s': round(self.lateness_max_at, 3),
             'duration_p99_ms': round(float(np.percentile(d, 99)) * 1e3, 3),
+            'duration_max_ms': round(self.duration_max * 1e3, 3),
             'realtime_priority': self.realtime_priority,
             'executor_realtime_priority': self.executor_realtime_priority,
         }

@@ -88,6 +88,7 @@ def test_lateness_counts_cover_the_whole_life_not_the_window():
     assert s['late_ticks'] == 1 and s['late_ticks_2p'] == 1
     st.tick(0.2125, 0.213, deadline=0.19)                    # 22.5 ms late, 0.2 s after the first
     assert st.summary()['lateness_max_at_s'] == pytest.approx(0.2, abs=1e-6)
+    assert st.summary()['duration_max_ms'] == pytest.approx(0.5, abs=1e-6)   # the first tick's
 
 
 def test_early_start_is_not_negative_lateness():
