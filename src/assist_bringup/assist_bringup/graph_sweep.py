@@ -65,16 +65,19 @@ def loop_figures(metrics: dict) -> dict[str, dict]:
     return out
 
 
-def very_late_loops(metrics: dict) -> dict[str, tuple[int, float, float]]:
+def very_late_loops(metrics: dict) -> dict[str, tuple[int, float, float, int | None]]:
     """Every loop of the run with ticks more than two periods late: {node: (how many, the
-    largest lateness in periods, when it came in s after the loop's first tick)}."""
+    largest lateness in periods, when it came in s after the loop's first tick, how many of
+    them from task time 0 on (None: the node has no task clock, e.g. ur_mock))}."""
     out = {}
     for name, loop in (metrics.get('loops') or {}).items():
         if not isinstance(loop, dict) or not loop.get('nominal_hz') or not loop.get('late_ticks_2p'):
             continue
+        task = loop.get('task_late_ticks_2p')
         out[name] = (int(loop['late_ticks_2p']),
                      float(loop.get('lateness_max_ms', 0.0)) * 1e-3 * float(loop['nominal_hz']),
-                     float(loop.get('lateness_max_at_s', float('nan'))))
+                     float(loop.get('lateness_max_at_s', float('nan'))),
+                     None if task is None else int(task))
     return out
 
 
@@ -150,13 +153,17 @@ def markdown(rows: list[Row]) -> str:
                    for n, f in loop_figures(r.run).items() if not f['ok']})
     n_loops = sum(len([v for v in (r.run.get('loops') or {}).values() if isinstance(v, dict) and 'rate_hz' in v])
                   for r in rows)
-    late = [f'{r.task}/{r.scenario}: {n} {k}× (≤ {worst:.1f} T, at {at:.1f} s)' for r in rows
-            for n, (k, worst, at) in sorted(very_late_loops(r.run).items())]
+    late = [f'{r.task}/{r.scenario}: {n} {k}× (≤ {worst:.1f} T, at {at:.1f} s; '
+            f'in the task {"?" if in_task is None else in_task})' for r in rows
+            for n, (k, worst, at, in_task) in sorted(very_late_loops(r.run).items())]
+    in_task_loops = sum(1 for r in rows for v in very_late_loops(r.run).values() if v[3])
     lines += ['', f'{n_agree} of {len(rows)} runs agree with the simulation at the thesis Δt, '
                   f'{n_dt} more with the simulation at Δt {GRAPH_DT:g}.',
               f'Loops below 99 % of nominal: {len(slow)}' + (' (' + '; '.join(slow) + ')' if slow else '') + '.',
               f'Loops (of {n_loops}, every node\'s) with a tick more than two periods late: {len(late)}'
-              + (' (' + '; '.join(late) + ')' if late else '') + '.']
+              + (' (' + '; '.join(late) + ')' if late else '') + '.',
+              f'Of those, with such a tick after task time 0: {in_task_loops} (ur_mock, the driver, '
+              'has no task clock: "?").']
     return '\n'.join(lines) + '\n'
 
 

@@ -32,7 +32,8 @@ def test_markdown_counts_agreement_and_slow_loops():
              {'success': True, 'collision': False, 'completion_time_s': 9.9, 'min_arm_clearance_m': 0.07,
               'loops': {'ik_node': {'rate_hz': 400.0, 'nominal_hz': 500.0},
                         'human_sim': {'rate_hz': 100.0, 'nominal_hz': 100.0, 'late_ticks_2p': 2,
-                                      'lateness_max_ms': 31.0, 'lateness_max_at_s': 0.4}}}, 0, 20.0)
+                                      'lateness_max_ms': 31.0, 'lateness_max_at_s': 0.4,
+                                      'task_late_ticks_2p': 1}}}, 0, 20.0)
     bad = Row('glass', 'slow', 1, {'success': True, 'spilled': False}, {'success': False, 'spilled': True}, 1, 15.0)
     bad.diffs = differences('glass', bad.sim, bad.run)
     dt = Row('feeding', 'moving_hand_f4', 1, {'success': False, 'collision': True},
@@ -45,7 +46,8 @@ def test_markdown_counts_agreement_and_slow_loops():
     assert 'with Δt 0.01 (thesis Δt: success: sim False, graph True' in md
     assert 'Loops below 99 % of nominal: 1 (feeding/no_obstacles: ik_node 400 Hz)' in md
     assert ('Loops (of 2, every node\'s) with a tick more than two periods late: 1 '
-            '(feeding/no_obstacles: human_sim 2× (≤ 3.1 T, at 0.4 s))') in md
+            '(feeding/no_obstacles: human_sim 2× (≤ 3.1 T, at 0.4 s; in the task 1))') in md
+    assert 'Of those, with such a tick after task time 0: 1' in md
 
 
 def test_very_late_loops_are_those_with_ticks_beyond_two_periods():
@@ -54,5 +56,5 @@ def test_very_late_loops_are_those_with_ticks_beyond_two_periods():
                                  'lateness_max_ms': 5.0, 'lateness_max_at_s': 7.25},
                      'feeding_planner': {'rate_hz': 100.0, 'nominal_hz': 100.0}}}
     v = very_late_loops(run)
-    assert set(v) == {'ur_mock'} and v['ur_mock'][0] == 1
+    assert set(v) == {'ur_mock'} and v['ur_mock'][0] == 1 and v['ur_mock'][3] is None
     assert abs(v['ur_mock'][1] - 2.5) < 1e-12 and v['ur_mock'][2] == 7.25

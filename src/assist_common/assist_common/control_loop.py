@@ -110,6 +110,13 @@ def make_executor_realtime() -> int:
     return _executor_priority
 
 
+def mark_task_start(at: float) -> None:
+    """Task time 0 is at steady-clock time ``at`` [s]: every loop of this process counts its
+    task-phase lateness from then on (:class:`~assist_common.loop_stats.LoopStats`)."""
+    for loop in list(_loops):
+        loop.stats.task_start = float(at)
+
+
 @contextmanager
 def deferred_start() -> Iterator[None]:
     """Autostarted loops created in the block start when it ends without an exception."""

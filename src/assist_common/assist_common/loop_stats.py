@@ -8,7 +8,10 @@ loop's whole life the late ticks (``late_ticks``: started more than one period a
 deadline), the very late ones (``late_ticks_2p``: more than two periods), the largest
 lateness (``lateness_max_ms``) and when it came (``lateness_max_at_s``, seconds after the
 first tick: start-up or task), and the longest tick (``duration_max_ms``: a late tick after a
-long one was held up by the tick, not the scheduler); and ``age_<input>_p50/p99``. :meth:`LoopStats.rate_ok` is
+long one was held up by the tick, not the scheduler); once the node knows when its task
+starts (``task_start``, steady clock; :class:`~assist_common.task_clock.TaskClock` sets it for
+the process's loops) the same two lateness figures from task time 0 on
+(``task_late_ticks_2p``, ``task_lateness_max_ms``), apart from start-up and discovery; and ``age_<input>_p50/p99``. :meth:`LoopStats.rate_ok` is
 the frequency check (robot_localization style): WARN when the measured rate falls more
 than ``tolerance`` (5 %) below nominal.
 """
@@ -34,6 +37,9 @@ class LoopStats:
         self.lateness_max = 0.0         # s, whole life
         self.lateness_max_at = 0.0      # s after the first tick, when it happened
         self.duration_max = 0.0         # s, the longest tick (whole life)
+        self.task_start: float | None = None   # steady-clock time of task time 0 (None: unknown)
+        self.task_late_ticks_2p = 0     # more than two periods late, from task time 0 on
+        self.task_lateness_max = 0.0    # s, from task time 0 on
         self._first_start: float | None = None
         self.realtime_priority = 0      # SCHED_FIFO priority of the loop thread (0: normal)
         self.executor_realtime_priority = 0   # ... and of the node's executor thread
@@ -58,6 +64,11 @@ class LoopStats:
             self.late_ticks += 1
             if late > 2.0 * self.period_nominal:
                 self.late_ticks_2p += 1
+        if self.task_start is not None and start >= self.task_start:
+            if late > self.task_lateness_max:
+                self.task_lateness_max = late
+            if late > 2.0 * self.period_nominal:
+                self.task_late_ticks_2p += 1
         self.ticks += 1
 
     def input_age(self, name: str, age_s: float) -> None:
@@ -86,6 +97,9 @@ class LoopStats:
             'realtime_priority': self.realtime_priority,
             'executor_realtime_priority': self.executor_realtime_priority,
         }
+        if self.task_start is not None:
+            out['task_late_ticks_2p'] = self.task_late_ticks_2p
+            out['task_lateness_max_ms'] = round(self.task_lateness_max * 1e3, 3)
         for name, a in self.ages.items():
             arr = np.asarray(a)
             out[f'age_{name}_p50_ms'] = round(float(np.percentile(arr, 50)) * 1e3, 2)

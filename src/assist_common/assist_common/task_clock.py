@@ -4,16 +4,20 @@ The start comes from the graph, whoever runs it: the latched ``/assist/start``
 (``std_msgs/Header``, its stamp is t0) published by ``assist run``, a launch file or a
 user, or a call of this node's ``~/start`` service (``std_srvs/Trigger``), which starts the
 task now and publishes ``/assist/start`` so the rest of the graph follows. The first start
-wins; later ones are ignored (the service answers ``success: false``).
+wins; later ones are ignored (the service answers ``success: false``). The start also tells the
+process's control loops when task time 0 comes on the steady clock, so their diagnostics
+keep the lateness of the task apart from start-up (:func:`~assist_common.control_loop.mark_task_start`).
 """
 from __future__ import annotations
 
+import time
 from typing import Callable
 
 from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 
 from . import qos, topics
+from .control_loop import mark_task_start
 from .ros_msgs import WORLD, header, to_seconds
 
 
@@ -46,6 +50,7 @@ class TaskClock:
         if self.t0 is not None:
             return False
         self.t0 = t0
+        mark_task_start(time.monotonic() + (t0 - self.now()))   # the loops' task-phase timing
         self.node.get_logger().info(f'task start at stamp {t0:.3f} ({source})')
         if self._on_start is not None:
             self._on_start(t0)

@@ -124,3 +124,17 @@ def test_summary_values_are_plain_numbers():
     st.input_age('x', 0.01)
     for k, v in st.summary().items():
         assert type(v) in (int, float), (k, type(v))
+
+
+def test_task_phase_lateness_counts_from_task_time_0():
+    st = LoopStats(100.0)                      # period 10 ms
+    st.tick(1.05, 1.051, deadline=1.0)         # 5 periods late, no task start known yet
+    assert 'task_late_ticks_2p' not in st.summary()
+    st.task_start = 2.0
+    st.tick(1.55, 1.551, deadline=1.5)         # before task time 0: whole life only
+    st.tick(2.03, 2.031, deadline=2.0)         # 3 periods late in the task
+    st.tick(2.045, 2.046, deadline=2.04)
+    s = st.summary()
+    assert s['late_ticks_2p'] == 3 and s['task_late_ticks_2p'] == 1
+    assert s['lateness_max_ms'] == pytest.approx(50.0, abs=1e-3)
+    assert s['task_lateness_max_ms'] == pytest.approx(30.0, abs=1e-3)

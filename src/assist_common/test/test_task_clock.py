@@ -148,3 +148,22 @@ def test_start_method_first_wins(graph):
     assert clock.start(10.0, 'test') is True
     assert clock.start(20.0, 'test') is False
     assert clock.t0 == 10.0 and seen == [10.0]
+
+
+def test_the_start_tells_the_processs_loops_when_task_time_0_comes(graph):
+    """A start stamped 2 s ahead: the loops get task time 0 on the steady clock, 2 s from now;
+    their task-phase figures appear in the summary and count only from then on."""
+    from assist_common.control_loop import ControlLoop
+    loop = ControlLoop(100.0, lambda dt: None, name='task_phase', autostart=False)
+    assert 'task_late_ticks_2p' not in loop.stats.summary()
+    stamp = time.time() + 2.0
+    graph.node('runner').create_publisher(Header, topics.START, qos.LATCHED).publish(header(stamp))
+    clock = TaskClock(graph.node('planner'))
+    assert graph.spin_until(lambda: clock.started)
+    at = loop.stats.task_start
+    assert at is not None
+    assert at - time.monotonic() == pytest.approx(stamp - time.time(), abs=0.5)
+    loop.stats.tick(at - 0.5, at - 0.499, deadline=at - 0.6)     # 10 periods late, before the task
+    loop.stats.tick(at + 0.1, at + 0.101, deadline=at + 0.1)
+    s = loop.stats.summary()
+    assert s['late_ticks_2p'] == 1 and s['task_late_ticks_2p'] == 0 and s['task_lateness_max_ms'] == 0.0

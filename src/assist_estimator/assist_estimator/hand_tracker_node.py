@@ -41,6 +41,7 @@ from rclpy.node import Node
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.params.registry import SCENARIOS, load_scenario
@@ -82,6 +83,8 @@ def _bad_orientation(msg: PoseStamped) -> str | None:
 class HandTrackerNode(Node):
     def __init__(self) -> None:
         super().__init__('hand_tracker')
+        self._refusal_log = LogThrottle(2.0)   # refused inputs: one line per 2 s
+        self._filter_log = LogThrottle(2.0)
         name = declare(self, 'scenario', DEFAULT_SCENARIO,
                        description=f'transport scenario for the kf.* defaults (others: {DEFAULT_SCENARIO})')
         base = name if name in SCENARIOS['transport'] else DEFAULT_SCENARIO
@@ -147,7 +150,7 @@ class HandTrackerNode(Node):
 
     def _warn_refused(self, ok: bool) -> None:
         if not ok:
-            self.get_logger().warning(f'sample refused: {self.core.last_refusal}', throttle_duration_sec=2.0)
+            self._refusal_log.emit(self.get_logger().warning, lambda: f'sample refused: {self.core.last_refusal}')
 
     # -- inputs (executor thread: store, fuse) ------------------------------------
     def on_pose(self, msg: PoseStamped) -> None:
@@ -165,8 +168,8 @@ class HandTrackerNode(Node):
         self._warn_refused(not refused)
         for out in outcomes:
             if not out.accepted:
-                self.get_logger().warning(f'sample rejected by the filter ({out.reason}, '
-                                          f'mahalanobis {out.mahalanobis:.1f})', throttle_duration_sec=2.0)
+                self._filter_log.emit(self.get_logger().warning, f'sample rejected by the filter '
+                                      f'({out.reason}, mahalanobis {out.mahalanobis:.1f})')
 
     def on_twist(self, msg: TwistStamped) -> None:
         now = self.clock_.now()

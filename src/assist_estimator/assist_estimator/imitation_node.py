@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import threading
 
-import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -43,6 +42,7 @@ from rclpy.node import Node
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.ros_msgs import InputError, check_pose, pose_stamped, to_seconds, twist_stamped, xyz
@@ -55,6 +55,7 @@ from assist_estimator.imitation_loop import ESTIMATE, POSE, TWIST, ImitationConf
 class ImitationNode(Node):
     def __init__(self) -> None:
         super().__init__('imitation_controller')
+        self._refusal_log = LogThrottle(2.0)   # refused inputs: one line per 2 s
         self.scenario = declare_scenario(self, 'transport')
         p = self.scenario.params
         self.frame = declare(self, 'frame_id', 'world', description='frame of inputs and outputs')
@@ -113,7 +114,7 @@ class ImitationNode(Node):
                 ok = accept(to_seconds(msg.header.stamp), now)
             why = self.core.guard.last_reject
         if not ok:
-            self.get_logger().warning(f'input refused: {why}', throttle_duration_sec=2.0)
+            self._refusal_log.emit(self.get_logger().warning, f'input refused: {why}')
 
     def on_estimate(self, msg: Odometry) -> None:
         p, v = xyz(msg.pose.pose.position), xyz(msg.twist.twist.linear)
@@ -125,7 +126,7 @@ class ImitationNode(Node):
         except InputError as exc:
             with self.lock:
                 self.core.refuse(POSE, str(exc))
-            self.get_logger().warning(f'input refused: {POSE}: {exc}', throttle_duration_sec=2.0)
+            self._refusal_log.emit(self.get_logger().warning, f'input refused: {POSE}: {exc}')
             return
         self._input(POSE, msg, lambda stamp, now: self.core.pose(stamp, p, now))
 

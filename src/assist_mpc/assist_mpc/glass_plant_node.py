@@ -26,6 +26,7 @@ from sensor_msgs.msg import JointState
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
@@ -42,6 +43,7 @@ HARDWARE_ID = 'glass'
 class GlassPlantNode(Node):
     def __init__(self) -> None:
         super().__init__('glass_plant')
+        self._refusal_log = LogThrottle(1.0)   # refused inputs: one line per 1 s
         self.scenario = declare_scenario(self, 'glass')
         self.model = CartPendulum.from_params(self.scenario.params)
         rate = declare(self, 'rate_hz', 500.0, 10.0, 2000.0, 'plant step and publish rate, Hz')
@@ -78,8 +80,8 @@ class GlassPlantNode(Node):
             else:
                 ok = self.plant.command(to_seconds(msg.header.stamp), msg.wrench.force.x, now)
         if not ok:
-            self.get_logger().warn(f'force command rejected: {self.plant.guard.last_reject}',
-                                   throttle_duration_sec=1.0)
+            self._refusal_log.emit(self.get_logger().warn,
+                                   lambda: f'force command rejected: {self.plant.guard.last_reject}')
 
     def tick(self, dt: float) -> None:
         self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step

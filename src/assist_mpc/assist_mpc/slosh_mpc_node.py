@@ -39,6 +39,7 @@ from sensor_msgs.msg import JointState
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
@@ -59,6 +60,7 @@ INPUTS = qos.INPUT
 class SloshMpcNode(Node):
     def __init__(self) -> None:
         super().__init__('slosh_mpc')
+        self._refusal_log = LogThrottle(1.0)   # refused inputs: one line per 1 s
         self.scenario = declare_scenario(self, 'glass')
         p = self.p = self.scenario.params
         self.model = CartPendulum.from_params(p)
@@ -104,7 +106,7 @@ class SloshMpcNode(Node):
         self.loop.stop()
 
     def _warn(self, text: str) -> None:
-        self.get_logger().warn(text, throttle_duration_sec=1.0)
+        self._refusal_log.emit(self.get_logger().warn, text)
 
     # ---- inputs (loop thread, from PolledSubscriptions.take_all: store only) -------------
     def on_pose(self, msg: PoseStamped) -> None:

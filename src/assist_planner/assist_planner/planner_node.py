@@ -43,6 +43,7 @@ from visualization_msgs.msg import MarkerArray
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.log_throttle import LogThrottle
 from assist_common.input_guard import InputGuard
 from assist_common.param_ranges import declare
 from assist_common.ros_msgs import pose_stamped, twist_stamped
@@ -74,6 +75,7 @@ class PlannerNode(Node):
 
     def __init__(self, name: str, task: str, hardware_id: str, streams_fn):
         super().__init__(name)
+        self._refusal_log = LogThrottle(2.0)   # refused inputs: one line per 2 s
         self.scen = declare_scenario(self, task)
         p = self.p = self.scen.params
         self.max_step = declare(self, 'max_step_s', 0.1, 1e-4, 1.0, 'largest Euler step one tick may take, s')
@@ -128,13 +130,13 @@ class PlannerNode(Node):
             if ok and on_accept is not None:
                 on_accept(stamp, value)
         if not ok:
-            self.get_logger().warning(f'refused {reason}', throttle_duration_sec=2.0)
+            self._refusal_log.emit(self.get_logger().warning, f'refused {reason}')
         return ok
 
     def refuse(self, name: str, reason: str) -> None:
         with self.lock:
             self.guard.reject(name, reason)
-        self.get_logger().warning(f'refused {name}: {reason}', throttle_duration_sec=2.0)
+        self._refusal_log.emit(self.get_logger().warning, f'refused {name}: {reason}')
 
     # --- loop -----------------------------------------------------------------------
     def start_loop(self) -> None:

@@ -55,6 +55,7 @@ from visualization_msgs.msg import MarkerArray
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
@@ -94,6 +95,7 @@ def _yaml_off_is_off(node, name: str) -> None:
 class IKNode(Node):
     def __init__(self) -> None:
         super().__init__('ik_node')
+        self._refusal_log = LogThrottle(1.0)   # refused inputs: one line per 1 s
         self.scenario = declare_task_and_scenario(self)
         p, task = self.scenario.params, self.scenario.task
         target_timeout = declare(self, 'target_timeout_s', 0.5, 0.01, 10.0,
@@ -181,8 +183,8 @@ class IKNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _refused(self, what: str) -> None:
-        self.get_logger().warn(f'{what} refused ({self.tracker.rejected}): {self.tracker.last_reject}',
-                               throttle_duration_sec=1.0)
+        self._refusal_log.emit(self.get_logger().warn,
+                               lambda: f'{what} refused ({self.tracker.rejected}): {self.tracker.last_reject}')
 
     def _refuse(self, name: str, reason: str) -> None:
         with self.lock:

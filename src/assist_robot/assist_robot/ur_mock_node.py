@@ -29,6 +29,7 @@ from std_msgs.msg import Float64MultiArray
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
@@ -45,6 +46,7 @@ MAX_DT_S = 0.05   # longest motion step of one tick (after a stall the joints do
 class URMock(Node):
     def __init__(self) -> None:
         super().__init__('ur_mock')
+        self._refusal_log = LogThrottle(1.0)   # refused inputs: one line per 1 s
         self.scenario = declare_task_and_scenario(self)
         p = self.scenario.params
         self.rate = declare(self, 'rate_hz', 500.0, 1.0, 2000.0,
@@ -99,7 +101,7 @@ class URMock(Node):
             self.rejected += 1
             self.last_reason = str(exc)
             self.last_refused = True
-            self.get_logger().warn(f'command refused ({self.rejected}): {exc}', throttle_duration_sec=1.0)
+            self._refusal_log.emit(self.get_logger().warn, f'command refused ({self.rejected}): {exc}')
 
     def tick(self, dt: float) -> None:
         self.inputs.take_all()
