@@ -164,6 +164,54 @@ _RECEIVE = textwrap.dedent('''
 ''')
 
 
+_WAKEUP = textwrap.dedent('''
+    import os, sys, time, json
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(60))
+        fifo = 60
+    except OSError:
+        fifo = 0
+    seconds, period = float(sys.argv[1]), 0.002
+    begin = t0 = time.monotonic()
+    k, late = 1, []
+    while True:
+        deadline = t0 + k * period
+        d = deadline - time.monotonic()
+        if d > 0:
+            time.sleep(d)
+        now = time.monotonic()
+        late.append(now - deadline)
+        if now - begin > seconds:
+            break
+        k += 1
+        if now - deadline > period:      # as ControlLoop: restart the schedule, no burst
+            t0, k = now, 1
+    late.sort()
+    print(json.dumps({'fifo': fifo, 'wakeups': len(late), 'max_ms': late[-1] * 1e3,
+                      'p999_ms': late[int(0.999 * (len(late) - 1))] * 1e3,
+                      'over_4ms': sum(x > 0.004 for x in late)}))
+''')
+
+
+def _wakeup_start(seconds: float) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, '-c', _WAKEUP, str(seconds)], stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL, text=True)
+
+
+def _wakeup_result(proc: subprocess.Popen) -> dict:
+    out, _ = proc.communicate(timeout=300)
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _wakeup_figures(label: str, w: dict, beside: str) -> list[dict]:
+    fifo = f"SCHED_FIFO {w['fifo']}" if w['fifo'] else 'normal priority (SCHED_FIFO refused)'
+    return [{'name': f'machine.wakeup[{label}].max_ms', 'value': w['max_ms'], 'unit': 'ms',
+             'compared_with': f"one thread sleeping to 2 ms deadlines on {fifo}, {w['wakeups']} wake-ups, "
+                              f"{beside}; p99.9 {w['p999_ms']:.2f} ms"},
+            {'name': f'machine.wakeup[{label}].over_4ms', 'value': float(w['over_4ms']), 'unit': 'count',
+             'compared_with': 'wake-ups more than two 500 Hz periods late: the floor under the graph loops'}]
+
+
 def _receive(mode: str, seconds: float = 4.0) -> dict:
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     env.setdefault('ROS_DOMAIN_ID', '97')
@@ -188,6 +236,7 @@ def _loop(mode: str, seconds: float = 4.0) -> dict:
 
 def run():
     out = []
+    out += _wakeup_figures('idle', _wakeup_result(_wakeup_start(20.0)), 'nothing else of ours running')
     timer, thread = _loop('timer'), _loop('thread')
     for key, unit in (('rate_hz', 'Hz'), ('cpu_us_per_tick', 'us'), ('period_p99_ms', 'ms')):
         ratio = thread[key] / timer[key] if timer[key] else float('nan')
@@ -203,7 +252,9 @@ def run():
         out.append({'name': f'subscription.polled.{key}', 'value': polled[key], 'unit': unit,
                     'compared_with': f'taken by the 500 Hz loop; polled/executor = {ratio:.2f}'})
     for task, scenario in CASES:
+        probe = _wakeup_start(20.0)      # beside the graph's first 20 s (start-up and task)
         whole, steady, per_node, metrics = _graph_cpu(task, scenario)
+        out += _wakeup_figures(task, _wakeup_result(probe), f'beside the {task}/{scenario} graph')
         out.append({'name': f'graph.cpu[{task}/{scenario}]', 'value': whole, 'unit': '% core',
                     'compared_with': 'whole run incl. each node\'s start-up (all node processes, no recorder)'})
         out.append({'name': f'graph.cpu_steady[{task}/{scenario}]', 'value': steady, 'unit': '% core',
@@ -217,4 +268,9 @@ def run():
             out.append({'name': f'graph.loop[{task}/{node}].rate_hz', 'value': float(loop['rate_hz']),
                         'unit': 'Hz', 'compared_with': f"nominal {loop.get('nominal_hz')} Hz; "
                         f"period p99 {loop.get('period_p99_ms')} ms, late ticks {loop.get('late_ticks')}"})
+            out.append({'name': f'graph.loop[{task}/{node}].lateness_max_ms',
+                        'value': float(loop.get('lateness_max_ms', float('nan'))), 'unit': 'ms',
+                        'compared_with': f"whole life; ticks > 2 periods late {loop.get('late_ticks_2p')}, "
+                        f"from task time 0 {loop.get('task_late_ticks_2p', 'n/a')} "
+                        f"(largest {loop.get('task_lateness_max_ms', 'n/a')} ms); machine.wakeup[{task}] beside it"})
     return out

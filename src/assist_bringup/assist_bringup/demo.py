@@ -4,8 +4,10 @@ Runs ``assist run TASK --scenario NAME --bag bags/TASK_NAME --json`` for each
 task, showing progress, then writes the report and prints a summary table.
 
 ``python -m assist_bringup.demo --repeat N [--no-report]`` plays the four runs N times in a
-row (each run's bag replaces the previous one) and ends with the success count per task and
-the slowest loop rates seen - how the live graph's repeatability is measured. Exit 0 when
+row (each run's bag replaces the previous one) and ends with the success count per task, the
+slowest loop rates seen and every loop's ticks more than two periods late (in all, and from
+task time 0 on) - how the live graph's repeatability is measured; every run's metrics go to
+``bags/demo_runs.json``. Exit 0 when
 every run produced metrics (and the report was written), 2 otherwise; a task that ran but
 failed is a row of the table, not an error.
 """
@@ -18,6 +20,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+from .graph_sweep import very_late_loops
 
 DEMO = [('feeding', 'moving_hand_f2'), ('dressing', 'dynamic_a1'),
         ('transport', 'tremor_q0.1_r10'), ('glass', 'fast')]
@@ -61,6 +65,16 @@ def _slowest(rows: list[dict]) -> dict[str, float]:
     return worst
 
 
+def _very_late(rows: list[dict]) -> dict[str, tuple[int, int, float]]:
+    """{loop: (ticks > 2 periods late, of them from task time 0, largest lateness in periods)}."""
+    out: dict[str, tuple[int, int, float]] = {}
+    for r in rows:
+        for name, (k, worst, _, in_task) in very_late_loops(r).items():
+            a, b, w = out.get(name, (0, 0, 0.0))
+            out[name] = (a + k, b + (in_task or 0), max(w, worst))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='python -m assist_bringup.demo')
     ap.add_argument('--repeat', type=int, default=1, metavar='N', help='play the four runs N times')
@@ -87,6 +101,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f'  {task} / {scenario}: {ok} of {args.repeat} succeeded')
         worst = _slowest([r for p in passes for r in p])
         print('  slowest loop rates: ' + ', '.join(f'{k} {v:.1f} Hz' for k, v in sorted(worst.items())))
+        late = _very_late([r for p in passes for r in p])
+        print('  ticks more than two periods late: ' + (', '.join(
+            f'{k} {a} ({b} after task time 0; largest {w:.1f} periods)' for k, (a, b, w) in sorted(late.items()))
+            or 'none'))
+        (root / 'bags').mkdir(exist_ok=True)
+        (root / 'bags' / 'demo_runs.json').write_text(json.dumps(passes, indent=1))
         all_ok = sum(all(r.get('success') for r in p) for p in passes)
         print(f'  all four tasks succeeded in {all_ok} of {args.repeat} runs')
     print(f"\nreport: {root / 'report' / 'README.md'}   bags: {root / 'bags'}   "
