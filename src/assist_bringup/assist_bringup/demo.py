@@ -65,13 +65,15 @@ def _slowest(rows: list[dict]) -> dict[str, float]:
     return worst
 
 
-def _very_late(rows: list[dict]) -> dict[str, tuple[int, int, float]]:
-    """{loop: (ticks > 2 periods late, of them from task time 0, largest lateness in periods)}."""
-    out: dict[str, tuple[int, int, float]] = {}
+def _very_late(rows: list[dict]) -> dict[str, tuple[int, int | None, float]]:
+    """{loop: (ticks > 2 periods late, of them from task time 0 (None: the node has no task
+    clock, as ur_mock), largest lateness in periods)}."""
+    out: dict[str, tuple[int, int | None, float]] = {}
     for r in rows:
         for name, (k, worst, _, in_task) in very_late_loops(r).items():
-            a, b, w = out.get(name, (0, 0, 0.0))
-            out[name] = (a + k, b + (in_task or 0), max(w, worst))
+            a, b, w = out.get(name, (0, None, 0.0))
+            b = b if in_task is None else (b or 0) + in_task
+            out[name] = (a + k, b, max(w, worst))
     return out
 
 
@@ -103,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         print('  slowest loop rates: ' + ', '.join(f'{k} {v:.1f} Hz' for k, v in sorted(worst.items())))
         late = _very_late([r for p in passes for r in p])
         print('  ticks more than two periods late: ' + (', '.join(
-            f'{k} {a} ({b} after task time 0; largest {w:.1f} periods)' for k, (a, b, w) in sorted(late.items()))
+            f'{k} {a} ({"no task clock" if b is None else f"{b} after task time 0"}; largest {w:.1f} periods)'
+            for k, (a, b, w) in sorted(late.items()))
             or 'none'))
         (root / 'bags').mkdir(exist_ok=True)
         (root / 'bags' / 'demo_runs.json').write_text(json.dumps(passes, indent=1))

@@ -15,6 +15,6 @@ def test_very_late_ticks_add_up_over_runs_with_the_task_share_and_the_worst():
     late = _very_late(rows)
     assert set(late) == {'ik_node', 'feeding_planner'}
     assert late['ik_node'][:2] == (5, 1) and abs(late['ik_node'][2] - 3.0) < 1e-12   # 6 ms at 500 Hz
-    assert late['feeding_planner'] == (1, 0, 2.5)
+    assert late['feeding_planner'] == (1, None, 2.5)           # no task-phase figure: unknown, not 0
     assert _slowest(rows) == {'ik_node': 497.5}
     assert _very_late([_run(500.0, 0, 0)]) == {}

@@ -44,6 +44,7 @@ from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
+from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.params.registry import SCENARIOS, load_scenario
 from assist_common.params.transport import KalmanParams
 from assist_common.ros_msgs import InputError, check_pose, header, to_seconds, xyz
@@ -133,9 +134,10 @@ class HandTrackerNode(Node):
         self.last_stamp = -np.inf
         self.clock_ = TaskClock(self, service=False)
         self.status = StatusPublisher(self, 'hand_tracker')
-        self.create_subscription(PoseStamped, self.pose_topic, self.on_pose, qos.STREAM)
+        self.polled = PolledSubscriptions(self)     # taken (and fused) by the loop, oldest first
+        self.polled.create(PoseStamped, self.pose_topic, self.on_pose, qos.STREAM)
         if self.core.use_twist:
-            self.create_subscription(TwistStamped, self.twist_topic, self.on_twist, qos.STREAM)
+            self.polled.create(TwistStamped, self.twist_topic, self.on_twist, qos.STREAM)
         self.pub = self.create_publisher(Odometry, self.estimate_topic, qos.STREAM)
         self.create_timer(1.0 / diag_rate, self.publish_diagnostics)
         self.loop = ControlLoop(rate, self.tick, name='hand_tracker', on_error=self._loop_error)
@@ -152,7 +154,7 @@ class HandTrackerNode(Node):
         if not ok:
             self._refusal_log.emit(self.get_logger().warning, lambda: f'sample refused: {self.core.last_refusal}')
 
-    # -- inputs (executor thread: store, fuse) ------------------------------------
+    # -- inputs (loop thread, from PolledSubscriptions.take_all: store, fuse) ------
     def on_pose(self, msg: PoseStamped) -> None:
         now = self.clock_.now()
         with self.lock:
@@ -184,6 +186,7 @@ class HandTrackerNode(Node):
 
     # -- loop thread: predict and publish -------------------------------------------
     def tick(self, dt: float) -> None:
+        self.polled.take_all()
         now = self.clock_.now()
         with self.lock:
             out = self.core.output(now)

@@ -45,6 +45,7 @@ from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
+from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_msgs import InputError, check_pose, pose_stamped, to_seconds, twist_stamped, xyz
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
@@ -85,11 +86,12 @@ class ImitationNode(Node):
         self.step = None
         self.clock_ = TaskClock(self)
         self.status = StatusPublisher(self, 'imitation_controller')
+        self.polled = PolledSubscriptions(self)     # taken by the loop at the start of its tick
         if self.mode == 'kalman':
-            self.create_subscription(Odometry, estimate_topic, self.on_estimate, qos.STREAM)
+            self.polled.create(Odometry, estimate_topic, self.on_estimate, qos.STREAM)
         else:
-            self.create_subscription(PoseStamped, pose_topic, self.on_pose, qos.STREAM)
-            self.create_subscription(TwistStamped, twist_topic, self.on_twist, qos.STREAM)
+            self.polled.create(PoseStamped, pose_topic, self.on_pose, qos.STREAM)
+            self.polled.create(TwistStamped, twist_topic, self.on_twist, qos.STREAM)
         self.pub_target = self.create_publisher(PoseStamped, topics.EE_TARGET, qos.SETPOINT)
         self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
         self.create_timer(1.0 / diag_rate, self.publish_diagnostics)
@@ -103,7 +105,7 @@ class ImitationNode(Node):
     def _loop_error(self, exc: BaseException) -> None:
         self.get_logger().error(f'control loop stopped: {exc!r}')
 
-    # -- inputs (executor thread: check, store) -------------------------------------
+    # -- inputs (loop thread, from PolledSubscriptions.take_all: check, store) -------
     def _input(self, stream: str, msg, accept) -> None:
         now = self.clock_.now()
         with self.lock:
@@ -136,6 +138,7 @@ class ImitationNode(Node):
 
     # -- loop thread ----------------------------------------------------------------
     def tick(self, dt: float) -> None:
+        self.polled.take_all()
         now = self.clock_.now()
         with self.lock:
             before = self.core.state

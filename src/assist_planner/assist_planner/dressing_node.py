@@ -49,7 +49,7 @@ class DressingPlanner(PlannerNode):
         self.rot = ring_rotation((1.0, 0.0, 0.0))
         self.predict = p.planner.predict_obstacles
         self.motion = AxisMotion(p.planner.input_timeout_s, self.bounds.max_speed_mps)
-        self.create_subscription(Path, topics.measured(ARM_AXIS, 'path'), self._path, INPUTS)
+        self.polled.create(Path, topics.measured(ARM_AXIS, 'path'), self._path, INPUTS)
         self.start_loop()
         self.get_logger().info(f'dressing/{self.scen.name}: {p.planner.rate_hz} Hz, arm axis '
                                f'{"predicted to the tick" if self.predict else "as measured"}')

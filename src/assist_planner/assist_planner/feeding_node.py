@@ -47,12 +47,11 @@ class FeedingPlanner(PlannerNode):
         self.inputs = FEEDING_PARTS + tuple(twist_stream(h) for h in HANDS)
         for part in FEEDING_PARTS:
             if part == 'right_hand' and p.planner.use_tracker:
-                self.create_subscription(Odometry, topics.HAND_ESTIMATE, self._odom, INPUTS)
+                self.polled.create(Odometry, topics.HAND_ESTIMATE, self._odom, INPUTS)
                 continue
-            self.create_subscription(PoseStamped, topics.measured(part, 'pose'), self._pose_cb(part), INPUTS)
+            self.polled.create(PoseStamped, topics.measured(part, 'pose'), self._pose_cb(part), INPUTS)
             if part in HANDS:
-                self.create_subscription(TwistStamped, topics.measured(part, 'twist'), self._twist_cb(part),
-                                         INPUTS)
+                self.polled.create(TwistStamped, topics.measured(part, 'twist'), self._twist_cb(part), INPUTS)
         self.start_loop()
         self.get_logger().info(f'feeding/{self.scen.name}: {p.planner.rate_hz} Hz, '
                                f'{"tracker" if p.planner.use_tracker else "measured"} right hand, '

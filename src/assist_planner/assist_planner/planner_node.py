@@ -11,16 +11,18 @@ the subclass's :meth:`PlannerNode.advance`. This module only wires them:
   ``input_max_speed_mps``, ``input_jump_tol_m`` (:mod:`assist_planner.planner_inputs`),
   ``input_resume_after`` (good samples after a refusal before the tick runs again),
   ``status_rate_hz``;
-- inputs: subscriptions (added by the subclass, QoS :data:`INPUTS`: newest sample only, so
-  a lagging executor never hands the guard a backlog) only check and store the newest
-  sample in the guard (under a lock shared with the tick); the subclass's
+- inputs: subscriptions (added by the subclass to :attr:`polled`, QoS :data:`INPUTS`: newest
+  sample only) that the loop takes itself at the start of each tick
+  (:mod:`assist_common.polled_subscriptions`: no executor wake-up per message, a refused
+  sample holds that very tick); their callbacks only check and store the sample in the
+  guard (under a lock shared with the tick); the subclass's
   :meth:`read_inputs` gives the tick the obstacles predicted from their stamps to the tick
   time (``planner.predict_obstacles``, :mod:`assist_planner.obstacle_prediction`);
 - a refusal holds the very next tick: the tick reads the guard's hold reason and its inputs
   under the lock, computes the step outside it, and publishes the step only if no sample
   was refused meanwhile (``rejected_inputs`` unchanged, checked under the lock again);
   otherwise X stays where it was, u = 0 (:meth:`PlannerRun.admit`, ``discarded_steps``). A refusal after that check
-  holds the next tick: at most one period late, whatever the executor's load;
+  holds the next tick: at most one period late;
 - the tick runs in a :class:`~assist_common.control_loop.ControlLoop` thread at
   ``planner.rate_hz``; Δt is measured on the node clock (so a replay under
   ``use_sim_time`` steps on bag time); every tick publishes /assist/ee_target (the
@@ -46,6 +48,7 @@ from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.log_throttle import LogThrottle
 from assist_common.input_guard import InputGuard
 from assist_common.param_ranges import declare
+from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_msgs import pose_stamped, twist_stamped
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
@@ -92,6 +95,7 @@ class PlannerNode(Node):
         self.lock = threading.Lock()
         self.run = PlannerRun(p.time_limit_s, self.max_step, self.metrics_of)
         self.clock_ = TaskClock(self)
+        self.polled = PolledSubscriptions(self)   # the person's streams, taken by the loop (subclasses)
         self.status = StatusPublisher(self, hardware_id)
         self.x: vec3.Vec = vec3.ZERO     # the subclass sets X_0 before start_loop()
         self.u: vec3.Vec = vec3.ZERO
@@ -149,6 +153,7 @@ class PlannerNode(Node):
             self.loop.stop()
 
     def _tick(self, _steady_dt: float) -> None:
+        self.polled.take_all()          # every pending sample through the guard, before the step
         now = self.clock_.now()
         with self.lock:
             hold = self.guard.hold_reason(now)
