@@ -163,6 +163,7 @@ class ControlLoop:
         t_start = time.monotonic()
         k = 1   # the first tick one period after the start, as a timer's
         last = None
+        missed = None   # after a restart: the deadline the next tick had, for its lateness
         while not self._stop.is_set():
             deadline = t_start + k * self.period
             delay = deadline - time.monotonic()
@@ -178,10 +179,14 @@ class ControlLoop:
                 if self._on_error is not None:
                     self._on_error(exc)
                 return
-            self.stats.tick(start, time.monotonic(), deadline)
+            self.stats.tick(start, time.monotonic(), deadline if missed is None else missed)
+            missed = None
             k += 1
             if time.monotonic() - (t_start + k * self.period) > self.period:
-                t_start, k = time.monotonic(), 0   # overrun: restart the schedule, no burst
+                # overrun: restart the schedule, no burst; the tick that runs now is as late as
+                # the overrun (a long tick must not hide in the next one's lateness)
+                missed = t_start + k * self.period
+                t_start, k = time.monotonic(), 0
 
     def stop(self, timeout: float = 1.0) -> None:
         self._stop.set()

@@ -7,8 +7,8 @@ age at use (now − stamp, node clock). :meth:`LoopStats.summary` gives the figu
 loop's whole life the late ticks (``late_ticks``: started more than one period after their
 deadline), the very late ones (``late_ticks_2p``: more than two periods), the largest
 lateness (``lateness_max_ms``) and when it came (``lateness_max_at_s``, seconds after the
-first tick: start-up or task), and the longest tick (``duration_max_ms``: a late tick after a
-long one was held up by the tick, not the scheduler); once the node knows when its task
+first tick: start-up or task), and the longest tick and when (``duration_max_ms``,
+``duration_max_at_s``: the tick after a long one counts as late by the overrun); once the node knows when its task
 starts (``task_start``, steady clock; :class:`~assist_common.task_clock.TaskClock` sets it for
 the process's loops) the same two lateness figures from task time 0 on
 (``task_late_ticks_2p``, ``task_lateness_max_ms``), apart from start-up and discovery; and ``age_<input>_p50/p99``. :meth:`LoopStats.rate_ok` is
@@ -37,6 +37,7 @@ class LoopStats:
         self.lateness_max = 0.0         # s, whole life
         self.lateness_max_at = 0.0      # s after the first tick, when it happened
         self.duration_max = 0.0         # s, the longest tick (whole life)
+        self.duration_max_at = 0.0      # s after the first tick, when it began
         self.task_start: float | None = None   # steady-clock time of task time 0 (None: unknown)
         self.task_late_ticks_2p = 0     # more than two periods late, from task time 0 on
         self.task_lateness_max = 0.0    # s, from task time 0 on
@@ -52,12 +53,12 @@ class LoopStats:
             self.periods.append(start - self._last_start)
         self._last_start = start
         self.durations.append(end - start)
-        if end - start > self.duration_max:
-            self.duration_max = end - start
-        late = 0.0 if deadline is None else max(start - deadline, 0.0)
-        self.lateness.append(late)
         if self._first_start is None:
             self._first_start = start
+        if end - start > self.duration_max:
+            self.duration_max, self.duration_max_at = end - start, start - self._first_start
+        late = 0.0 if deadline is None else max(start - deadline, 0.0)
+        self.lateness.append(late)
         if late > self.lateness_max:
             self.lateness_max, self.lateness_max_at = late, start - self._first_start
         if late > self.period_nominal:
@@ -94,6 +95,7 @@ class LoopStats:
             'lateness_max_at_s': round(self.lateness_max_at, 3),
             'duration_p99_ms': round(float(np.percentile(d, 99)) * 1e3, 3),
             'duration_max_ms': round(self.duration_max * 1e3, 3),
+            'duration_max_at_s': round(self.duration_max_at, 3),
             'realtime_priority': self.realtime_priority,
             'executor_realtime_priority': self.executor_realtime_priority,
         }

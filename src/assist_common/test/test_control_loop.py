@@ -223,11 +223,17 @@ def test_an_overrun_restarts_the_schedule_without_a_burst(monkeypatch):
     # tick 2 takes 3.5 periods: the missed deadlines are not made up in a burst
     d = [0.001] * 7
     d[2] = 0.035
-    _, starts, _ = _virtual_run(monkeypatch, 100.0, d)
+    loop, starts, _ = _virtual_run(monkeypatch, 100.0, d)
     assert starts[:3] == pytest.approx([0.01, 0.02, 0.03], abs=1e-12)
     assert starts[3] == pytest.approx(0.065, abs=1e-12)
     gaps = [b - a for a, b in zip(starts[3:], starts[4:])]
     assert gaps == pytest.approx([0.01] * 3, abs=1e-12)
+    # the long tick does not hide: the next one counts as late as the overrun (due at 0.04)
+    s = loop.stats.summary()
+    assert s['lateness_max_ms'] == pytest.approx(25.0, abs=1e-6) and s['late_ticks_2p'] == 1
+    assert s['duration_max_ms'] == pytest.approx(35.0, abs=1e-6)
+    assert s['duration_max_at_s'] == pytest.approx(0.02, abs=1e-9)   # the third tick
+    assert loop.stats.lateness[4] == 0.0                             # and then back on time
 
 
 def test_stats_follow_the_ticks(monkeypatch):
