@@ -28,8 +28,9 @@ Real-time scheduling, as ros2_control's controller manager (``thread_priority``,
 UR driver run their loops: with ``ASSIST_RT_PRIORITY`` = p (1..99) in the environment (the
 graph description's ``realtime_priority``, passed by ``assist run`` and the launch files) the
 loop thread asks for ``SCHED_FIFO`` at priority p when it starts, so a deadline wakes it ahead
-of every normal process instead of after the scheduler's next slice. Where that is not permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO
-0) the loop runs at normal priority and says so on stderr; :attr:`realtime_priority` (and the
+of every normal process instead of after the scheduler's next slice. Where that is not
+permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO 0) the loop runs at normal priority and says so on
+stderr; :attr:`realtime_priority` (and the
 stats' ``realtime_priority``) is the priority the thread got, 0 for normal scheduling. The
 kernel's real-time throttling (``sched_rt_runtime_us``) still leaves the rest of the machine a
 share should a tick ever spin.
