@@ -153,10 +153,10 @@ def markdown(rows: list[Row]) -> str:
                    for n, f in loop_figures(r.run).items() if not f['ok']})
     n_loops = sum(len([v for v in (r.run.get('loops') or {}).values() if isinstance(v, dict) and 'rate_hz' in v])
                   for r in rows)
+    very_late = [(r, n, v) for r in rows for n, v in sorted(very_late_loops(r.run).items())]
     late = [f'{r.task}/{r.scenario}: {n} {k}× (≤ {worst:.1f} T, at {at:.1f} s; '
-            f'in the task {"?" if in_task is None else in_task})' for r in rows
-            for n, (k, worst, at, in_task) in sorted(very_late_loops(r.run).items())]
-    in_task_loops = sum(1 for r in rows for v in very_late_loops(r.run).values() if v[3])
+            f'in the task {"?" if in_task is None else in_task})' for r, n, (k, worst, at, in_task) in very_late]
+    in_task_loops = sum(1 for _, _, v in very_late if v[3])
     lines += ['', f'{n_agree} of {len(rows)} runs agree with the simulation at the thesis Δt, '
                   f'{n_dt} more with the simulation at Δt {GRAPH_DT:g}.',
               f'Loops below 99 % of nominal: {len(slow)}' + (' (' + '; '.join(slow) + ')' if slow else '') + '.',

@@ -4,16 +4,16 @@ Why: rclpy's ``throttle_duration_sec`` is checked only after the logger has look
 caller (``inspect.getframeinfo``, which reads the caller's source file): a suppressed
 ``warn(..., throttle_duration_sec=1.0)`` cost 0.36 ms here back to back, more right after a
 loop's sleep. A node that logs each refused sample from its control loop would so run late
-exactly while its input is bad. :meth:`LogThrottle.emit` decides with one clock read and
-builds the text only when the line goes out; the line says how many were left out since.
+exactly while its input is bad. :meth:`LogThrottle.emit` decides with one clock read; the
+line that goes out says how many were left out since.
 
-``LogThrottle(period_s)``; ``emit(log, text)``: ``log`` is a logger method (``logger.warn``),
-``text`` a string or a function returning one; returns whether it logged.
+``LogThrottle(period_s)``; ``emit(log, text)``: ``log`` is a logger method (``logger.warn``);
+returns whether it logged.
 """
 from __future__ import annotations
 
 import time
-from typing import Callable, Union
+from typing import Callable
 
 
 class LogThrottle:
@@ -34,10 +34,10 @@ class LogThrottle:
         self._last = now
         return True
 
-    def emit(self, log: Callable[[str], object], text: Union[str, Callable[[], str]]) -> bool:
+    def emit(self, log: Callable[[str], object], text: str) -> bool:
         if not self.ready():
             return False
-        line = text() if callable(text) else text
+        line = text
         if self.suppressed:
             line += f' ({self.suppressed} more in the last {self.period_s:g} s)'
             self.suppressed = 0

@@ -1,19 +1,19 @@
 """Timing of a control loop, as its diagnostics report it (no ROS).
 
-:class:`LoopStats` keeps the last ``window`` ticks: period (time between tick starts,
-steady clock), tick duration and lateness (start after the deadline), and per input the
-age at use (now − stamp, node clock). :meth:`LoopStats.summary` gives the figures
-``/diagnostics`` carries: rate, period mean/p99/max and duration p99 over the window; over the
-loop's whole life the late ticks (``late_ticks``: started more than one period after their
-deadline), the very late ones (``late_ticks_2p``: more than two periods), the largest
-lateness (``lateness_max_ms``) and when it came (``lateness_max_at_s``, seconds after the
-first tick: start-up or task), and the longest tick and when (``duration_max_ms``,
-``duration_max_at_s``: the tick after a long one counts as late by the overrun); once the node knows when its task
-starts (``task_start``, steady clock; :class:`~assist_common.task_clock.TaskClock` sets it for
-the process's loops) the same two lateness figures from task time 0 on
-(``task_late_ticks_2p``, ``task_lateness_max_ms``), apart from start-up and discovery; and ``age_<input>_p50/p99``. :meth:`LoopStats.rate_ok` is
-the frequency check (robot_localization style): WARN when the measured rate falls more
-than ``tolerance`` (5 %) below nominal.
+:class:`LoopStats` keeps the last ``window`` ticks' period (time between tick starts, steady
+clock) and duration, and per input the age at use (now − stamp, node clock).
+:meth:`LoopStats.summary` gives the figures ``/diagnostics`` carries: over the window the rate,
+period mean/p99/max, duration p99 and ``age_<input>_p50/p99``; over the loop's whole life the
+late ticks (``late_ticks``: started more than one period after their deadline), the very late
+ones (``late_ticks_2p``: more than two periods), the largest lateness (``lateness_max_ms``) and
+when it came (``lateness_max_at_s``, seconds after the first tick: start-up or task), and the
+longest tick and when (``duration_max_ms``, ``duration_max_at_s``; the tick after a long one
+counts as late by the overrun). Once the node knows when its task starts (``task_start``,
+steady clock; :class:`~assist_common.task_clock.TaskClock` sets it for the process's loops):
+the same two lateness figures from task time 0 on (``task_late_ticks_2p``,
+``task_lateness_max_ms``), apart from start-up and discovery. :meth:`LoopStats.rate_ok` is the
+frequency check (robot_localization style): WARN when the measured rate falls more than
+``tolerance`` (5 %) below nominal.
 """
 from __future__ import annotations
 
@@ -29,7 +29,6 @@ class LoopStats:
         self.period_nominal = 1.0 / self.nominal_hz
         self.periods: deque[float] = deque(maxlen=window)
         self.durations: deque[float] = deque(maxlen=window)
-        self.lateness: deque[float] = deque(maxlen=window)
         self.ages: dict[str, deque[float]] = {}
         self.ticks = 0
         self.late_ticks = 0             # started more than one period late (whole life)
@@ -58,7 +57,6 @@ class LoopStats:
         if end - start > self.duration_max:
             self.duration_max, self.duration_max_at = end - start, start - self._first_start
         late = 0.0 if deadline is None else max(start - deadline, 0.0)
-        self.lateness.append(late)
         if late > self.lateness_max:
             self.lateness_max, self.lateness_max_at = late, start - self._first_start
         if late > self.period_nominal:

@@ -215,7 +215,7 @@ def test_a_late_tick_does_not_shift_the_ones_after(monkeypatch):
     assert starts[:4] == pytest.approx([0.01, 0.02, 0.03, 0.04], abs=1e-12)
     assert starts[4] == pytest.approx(0.055, abs=1e-12)
     assert starts[5:] == pytest.approx([0.06, 0.07, 0.08], abs=1e-12)
-    assert loop.stats.lateness[4] == pytest.approx(0.005, abs=1e-12)
+    assert loop.stats.summary()['lateness_max_ms'] == pytest.approx(5.0, abs=1e-9)   # tick 4's
     assert loop.stats.late_ticks == 0
 
 
@@ -233,7 +233,7 @@ def test_an_overrun_restarts_the_schedule_without_a_burst(monkeypatch):
     assert s['lateness_max_ms'] == pytest.approx(25.0, abs=1e-6) and s['late_ticks_2p'] == 1
     assert s['duration_max_ms'] == pytest.approx(35.0, abs=1e-6)
     assert s['duration_max_at_s'] == pytest.approx(0.02, abs=1e-9)   # the third tick
-    assert loop.stats.lateness[4] == 0.0                             # and then back on time
+    assert s['late_ticks'] == 1                                       # and then back on time
 
 
 def test_stats_follow_the_ticks(monkeypatch):

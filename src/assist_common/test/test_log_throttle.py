@@ -1,4 +1,4 @@
-"""LogThrottle on a fake clock: one line per period, the count of those left out, lazy text."""
+"""LogThrottle on a fake clock: one line per period, the count of those left out."""
 import pytest
 
 from assist_common.log_throttle import LogThrottle
@@ -24,19 +24,6 @@ def test_one_line_per_period_with_the_count_left_out():
     assert lines == ['refused a', 'refused c (3 more in the last 1 s)']
     clock.t += 1.0
     assert th.emit(lines.append, 'refused d') and lines[-1] == 'refused d'
-
-
-def test_the_text_is_built_only_when_the_line_goes_out():
-    clock, lines, built = _Clock(), [], []
-
-    def text():
-        built.append(1)
-        return 'expensive'
-    th = LogThrottle(2.0, clock)
-    th.emit(lines.append, text)
-    clock.t += 1.0
-    th.emit(lines.append, text)
-    assert built == [1] and lines == ['expensive']
 
 
 @pytest.mark.parametrize('period', [0.0, -1.0, float('nan')])

@@ -152,7 +152,7 @@ class HandTrackerNode(Node):
 
     def _warn_refused(self, ok: bool) -> None:
         if not ok:
-            self._refusal_log.emit(self.get_logger().warning, lambda: f'sample refused: {self.core.last_refusal}')
+            self._refusal_log.emit(self.get_logger().warning, f'sample refused: {self.core.last_refusal}')
 
     # -- inputs (loop thread, from PolledSubscriptions.take_all: store, fuse) ------
     def on_pose(self, msg: PoseStamped) -> None:

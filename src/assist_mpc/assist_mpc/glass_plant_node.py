@@ -81,7 +81,7 @@ class GlassPlantNode(Node):
                 ok = self.plant.command(to_seconds(msg.header.stamp), msg.wrench.force.x, now)
         if not ok:
             self._refusal_log.emit(self.get_logger().warn,
-                                   lambda: f'force command rejected: {self.plant.guard.last_reject}')
+                                   f'force command rejected: {self.plant.guard.last_reject}')
 
     def tick(self, dt: float) -> None:
         self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step

@@ -184,7 +184,7 @@ class IKNode(Node):
 
     def _refused(self, what: str) -> None:
         self._refusal_log.emit(self.get_logger().warn,
-                               lambda: f'{what} refused ({self.tracker.rejected}): {self.tracker.last_reject}')
+                               f'{what} refused ({self.tracker.rejected}): {self.tracker.last_reject}')
 
     def _refuse(self, name: str, reason: str) -> None:
         with self.lock:
