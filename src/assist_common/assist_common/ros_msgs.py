@@ -19,8 +19,11 @@ WORLD = 'world'
 def to_time(seconds: float) -> Time:
     """builtin_interfaces/Time of ``seconds``, rounded to the nanosecond (a fraction that
     rounds up to a whole second carries into ``sec``)."""
-    sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)
-    return Time(sec=sec, nanosec=nanosec)
+    whole = math.floor(seconds)
+    nanosec = int(round((seconds - whole) * 1e9))   # the fraction is exact; seconds * 1e9 is not
+    if nanosec >= 1_000_000_000:                    # (256 ns apart at today's epoch seconds)
+        whole, nanosec = whole + 1, nanosec - 1_000_000_000
+    return Time(sec=int(whole), nanosec=nanosec)
 
 
 def to_seconds(stamp: Time) -> float:

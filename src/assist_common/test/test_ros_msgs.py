@@ -14,6 +14,17 @@ def test_to_time_round_trips_to_the_nanosecond(seconds):
     assert abs(to_seconds(t) - seconds) < 2e-9
 
 
+def test_epoch_stamps_round_trip_to_the_same_float():
+    """Wall-clock stamps (1.8e9 s): seconds * 1e9 has a 256 ns spacing there, so the stamp must
+    be split before rounding; every float comes back unchanged (its own spacing is 238 ns)."""
+    import numpy as np
+    rng = np.random.default_rng(1)
+    for t in 1797331824.0 + rng.random(2000):
+        t = float(t)
+        assert to_seconds(to_time(t)) == t
+    assert to_seconds(to_time(1797331824.0671525)) == 1797331824.0671525   # seen failing in CI
+
+
 def test_a_fraction_rounding_up_to_a_second_carries():
     t = to_time(5.9999999999)           # 0.1 ns short of 6 s
     assert (t.sec, t.nanosec) == (6, 0)  # not (5, 0): a stamp a second back
