@@ -9,15 +9,32 @@ v = unit tangent of the axis at T (towards the shoulder D), w = (T − X)/‖T �
 γ the double smoothed trapezoid (eqs. 1.25–1.27), β the parabola β_2 (eq. 1.29, default;
 a = β_max / x_max², x_max = ring radius − arm radius) or the sigmoid β_1 (eq. 1.28).
 The loop runs while s < 1. The axis is passed at each step, so a moving arm
-(ξ(t) about the shoulder) is followed; as in the thesis the arm's own velocity is not
-added to u. (Its motion is fed forward into where the axis is: the node and the sim pass
-the axis predicted to the tick time, :mod:`assist_planner.obstacle_prediction`.) Speeds
-m/s, lengths m.
+(ξ(t) about the shoulder) is followed. Speeds m/s, lengths m.
+
+Beyond the thesis (each a parameter; all off is the thesis's loop exactly):
+
+- ``feed_forward`` (``planner.feed_forward_arm``): the velocity of the arm's own material
+  point at T is added, u = V_T + v γ(s) + w β(‖X − T‖). V_T is interpolated along the
+  piece of T from the velocities of its end points (exact on the straight pieces for a
+  rigid motion, linear in φ on the elbow arc). Without it the ring only follows the arm
+  through β, which must then grow with the arm's speed: β reaches β_max = 0.2 m/s only at
+  ‖X − T‖ = x_max, where the ring touches the arm, and the tip of a forearm swung at
+  a = 2 rad/s moves at 0.6 m · 15° · a ≈ 0.31 m/s.
+- ``end_margin_sigma`` k: the task ends when X has passed the shoulder D along the upper
+  arm by m = min(k σ_D, m_max), (X − D)·u₂ ≥ m, with σ_D [m] the standard deviation of the
+  planner's estimate of D (the person-state filter's posterior, 0 on the truth). The
+  thesis's end (s reaches 1: X's projection reaches D, m = 0) stops short of the true
+  shoulder by the estimate's error whenever D is seen too near. m_max is half the
+  equilibrium overshoot d_eq beyond D where γ_min along the tangent balances β's pull back
+  (β(d_eq) = γ_min; for β_2: d_eq = x_max √(γ_min/β_max) = 6.7 mm with the thesis's values),
+  so the end stays reachable.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+from . import vec3
 from .arm_axis import ArmAxis, Closest
 from .profiles import beta_parabola, beta_sigmoid_attract, gamma_double_trapezoid
 from .vec3 import Vec
@@ -34,17 +51,34 @@ class DressingConfig:
     beta_max: float
     theta_beta: float
     x_max: float        # ring radius − arm radius [m]: the 0.03 m of eq. 1.29, eq. 1.31
+    feed_forward: bool = False      # + V_T, the arm's velocity at T (module doc)
+    end_margin_sigma: float = 0.0   # k of the end margin m = min(k σ_D, m_max) (module doc)
 
     @classmethod
     def from_params(cls, p) -> 'DressingConfig':
         pl = p.planner
         return cls(pl.gamma_min, pl.gamma_max, pl.s_a, pl.s_c, pl.s_d, pl.beta_profile == 'parabola',
-                   pl.beta_max, pl.theta_beta, p.ring.radius - p.arm.radius)
+                   pl.beta_max, pl.theta_beta, p.ring.radius - p.arm.radius, pl.feed_forward_arm,
+                   pl.end_margin_sigma)
 
     @property
     def speed_bound(self) -> float:
-        """Largest |u| [m/s]: γ_max + β_max."""
+        """Largest |u| [m/s] of the fields: γ_max + β_max (+ the arm's speed with feed_forward)."""
         return self.gamma_max + self.beta_max
+
+    @property
+    def overshoot_eq_m(self) -> float:
+        """d_eq [m]: the distance beyond D where γ_min balances β (module doc)."""
+        if self.parabola:
+            return self.x_max * math.sqrt(self.gamma_min / self.beta_max)
+        # β_1(d) = β_max − β_bump(d) = γ_min: solve the bump for d
+        e = 1.0 - self.gamma_min / self.beta_max            # 4 w/(1+w)² = e, w = exp(−θ d)
+        w = (2.0 - e - 2.0 * math.sqrt(1.0 - e)) / e
+        return -math.log(w) / self.theta_beta
+
+    def end_margin(self, sigma_d: float) -> float:
+        """m = min(k σ_D, d_eq / 2) [m]."""
+        return min(self.end_margin_sigma * max(sigma_d, 0.0), 0.5 * self.overshoot_eq_m)
 
 
 @dataclass
@@ -65,7 +99,9 @@ class DressingController:
             return beta_parabola(x, c.beta_max, c.x_max)               # β_2, eq. 1.29
         return beta_sigmoid_attract(x, c.beta_max, c.theta_beta)       # β_1, eq. 1.28
 
-    def velocity(self, x: Vec, axis: ArmAxis) -> tuple[Vec, DressingInfo]:
+    def velocity(self, x: Vec, axis: ArmAxis, axis_velocity=None) -> tuple[Vec, DressingInfo]:
+        """u of eq. 1.33 at X for ``axis``; with ``feed_forward`` and ``axis_velocity`` (the
+        (4, 3) velocities of A, B, C, D [m/s]) plus the arm's velocity at T."""
         c = self.cfg
         cl = axis.closest(x)
         s = cl.arc_length / axis.length                 # eq. 1.24 (arc length A→T / length)
@@ -81,20 +117,47 @@ class DressingController:
             ux += (T[0] - x[0]) * k
             uy += (T[1] - x[1]) * k
             uz += (T[2] - x[2]) * k
+        if c.feed_forward and axis_velocity is not None:
+            vt = velocity_at(axis, cl.arc_length, axis_velocity)
+            ux, uy, uz = ux + vt[0], uy + vt[1], uz + vt[2]
         return (ux, uy, uz), DressingInfo(s, cl, gam, bet)
 
-    @staticmethod
-    def done(info: DressingInfo) -> bool:
-        """The thesis's loop condition 'while s < 1' has ended."""
-        return info.s >= 1.0 - 1e-12
+    def done(self, info: DressingInfo, x: Vec | None = None, axis: ArmAxis | None = None,
+             sigma_d: float = 0.0) -> bool:
+        """The task has ended: s reached 1 (the thesis's 'while s < 1'), and with an end
+        margin m > 0 X has passed D along the upper arm by m (module doc)."""
+        if info.s < 1.0 - 1e-12:
+            return False
+        m = self.cfg.end_margin(sigma_d)
+        if m <= 0.0 or x is None or axis is None:
+            return True
+        return vec3.dot(vec3.sub(x, axis.D), axis.u2) >= m
 
-    def step(self, x: Vec, axis: ArmAxis, dt: float) -> tuple[Vec, Vec, DressingInfo]:
-        u, info = self.velocity(x, axis)
+    def step(self, x: Vec, axis: ArmAxis, dt: float, axis_velocity=None) -> tuple[Vec, Vec, DressingInfo]:
+        u, info = self.velocity(x, axis, axis_velocity)
         return (x[0] + u[0] * dt, x[1] + u[1] * dt, x[2] + u[2] * dt), u, info   # eq. 1.34
+
+
+def velocity_at(axis: ArmAxis, arc_length: float, point_velocity) -> Vec:
+    """Velocity [m/s] of the arm's material point at ``arc_length`` [m] from A, from the
+    velocities (4, 3) of A, B, C, D: interpolated along its piece (module doc)."""
+    v = point_velocity
+    lo, f = _piece(axis, arc_length)
+    a, b = v[lo], v[lo + 1]
+    return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]))
+
+
+def _piece(axis: ArmAxis, s_len: float) -> tuple[int, float]:
+    """(index of the piece's first key point, fraction along the piece) of arc length s_len."""
+    if s_len <= axis.l1:
+        return 0, (s_len / axis.l1 if axis.l1 > 0.0 else 0.0)
+    if s_len <= axis.l1 + axis.l2:
+        return 1, ((s_len - axis.l1) / axis.l2 if axis.l2 > 0.0 else 0.0)
+    return 2, min((s_len - axis.l1 - axis.l2) / axis.l3, 1.0)
 
 
 def axis_distance(x: Vec, axis: ArmAxis) -> float:
     return axis.closest(x).distance
 
 
-__all__ = ['DressingConfig', 'DressingController', 'DressingInfo', 'axis_distance']
+__all__ = ['DressingConfig', 'DressingController', 'DressingInfo', 'axis_distance', 'velocity_at']

@@ -12,10 +12,14 @@ target's orientation puts the ring's x axis along the arm tangent at T
 /diagnostics; done when s = 1 (ring at the shoulder), then the status carries the
 dressing metrics.
 
-With ``planner.predict_obstacles`` (default) each tick uses the axis moved from its stamp
-to the tick time with the velocity of the last two accepted samples
-(:class:`~assist_planner.obstacle_prediction.AxisMotion`): the arm's motion fed forward.
-The logs behind the status metrics hold the axis as the planner used it.
+Every accepted axis goes into the planner's person state
+(:func:`~assist_planner.planner_inputs.person_state`, the same as `assist sim`'s): with
+``planner.filter_person`` the points filtered with their velocities, with
+``planner.predict_obstacles`` predicted to the tick time; with ``planner.feed_forward_arm``
+the arm's velocity at T is added to u, and the task ends once the ring has passed the
+estimated shoulder by ``planner.end_margin_sigma`` standard deviations
+(:class:`DressingController`). The logs behind the status metrics hold the axis as the
+planner used it.
 """
 from __future__ import annotations
 
@@ -30,8 +34,7 @@ from assist_common.task_status import TaskState
 from . import dressing_metrics, vec3
 from .arm_axis import ArmAxis
 from .dressing_controller import DressingConfig, DressingController
-from .obstacle_prediction import AxisMotion
-from .planner_inputs import ARM_AXIS, dressing_streams
+from .planner_inputs import ARM_AXIS, dressing_streams, person_state
 from .planner_node import INPUTS, PlannerNode
 from .planner_run import Tick
 from .ring_orientation import ring_rotation
@@ -47,12 +50,14 @@ class DressingPlanner(PlannerNode):
         self.ctrl = DressingController(DressingConfig.from_params(p))
         self.x = vec3.add(vec3.as_vec(p.arm.tip), vec3.as_vec(p.ring.start_offset))
         self.rot = ring_rotation((1.0, 0.0, 0.0))
-        self.predict = p.planner.predict_obstacles
-        self.motion = AxisMotion(p.planner.input_timeout_s, self.bounds.max_speed_mps)
+        self.state = person_state({ARM_AXIS: (4, 3)}, p.planner, p.measurement, self.bounds)
         self.polled.create(Path, topics.measured(ARM_AXIS, 'path'), self._path, INPUTS)
         self.start_loop()
-        self.get_logger().info(f'dressing/{self.scen.name}: {p.planner.rate_hz} Hz, arm axis '
-                               f'{"predicted to the tick" if self.predict else "as measured"}')
+        pl = p.planner
+        self.get_logger().info(f'dressing/{self.scen.name}: {pl.rate_hz} Hz, arm axis '
+                               f'{"filtered" if pl.filter_person else "as measured"}, '
+                               f'{"predicted to the tick" if pl.predict_obstacles else "at its stamp"}, '
+                               f'arm velocity {"fed forward" if pl.feed_forward_arm else "not used"}')
 
     def _path(self, msg: Path) -> None:
         try:
@@ -65,21 +70,24 @@ class DressingPlanner(PlannerNode):
         except (InputError, ValueError) as exc:
             self.refuse(ARM_AXIS, str(exc))
             return
-        self.accept(ARM_AXIS, to_seconds(msg.header.stamp), pts, on_accept=self.motion.add)
+        self.accept(ARM_AXIS, to_seconds(msg.header.stamp), pts,
+                    on_accept=lambda stamp, value: self.state.update(ARM_AXIS, stamp, value))
 
     # --- tick (loop thread) -------------------------------------------------------
     def read_inputs(self, now: float):
-        if self.predict:
-            return self.motion.predicted(now, self.p.planner.input_timeout_s)
-        return self.guard.value(ARM_AXIS)
+        view = self.state.at(ARM_AXIS, now)
+        if view is None:
+            return None
+        return view[0], view[1], float(self.state.position_std_m(ARM_AXIS, now)[3])
 
-    def advance(self, tick: Tick, pts):
+    def advance(self, tick: Tick, inputs):
+        pts, vel, sigma = inputs
         axis = ArmAxis.from_points(pts)
-        u, info = self.ctrl.velocity(self.x, axis)
+        u, info = self.ctrl.velocity(self.x, axis, vel)
         self.rot = ring_rotation(info.closest.tangent, self.rot)
         self.run.record(tick.t, x=self.x, u=self.u, arm=pts)
-        if self.ctrl.done(info):
-            self.run.finish(TaskState.DONE, 'ring at the shoulder (s = 1)')
+        if self.ctrl.done(info, self.x, axis, sigma):
+            self.run.finish(TaskState.DONE, 'ring past the shoulder')
             return self.x, vec3.ZERO
         if tick.dt <= 0.0:           # the clock did not advance (use_sim_time): no step, same u
             return self.x, self.u

@@ -7,10 +7,15 @@ the arm axis ABCD as the planner knows it, while s < 1, or until time_limit_s:
   ``HumanSim.for_task('dressing', p).truth(t_k)``;
 - true: what human_sim would publish (:class:`human_sim.scene.MeasuredFeed`: samples at
   ``rate_hz``, with ``noise_std_m``, losses, published ``latency_s`` after their stamp),
-  every arrived sample fed to :class:`~assist_planner.obstacle_prediction.AxisMotion` as the
-  node does, and with ``planner.predict_obstacles`` the newest one moved to t_k with the
-  velocity of the last two. Without a sample, or with one older than
-  ``planner.input_timeout_s``, the step holds (X stays, u = 0), as the node's guard does.
+  every arrived sample fed to the planner's person state
+  (:func:`~assist_planner.planner_inputs.person_state`: the axis points filtered with their
+  velocities, or kept as measured, and predicted to t_k), as the node does. Without a
+  sample, or with one older than ``planner.input_timeout_s``, the step holds (X stays,
+  u = 0), as the node's guard does.
+
+With ``planner.feed_forward_arm`` the arm's velocity at T is added (the person state's point
+velocities; on the truth, the true axis differentiated in time); the end margin beyond the
+shoulder uses the estimate's σ (0 on the truth: the thesis's s = 1).
 
 completion time = t_k at the first sample with s = 1. The metrics are always against the
 true axis (``arm`` in the trace; the planner's view is ``arm_seen`` with in_sim). With
@@ -28,13 +33,21 @@ from human_sim.scene import HumanSim, MeasuredFeed
 from . import dressing_metrics, vec3
 from .arm_axis import ArmAxis
 from .dressing_controller import DressingConfig, DressingController
-from .obstacle_prediction import AxisMotion
-from .planner_inputs import Plausibility
+from .planner_inputs import ARM_AXIS, Plausibility, person_state
 from .ring_orientation import ring_quaternions
 
 #: [m] arc length of T from D that counts as s = 1 when the planner saw a measured axis:
 #: the thesis's accuracy bound Δt γ_min at its Δt = 0.1 s (§1.4.4), the graph's tolerance.
 SEEN_TOL_M = 1e-3
+#: [s] half step of the central difference that gives the true axis's velocity.
+_H = 1e-4
+
+
+def _true_velocity(human, t: float) -> np.ndarray:
+    """(4, 3) velocities [m/s] of the true axis points at t (central difference)."""
+    a = human.truth(t + _H).paths['arm_axis']
+    b = human.truth(max(t - _H, 0.0)).paths['arm_axis']
+    return (a - b) / (t + _H - max(t - _H, 0.0))
 
 
 def simulate(params) -> SimResult:
@@ -42,8 +55,9 @@ def simulate(params) -> SimResult:
     ctrl = DressingController(DressingConfig.from_params(p))
     human = HumanSim.for_task('dressing', p)
     feed = MeasuredFeed(human) if p.measurement.in_sim else None
-    timeout, predict = p.planner.input_timeout_s, p.planner.predict_obstacles
-    motion = AxisMotion(timeout, Plausibility().max_speed_mps)
+    timeout = p.planner.input_timeout_s
+    state = person_state({ARM_AXIS: (4, 3)}, p.planner, p.measurement, Plausibility())
+    ff = p.planner.feed_forward_arm
     dt = p.dt
     static = p.arm.shoulder_rate == 0.0
     pts0 = human.truth(0.0).paths['arm_axis']
@@ -54,30 +68,34 @@ def simulate(params) -> SimResult:
     for k in range(n_max):
         t = k * dt
         pts = pts0 if static else human.truth(t).paths['arm_axis']
+        vel, sigma = None, 0.0
         if feed is None:             # the thesis: the truth, no age
             if not static:
                 axis = ArmAxis.from_points(pts)
+                vel = _true_velocity(human, t) if ff else None
         else:                        # every sample arrived by t, as the node receives them
-            for s in feed.arrived(t):
-                motion.add(s.t, s.paths['arm_axis'])
-            fresh = motion.stamp is not None and t - motion.stamp <= timeout
-            view = (motion.predicted(t, timeout) if predict else motion.points) if fresh else None
-            seen.append(view if view is not None else np.full_like(pts, np.nan))
+            for smp in feed.arrived(t):
+                state.update(ARM_AXIS, smp.t, smp.paths['arm_axis'])
+            stamp = state.stamp(ARM_AXIS)
+            fresh = stamp is not None and t - stamp <= timeout
+            view = state.at(ARM_AXIS, t) if fresh else None
+            seen.append(view[0] if view is not None else np.full_like(pts, np.nan))
             held.append(view is None)
             if view is None:         # holding: X stays, zero twist (T, tangent for the trace only)
                 cl = ArmAxis.from_points(pts).closest(x)
                 ts.append(t), xs.append(x), arms.append(pts), us.append(vec3.ZERO)
                 tps.append(cl.point), tans.append(cl.tangent), ss.append(cl.arc_length / axis.length)
                 continue
-            axis = ArmAxis.from_points(view)
-        x_new, u, info = ctrl.step(x, axis, dt)
+            axis = ArmAxis.from_points(view[0])
+            vel, sigma = view[1], float(state.position_std_m(ARM_AXIS, t)[3])
+        x_new, u, info = ctrl.step(x, axis, dt, vel)
         ts.append(t)
         xs.append(x)
         arms.append(pts)
         tps.append(info.closest.point)
         tans.append(info.closest.tangent)
         ss.append(info.s)
-        if ctrl.done(info):
+        if ctrl.done(info, x, axis, sigma):
             us.append(vec3.ZERO)
             break
         us.append(u)

@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 from assist_common.input_guard import StreamSpec
+from assist_estimator.person_state import PersonState, TrackConfig
 
 FEEDING_PARTS = ('head', 'right_hand', 'left_hand')
 HANDS = ('right_hand', 'left_hand')
@@ -60,3 +61,15 @@ def feeding_streams(params, bounds: Plausibility) -> dict[str, StreamSpec]:
 def dressing_streams(params, bounds: Plausibility) -> dict[str, StreamSpec]:
     """arm_axis: the four points A, B, C, D as one (4, 3) sample."""
     return {ARM_AXIS: bounds.position(params.planner.input_timeout_s, params.measurement.noise_std_m, points=4)}
+
+
+def person_state(parts: dict[str, int], planner, measurement, bounds: Plausibility) -> PersonState:
+    """The planner's view of the person (:mod:`assist_estimator.person_state`): each part's
+    points filtered with their velocities (``planner.filter_person``; the filter's σ is the
+    sensor's ``measurement.noise_std_m``, its process noise ``planner.person_accel_psd``) or
+    kept as measured, and predicted to the tick time with ``planner.predict_obstacles``, at
+    most ``planner.input_timeout_s`` ahead (an older part holds the tick anyway)."""
+    cfg = TrackConfig(noise_std_m=measurement.noise_std_m, accel_psd=planner.person_accel_psd,
+                      max_speed_mps=bounds.max_speed_mps, max_horizon_s=planner.input_timeout_s,
+                      lost_after_s=planner.input_timeout_s)
+    return PersonState(parts, cfg, filtered=planner.filter_person, predict=planner.predict_obstacles)

@@ -46,7 +46,16 @@ class DressingPlanner(Strict):
     rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
     input_timeout_s: PositiveFloat
     predict_obstacles: bool = Field(True, description=(
-        'use the arm axis predicted to the tick time from its stamp and the velocity of successive samples'))
+        'use the arm axis predicted to the tick time from its stamp with its velocity'))
+    filter_person: bool = Field(True, description=(
+        'filter the measured axis points with their velocities (assist_estimator.person_state); '
+        'false: the newest sample as is, its velocity from the last two samples'))
+    person_accel_psd: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False, description=(
+        'q [m^2/s^3], spectral density of the person points\' acceleration in the filter'))] = 1.0
+    feed_forward_arm: bool = Field(True, description='add the arm\'s velocity at T to the ring\'s velocity')
+    end_margin_sigma: Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False, description=(
+        'the task ends when the ring has passed the shoulder by this many standard deviations of '
+        'the estimated shoulder (capped at half the equilibrium overshoot); 0: when s reaches 1'))] = 2.0
 
     @model_validator(mode='after')
     def _design_rules(self) -> 'DressingPlanner':

@@ -1,9 +1,11 @@
-# Scene distribution of `assist eval dressing` (issue 14; format: assist_common/params/distributions.py).
+# Scene distribution of `assist eval dressing` (format: assist_common/params/distributions.py).
 description: >-
   Elbow angle 0-90 deg and shoulder rate 0-2 rad/s (thesis: 0-1.5), the arm axis measured at
-  10-60 Hz with 0-100 ms latency, noise and random losses. Compared: `latest`, the thesis's loop
-  (the newest measured axis as is), against `predicted`, ours (the axis's motion fed forward to
-  the tick time); the planner's parameters are the thesis's in both (no other tuning of ours).
+  10-60 Hz with 0-100 ms latency, noise and random losses. Compared: `thesis`, the thesis's loop
+  (the newest measured axis as is, the ring pulled by gamma and beta only, done when s reaches 1),
+  against `ours` (the axis points filtered with their velocities and predicted to the tick time,
+  the arm's velocity at T fed forward, done once the ring has passed the estimated shoulder);
+  the field parameters (gamma, beta) are the thesis's in both.
 scenario: dynamic_a0                      # alpha 45 deg, X0 = A; both varied below
 set:
   measurement.in_sim: true                # the sim's planner sees sampled, delayed, noisy measurements of the arm
@@ -16,10 +18,18 @@ vary:
   measurement.noise_std_m: {uniform: [0.0, 0.005]}
   measurement.dropout_prob: {uniform: [0.0, 0.1]}
 compare:
-  name: prediction
+  name: loop
   options:
-    latest: {planner.predict_obstacles: false}     # the thesis's loop: the latest measured axis as is
-    predicted: {planner.predict_obstacles: true}   # ours: the axis's motion fed forward to the tick time
+    thesis:                                        # the thesis's loop: the latest measured axis as is
+      planner.predict_obstacles: false
+      planner.filter_person: false
+      planner.feed_forward_arm: false
+      planner.end_margin_sigma: 0.0
+    ours:                                          # filtered, predicted, fed forward, past the shoulder
+      planner.predict_obstacles: true
+      planner.filter_person: true
+      planner.feed_forward_arm: true
+      planner.end_margin_sigma: 2.0
 bins: 5
 curves: [arm.shoulder_rate, measurement.latency_s, measurement.rate_hz, arm.elbow_angle_deg]
 report_trials: 200

@@ -25,7 +25,11 @@ planner:
   theta_beta: 220.0
   rate_hz: 100.0
   input_timeout_s: 0.5
-  predict_obstacles: true       # arm axis predicted from its stamp to the tick time (velocity of successive samples)
+  predict_obstacles: true       # arm axis predicted from its stamp to the tick time with its velocity
+  filter_person: true           # axis points filtered with their velocities (assist_estimator.person_state)
+  person_accel_psd: 1.0         # m^2/s^3, the filter's process noise (chosen from assist eval curves)
+  feed_forward_arm: true        # the arm's own velocity at T added to u (the thesis adds none)
+  end_margin_sigma: 2.0         # done once the ring passed the shoulder by 2 sigma of its estimate (0: s = 1)
 measurement:
   rate_hz: 30.0
   noise_std_m: 0.0              # m, white noise on every measured axis point

@@ -1,0 +1,292 @@
+"""The measured person's state: every tracked point filtered with its velocity, and its
+prediction to a tick time (no ROS). The one model of the person's motion that the
+planners (feeding hands, the dressing arm axis) and ik_node (the whole-arm clearance)
+use, in the nodes and in `assist sim` / `assist eval` alike.
+
+Model, per coordinate of every point (a white-noise-acceleration, constant-velocity
+Kalman filter; SI units, world frame): state x = [p, v] (m, m/s),
+
+    x⁻ = F x,  F = [[1, Δt], [0, 1]],    P⁻ = F P Fᵀ + Q(Δt),
+    Q(Δt) = q [[Δt³/3, Δt²/2], [Δt²/2, Δt]]          (q = ``accel_psd`` [m²/s³])
+
+Δt [s] is the time between the stamps of successive samples. A sample z of the position
+(R = σ², σ = ``noise_std_m``), optionally with a measured velocity (R_v = σ_v²):
+
+    S = H P⁻ Hᵀ + R,  K = P⁻ Hᵀ S⁻¹,  x = x⁻ + K (z − H x⁻),  P = (I − K H) P⁻
+
+The three coordinates of a point have the same F, Q, H and R and start from the same
+P₀ = diag(σ², v₀²), so they share one 2 × 2 covariance and one gain: the filter runs as
+(n, 3) arrays of positions and velocities with one P per point, (n, 2, 2), exact and cheap
+(filterpy's ``KalmanFilter`` carries one state vector; its ``Q_continuous_white_noise``
+gives Q).
+
+A limb (the dressing arm axis A, B, C, D) moves as a chain hinged at a root point (the
+shoulder D): a rotation with angular acceleration ω̇ accelerates a point at distance r
+from the root by ω̇ r, so point i gets q_i = q · max((r_i / r_max)², w_root), r_i measured on
+the first sample (a limb's lengths do not change), w_root = ``root_psd_fraction`` for the
+root itself (it moves too, with the torso, but slowly). With one q for every point the
+root would inherit the tip's process noise, and its velocity noise times the prediction
+horizon would move the shoulder by millimetres with every sample.
+The first sample (and the first after ``lost_after_s`` without one) starts the track at the
+measurement with zero velocity and v₀ = ``max_speed_mps`` as its uncertainty.
+
+Prediction to a time t ≥ t_k (the newest sample's stamp): p(t) = p + v τ with
+τ = min(max(t − t_k, 0), ``max_horizon_s``) — an older track holds the consumer anyway, so no
+prediction reaches further. Every point's estimated speed is bounded by ``max_speed_mps``
+(the plausibility bound of the inputs: a noisy pair never extrapolates faster than a person
+moves).
+
+Error bounds. At steady state the gain is set by the ratio λ = q Δt³ / σ² alone; at the
+scenes' rates (10–60 Hz) and σ ≤ 5 mm, q = 1 m²/s³ leaves a position error of about
+0.5–0.7 σ and a velocity error of ≈ 0.1 m/s at σ = 5 mm, 30 Hz (against σ√2 / Δt = 0.21 m/s
+for the difference of two raw samples), and a lag behind a point accelerating at a [m/s²]
+of order a Δt² / λ^½ (≈ 1 mm for the dressing arm's 0.6 m/s² at 30 Hz). Raising q follows
+fast changes sooner and passes more noise; the value is chosen from `assist eval` curves.
+
+Samples with the same stamp as the newest are fused at Δt = 0 (a second look at the same
+instant); a stamp older than the newest is refused (``update`` returns False): the input
+guard in front refuses those already.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from filterpy.common import Q_continuous_white_noise
+
+
+@dataclass(frozen=True)
+class TrackConfig:
+    """Parameters of a :class:`PointTrack` (see the module doc)."""
+
+    noise_std_m: float = 0.005       # σ of a measured position coordinate [m]
+    accel_psd: float = 1.0           # q, spectral density of the acceleration [m²/s³]
+    max_speed_mps: float = 2.0       # plausible speed of a person's point [m/s]
+    max_horizon_s: float = 0.5       # prediction never reaches further ahead [s]
+    lost_after_s: float = 0.5        # no sample for this long: the next one restarts [s]
+    velocity_std_mps: float = 0.005  # σ_v of a measured velocity [m/s] (0: exact, floored at 1e-5)
+    root_psd_fraction: float = 0.01  # w_root: the root's share of q in a hinged part
+
+    def __post_init__(self) -> None:
+        for name in ('noise_std_m', 'accel_psd', 'velocity_std_mps', 'root_psd_fraction'):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f'{name} must be finite and >= 0, got {v}')
+        for name in ('max_speed_mps', 'max_horizon_s', 'lost_after_s'):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0.0):
+                raise ValueError(f'{name} must be finite and > 0, got {v}')
+
+
+#: Smallest variance used for R [m², (m/s)²]: σ = 0 means "exact", the R → 0 limit.
+_MIN_VAR = 1e-10
+
+
+class PointTrack:
+    """n points filtered together (one sample carries all of them: a hand, or the four
+    arm-axis points A, B, C, D of one camera frame); ``root``: the index of the point the
+    part is hinged at (None: every point gets q)."""
+
+    __slots__ = ('cfg', 'n', 'root', 'p', 'v', 'P', 'q', 'stamp', '_r', '_rv', 'samples')
+
+    def __init__(self, n_points: int, config: TrackConfig, root: int | None = None):
+        if int(n_points) < 1:
+            raise ValueError(f'n_points must be >= 1, got {n_points}')
+        if root is not None and not 0 <= int(root) < int(n_points):
+            raise ValueError(f'root must index one of the {n_points} points, got {root}')
+        self.cfg, self.n, self.root = config, int(n_points), root
+        self._r = max(config.noise_std_m ** 2, _MIN_VAR)
+        self._rv = max(config.velocity_std_mps ** 2, _MIN_VAR)
+        self.p: np.ndarray | None = None      # (n, 3) [m] posterior at ``stamp``
+        self.v: np.ndarray | None = None      # (n, 3) [m/s]
+        self.P = np.zeros((self.n, 2, 2))     # per point, shared by its coordinates: (p, v)
+        self.q = np.full(self.n, config.accel_psd)   # [m²/s³] per point
+        self.stamp: float | None = None       # [s] of the newest fused sample
+        self.samples = 0                      # fused since the (re)start
+
+    @property
+    def started(self) -> bool:
+        return self.stamp is not None
+
+    def reset(self) -> None:
+        self.p = self.v = self.stamp = None
+        self.samples = 0
+
+    def _start(self, stamp: float, z: np.ndarray, zv: np.ndarray | None) -> None:
+        self.p = z.copy()
+        self.v = np.zeros_like(z) if zv is None else self._bounded(zv.copy())
+        v0 = self.cfg.max_speed_mps ** 2 if zv is None else self._rv
+        self.P = np.broadcast_to(np.diag([self._r, v0]), (self.n, 2, 2)).copy()
+        if self.root is not None:
+            r = np.linalg.norm(z - z[self.root], axis=1)
+            w = (r / r.max()) ** 2 if r.max() > 0.0 else np.zeros(self.n)
+            self.q = self.cfg.accel_psd * np.maximum(w, self.cfg.root_psd_fraction)
+        self.stamp, self.samples = float(stamp), 1
+
+    def _bounded(self, v: np.ndarray) -> np.ndarray:
+        speed = np.sqrt(np.einsum('ij,ij->i', v, v))[:, None]
+        return v * np.minimum(1.0, self.cfg.max_speed_mps / np.maximum(speed, 1e-12))
+
+    def update(self, stamp: float, points, velocity=None) -> bool:
+        """Fuse the sample taken at ``stamp`` [s]: positions (n, 3) [m], optionally their
+        measured velocities (n, 3) [m/s]. False (nothing changed) for a stamp before the
+        newest, a wrong shape or non-finite numbers."""
+        z = np.asarray(points, float).reshape(-1, 3)
+        zv = None if velocity is None else np.asarray(velocity, float).reshape(-1, 3)
+        if z.shape[0] != self.n or (zv is not None and zv.shape != z.shape):
+            return False
+        if not (math.isfinite(stamp) and np.all(np.isfinite(z)) and (zv is None or np.all(np.isfinite(zv)))):
+            return False
+        if self.stamp is None or stamp - self.stamp > self.cfg.lost_after_s:
+            self._start(stamp, z, zv)
+            return True
+        dt = stamp - self.stamp
+        if dt < 0.0:
+            return False
+        # predict: P⁻ = F P Fᵀ + q_i Q₁(Δt) for every point i at once
+        F = np.array([[1.0, dt], [0.0, 1.0]])
+        Q1 = Q_continuous_white_noise(dim=2, dt=dt, spectral_density=1.0)
+        Pm = F @ self.P @ F.T + self.q[:, None, None] * Q1
+        pm = self.p + self.v * dt
+        vm = self.v
+        if zv is None:                                    # H = [1 0]: K = P⁻[:, 0] / S
+            k = Pm[:, :, 0] / (Pm[:, 0, 0] + self._r)[:, None]          # (n, 2)
+            y = z - pm
+            self.p = pm + k[:, :1] * y
+            self.v = vm + k[:, 1:] * y
+            KH = np.zeros((self.n, 2, 2))
+            KH[:, :, 0] = k
+        else:                                             # H = I
+            K = Pm @ np.linalg.inv(Pm + np.diag([self._r, self._rv]))   # (n, 2, 2)
+            y, yv = z - pm, zv - vm
+            self.p = pm + K[:, 0, :1] * y + K[:, 0, 1:] * yv
+            self.v = vm + K[:, 1, :1] * y + K[:, 1, 1:] * yv
+            KH = K
+        P = (np.eye(2) - KH) @ Pm
+        self.P = 0.5 * (P + np.swapaxes(P, 1, 2))
+        self.v = self._bounded(self.v)
+        self.stamp = float(stamp)
+        self.samples += 1
+        return True
+
+    def horizon(self, now: float) -> float:
+        """τ = min(max(now − stamp, 0), max_horizon_s) [s] (0 before any sample)."""
+        if self.stamp is None:
+            return 0.0
+        tau = now - self.stamp
+        if not tau > 0.0:
+            return 0.0
+        return tau if tau < self.cfg.max_horizon_s else self.cfg.max_horizon_s
+
+    def at(self, now: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """(positions (n, 3) [m], velocities (n, 3) [m/s]) predicted to ``now`` [s]; None
+        before the first sample."""
+        if self.stamp is None:
+            return None
+        tau = self.horizon(now)
+        return (self.p + self.v * tau if tau else self.p), self.v
+
+    @property
+    def position_std_m(self) -> np.ndarray:
+        """Posterior standard deviation of one coordinate of each point (n,) [m]."""
+        return np.sqrt(np.maximum(self.P[:, 0, 0], 0.0))
+
+    def position_std_at(self, now: float) -> np.ndarray:
+        """Standard deviation (n,) [m] of one coordinate of each point predicted to ``now``:
+        √(P_pp + 2τ P_pv + τ² P_vv) (the process noise over τ left out: the bound of the
+        estimate's own error, not of the motion to come)."""
+        tau = self.horizon(now)
+        P = self.P
+        return np.sqrt(np.maximum(P[:, 0, 0] + 2.0 * tau * P[:, 0, 1] + tau * tau * P[:, 1, 1], 0.0))
+
+
+class RawTrack:
+    """The thesis's view, for comparison: the newest sample as is, with its measured
+    velocity when one came (else none); the same interface as :class:`PointTrack`."""
+
+    __slots__ = ('n', 'p', 'v', 'stamp', 'max_horizon_s', 'position_std_m')
+
+    def __init__(self, n_points: int, max_horizon_s: float, noise_std_m: float = 0.0):
+        self.n, self.max_horizon_s = int(n_points), float(max_horizon_s)
+        self.position_std_m = np.full(self.n, float(noise_std_m))   # [m] a raw sample's own noise
+        self.p = self.v = self.stamp = None
+
+    def position_std_at(self, now: float) -> np.ndarray:
+        return self.position_std_m
+
+    @property
+    def started(self) -> bool:
+        return self.stamp is not None
+
+    def reset(self) -> None:
+        self.p = self.v = self.stamp = None
+
+    def update(self, stamp: float, points, velocity=None) -> bool:
+        z = np.asarray(points, float).reshape(-1, 3)
+        if z.shape[0] != self.n or not (math.isfinite(stamp) and np.all(np.isfinite(z))):
+            return False
+        if self.stamp is not None and stamp < self.stamp:
+            return False
+        self.p, self.stamp = z.copy(), float(stamp)
+        self.v = None if velocity is None else np.asarray(velocity, float).reshape(-1, 3).copy()
+        return True
+
+    def horizon(self, now: float) -> float:
+        if self.stamp is None:
+            return 0.0
+        tau = now - self.stamp
+        if not tau > 0.0:
+            return 0.0
+        return min(tau, self.max_horizon_s)
+
+    def at(self, now: float):
+        if self.stamp is None:
+            return None
+        v = np.zeros_like(self.p) if self.v is None else self.v
+        tau = self.horizon(now)
+        return (self.p + v * tau if tau else self.p), v
+
+
+class PersonState:
+    """Named parts of the person, each a :class:`PointTrack` of its points: ``parts`` maps
+    a name to its point count (a hand: 1), or to (count, root index) for a hinged part (the
+    arm axis: (4, 3), hinged at the shoulder D). ``filtered=False`` keeps each part's newest sample as is (the thesis's
+    view: :class:`RawTrack`, with the measured velocity when the part has one);
+    ``predict=False`` gives every part where it was measured (τ = 0), with its velocity."""
+
+    def __init__(self, parts: dict[str, int], config: TrackConfig, filtered: bool = True,
+                 predict: bool = True):
+        self.cfg, self.filtered, self.predict = config, bool(filtered), bool(predict)
+        self.tracks = {}
+        for name, spec in parts.items():
+            n, root = spec if isinstance(spec, tuple) else (spec, None)
+            self.tracks[name] = (PointTrack(n, config, root) if filtered
+                                 else RawTrack(n, config.max_horizon_s, config.noise_std_m))
+
+    def update(self, name: str, stamp: float, points, velocity=None) -> bool:
+        """Fuse a sample of part ``name`` (unknown parts: False)."""
+        tr = self.tracks.get(name)
+        return tr is not None and tr.update(stamp, points, velocity)
+
+    def stamp(self, name: str) -> float | None:
+        tr = self.tracks.get(name)
+        return None if tr is None else tr.stamp
+
+    def at(self, name: str, now: float):
+        """(positions (n, 3), velocities (n, 3)) of part ``name`` predicted to ``now``; None
+        before its first sample."""
+        tr = self.tracks.get(name)
+        if tr is None:
+            return None
+        return tr.at(now if self.predict or tr.stamp is None else tr.stamp)
+
+    def position_std_m(self, name: str, now: float | None = None) -> np.ndarray:
+        """Standard deviation (n,) [m] of one coordinate of each point of part ``name`` as
+        estimated (predicted to ``now`` when given and prediction is on)."""
+        tr = self.tracks[name]
+        return tr.position_std_at(now) if now is not None and self.predict else tr.position_std_m
+
+    def reset(self) -> None:
+        for tr in self.tracks.values():
+            tr.reset()
