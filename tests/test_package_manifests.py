@@ -34,8 +34,10 @@ ROS = {'rclpy', 'std_msgs', 'geometry_msgs', 'sensor_msgs', 'nav_msgs', 'visuali
        'diagnostic_msgs', 'std_srvs', 'builtin_interfaces', 'rcl_interfaces', 'rosgraph_msgs',
        'ament_index_python', 'launch', 'launch_ros', 'lifecycle_msgs'}
 #: The floors; an import may only point to a lower floor (or the same package).
-FLOOR = {'assist_common': 1, 'human_sim': 2, 'assist_planner': 2, 'assist_estimator': 2,
-         'assist_mpc': 2, 'assist_robot': 2, 'assist_bags': 3, 'assist_bringup': 4}
+#: assist_estimator (what is known of the person: the person state, the hand tracker) sits below
+#: the packages that act on it: the planners and ik_node share its person state.
+FLOOR = {'assist_common': 1, 'human_sim': 2, 'assist_estimator': 2, 'assist_planner': 3,
+         'assist_mpc': 3, 'assist_robot': 3, 'assist_bags': 3, 'assist_bringup': 4}
 CONTROLLERS = ('assist_planner', 'assist_estimator', 'assist_mpc', 'assist_robot')
 
 

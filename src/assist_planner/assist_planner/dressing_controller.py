@@ -20,6 +20,10 @@ Beyond the thesis (each a parameter; all off is the thesis's loop exactly):
   through β, which must then grow with the arm's speed: β reaches β_max = 0.2 m/s only at
   ‖X − T‖ = x_max, where the ring touches the arm, and the tip of a forearm swung at
   a = 2 rad/s moves at 0.6 m · 15° · a ≈ 0.31 m/s.
+- ``axis_gain`` k_a [1/s] (``planner.axis_gain``): a linear pull k_a (T − X) on top of β. β₂ is
+  quadratic in ‖X − T‖, weak near the axis; before the arm's velocity is known (the first
+  samples of a swing) or when its estimate is off, the ring then lags the axis by only
+  ‖V_T − V̂_T‖ / k_a (2 cm at 0.3 m/s for k_a = 15 1/s) instead of until β catches up at the gap's edge.
 - ``end_margin_sigma`` k: the task ends when X has passed the shoulder D along the upper
   arm by m = min(k σ_D, m_max), (X − D)·u₂ ≥ m, with σ_D [m] the standard deviation of the
   planner's estimate of D (the person-state filter's posterior, 0 on the truth). The
@@ -52,6 +56,7 @@ class DressingConfig:
     theta_beta: float
     x_max: float        # ring radius − arm radius [m]: the 0.03 m of eq. 1.29, eq. 1.31
     feed_forward: bool = False      # + V_T, the arm's velocity at T (module doc)
+    axis_gain: float = 0.0          # k [1/s] of the linear pull k (T − X) (module doc)
     end_margin_sigma: float = 0.0   # k of the end margin m = min(k σ_D, m_max) (module doc)
 
     @classmethod
@@ -59,7 +64,7 @@ class DressingConfig:
         pl = p.planner
         return cls(pl.gamma_min, pl.gamma_max, pl.s_a, pl.s_c, pl.s_d, pl.beta_profile == 'parabola',
                    pl.beta_max, pl.theta_beta, p.ring.radius - p.arm.radius, pl.feed_forward_arm,
-                   pl.end_margin_sigma)
+                   pl.axis_gain, pl.end_margin_sigma)
 
     @property
     def speed_bound(self) -> float:
@@ -112,7 +117,7 @@ class DressingController:
         d = cl.distance                                     # x = ‖T − X‖, eq. 1.30
         bet = self.beta(d)
         if d > 0.0:
-            k = bet / d                                     # + w β(‖X − T‖) of eq. 1.33
+            k = bet / d + c.axis_gain                       # + w β(‖X − T‖) of eq. 1.33 (+ k (T − X))
             T = cl.point
             ux += (T[0] - x[0]) * k
             uy += (T[1] - x[1]) * k

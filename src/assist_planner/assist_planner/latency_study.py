@@ -1,4 +1,4 @@
-"""Latency study (issue 13): the moving-obstacle scenarios planned on delayed measurements,
+"""Latency study: the moving-obstacle scenarios planned on delayed measurements,
 with and without prediction, in `assist sim` (``measurement.in_sim`` true).
 
 For feeding ``moving_hand_f1..f4`` and dressing ``dynamic_*``, every combination of
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assist_common.params.dressing import THESIS_LOOP as DRESSING_THESIS_LOOP
 from assist_common.params.registry import SCENARIOS, load_scenario
 
 from . import dressing_sim, feeding_sim, vec3
@@ -44,9 +45,13 @@ class Case:
     predict: bool
 
     def overrides(self, dt: float) -> dict:
+        """Without prediction: the thesis's loop (dressing: every addition of ours off)."""
         m = MEASUREMENT[self.task]
+        loop = {'planner.predict_obstacles': self.predict}
+        if self.task == 'dressing' and not self.predict:
+            loop = dict(DRESSING_THESIS_LOOP)
         return {'dt': dt, f'{m}.in_sim': True, f'{m}.rate_hz': self.rate_hz, f'{m}.latency_s': self.latency_s,
-                'planner.predict_obstacles': self.predict}
+                **loop}
 
 
 @dataclass(frozen=True)

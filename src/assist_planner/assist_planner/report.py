@@ -11,6 +11,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from assist_common.params.dressing import THESIS_LOOP as DRESSING_THESIS_LOOP  # noqa: E402
 from assist_common.params.registry import SCENARIOS, load_scenario  # noqa: E402
 from assist_common.results import finalize  # noqa: E402
 
@@ -41,8 +42,8 @@ def _t(v) -> str:
     return '-' if v is None else f'{v:.1f}'
 
 
-def _run(task: str, name: str, dt: float):
-    p = load_scenario(task, name, {'dt': dt}).params
+def _run(task: str, name: str, dt: float, overrides: dict | None = None):
+    p = load_scenario(task, name, {'dt': dt, **(overrides or {})}).params
     r = (feeding_sim if task == 'feeding' else dressing_sim).simulate(p)
     return p, r, finalize(task, name, dt, r.metrics)
 
@@ -303,6 +304,8 @@ def write_section(out_dir: Path) -> str:
             for dt in DTS:
                 p, r, m = _run(task, name, dt)
                 res[task, name, dt] = m
+                if task == 'dressing' and dt == 0.1:
+                    res[task, name, 'thesis'] = _run(task, name, dt, DRESSING_THESIS_LOOP)[2]
                 if dt == 0.1:
                     (_feeding_figure if task == 'feeding' else _dressing_figure)(
                         out / f'planner_{task}_{name}.png', name, p, r.trace)
@@ -333,12 +336,18 @@ def write_section(out_dir: Path) -> str:
         L += [f'\n### {title}\n', head] + [frow(n) for n in names]
 
     def drow(name):
-        m, th = res['dressing', name, 0.1], THESIS_DRESSING[name]
-        return (f"| {name} | {th[0]} / {_yn(m['success'])} | {_t(th[1])} / {_t(m['completion_time_s'])} "
-                f"| {th[2]} / {_yn(m['collision'])} | {m['max_axis_distance_m'] * 1000:.2f} "
+        m, th, tl = res['dressing', name, 0.1], THESIS_DRESSING[name], res['dressing', name, 'thesis']
+        return (f"| {name} | {th[0]} / {_yn(tl['success'])} / {_yn(m['success'])} "
+                f"| {_t(th[1])} / {_t(tl['completion_time_s'])} / {_t(m['completion_time_s'])} "
+                f"| {th[2]} / {_yn(tl['collision'])} / {_yn(m['collision'])} "
+                f"| {tl['max_axis_distance_m'] * 1000:.2f} / {m['max_axis_distance_m'] * 1000:.2f} "
                 f"| {m['final_distance_DT_m'] * 1000:.3f} | {m['path_length_m']:.3f} | {m['peak_speed_mps']:.3f} |")
-    dhead = ('| scenario | success (thesis / ours) | time s (thesis / ours) | collision (thesis / ours) '
-             '| max ‖X − T‖ mm (limit 30) | ‖D − T‖ mm | path m | peak speed m/s |\n|---|---|---|---|---|---|---|---|')
+    dhead = ('Each cell: the thesis / our run of the thesis\'s loop (`--set` the overrides of '
+             '`assist_common.params.dressing.THESIS_LOOP`) / ours (the arm\'s velocity at T fed forward: '
+             'on the truth the fast arm no longer drags the ring to the gap\'s edge).\n\n'
+             '| scenario | success | time s | collision '
+             '| max ‖X − T‖ mm (limit 30; thesis loop / ours) | ‖D − T‖ mm | path m | peak speed m/s |'
+             '\n|---|---|---|---|---|---|---|---|')
     L += ['\n### Table 1.7 — static dressing (the thesis titles it "Static Assistive Feeding")\n', dhead]
     L += [drow(n) for n in ('static_0', 'static_45', 'static_90')]
     L += ['\n### Table 1.8 — dynamic dressing, α = 45°, ξ = 15° sin(a t), X₀ = A\n', dhead]

@@ -39,3 +39,63 @@ def test_loop_ends_at_shoulder():
             break
     assert ctrl.done(info) and np.allclose(info.closest.point, AXIS.D)
     assert vec3.norm(u) <= ctrl.cfg.speed_bound + 1e-12
+
+
+def _ours(**kw):
+    from dataclasses import replace
+    return DressingController(replace(DressingConfig.from_params(P), **kw))
+
+
+def test_feed_forward_adds_the_arm_velocity_at_T():
+    """A translating axis: with feed-forward the ring moves with it; without, only γ and β."""
+    v = np.full((4, 3), [0.0, 0.25, 0.0])
+    x = vec3.add(AXIS.point_at(0.1), (0.0, 0.01, 0.0))
+    u_thesis, info = _ours(feed_forward=False).velocity(x, AXIS, v)
+    u_ours, _ = _ours(feed_forward=True).velocity(x, AXIS, v)
+    np.testing.assert_allclose(np.subtract(u_ours, u_thesis), v[0], atol=1e-12)
+
+
+def test_the_velocity_at_T_is_interpolated_along_its_piece():
+    from assist_planner.dressing_controller import velocity_at
+    v = np.array([[0.0, 0.0, 0.3], [0.0, 0.0, 0.2], [0.0, 0.0, 0.1], [0.0, 0.0, 0.0]])
+    assert velocity_at(AXIS, 0.0, v)[2] == pytest.approx(0.3)
+    assert velocity_at(AXIS, 0.5 * AXIS.l1, v)[2] == pytest.approx(0.25)
+    assert velocity_at(AXIS, AXIS.length, v)[2] == pytest.approx(0.0)
+
+
+def test_a_ring_following_a_swinging_arm_keeps_its_gap_only_with_feed_forward():
+    """Closed loop on the true axis of dynamic_a1.5 (the thesis's failure): the fed-forward ring
+    stays well inside the 30 mm gap."""
+    p = load_scenario('dressing', 'dynamic_a1.5', {'dt': 0.01}).params
+    human = HumanSim.for_task('dressing', p)
+
+    def worst(ff: bool) -> float:
+        ctrl = _ours(feed_forward=ff)
+        axis = ArmAxis.from_points(human.truth(0.0).paths['arm_axis'])
+        x, d = axis.A, 0.0
+        for k in range(600):
+            t = k * 0.01
+            pts = human.truth(t).paths['arm_axis']
+            vel = (human.truth(t + 1e-4).paths['arm_axis'] - pts) / 1e-4
+            axis = ArmAxis.from_points(pts)
+            x, _, info = ctrl.step(x, axis, 0.01, vel)
+            d = max(d, info.closest.distance)
+        return d
+    assert worst(False) > 0.025
+    assert worst(True) < 0.01
+
+
+def test_the_end_waits_until_the_ring_has_passed_the_shoulder_by_the_margin():
+    ctrl = _ours(end_margin_sigma=2.0)
+    d_eq = ctrl.cfg.overshoot_eq_m
+    assert d_eq == pytest.approx(0.03 * np.sqrt(0.01 / 0.2))
+    assert ctrl.cfg.end_margin(0.001) == pytest.approx(0.002)
+    assert ctrl.cfg.end_margin(1.0) == pytest.approx(0.5 * d_eq)       # capped: still reachable
+    at_d = vec3.add(AXIS.D, vec3.scale(AXIS.u2, 0.001))                 # 1 mm past D: s = 1
+    _, info = ctrl.velocity(at_d, AXIS)
+    assert info.s == pytest.approx(1.0)
+    assert not ctrl.done(info, at_d, AXIS, sigma_d=0.001)              # 2 mm needed
+    assert _ours(end_margin_sigma=0.0).done(info, at_d, AXIS, 0.001)   # the thesis: s = 1 ends
+    past = vec3.add(AXIS.D, vec3.scale(AXIS.u2, 0.0025))
+    _, info = ctrl.velocity(past, AXIS)
+    assert ctrl.done(info, past, AXIS, sigma_d=0.001)

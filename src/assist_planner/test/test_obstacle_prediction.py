@@ -5,12 +5,13 @@ import math
 import numpy as np
 import pytest
 
+from assist_common.params.dressing import THESIS_LOOP as DRESSING_THESIS_LOOP
+
 from assist_common.params.registry import load_scenario
 from assist_planner import dressing_sim, feeding_sim, latency_study
 from assist_planner.feeding_controller import Obstacle
-from assist_planner.obstacle_prediction import AxisMotion, horizon, predict_obstacle, predict_point
+from assist_planner.obstacle_prediction import horizon, predict_obstacle, predict_point
 
-AXIS = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.35, 0.0, 0.02], [0.5, 0.0, 0.25]])
 
 
 # -- the prediction ------------------------------------------------------------------------
@@ -47,39 +48,6 @@ def test_prediction_removes_the_lag_of_a_hand_measured_late():
         worst_pred = max(worst_pred, abs(predict_obstacle(ob, ts, t, 0.5).center[2] - z(t)))
     tau = 0.05 + 1 / 30
     assert worst_raw > 0.015 and worst_pred <= 0.5 * amp * f * f * tau * tau + 1e-9
-
-
-# -- the arm axis ---------------------------------------------------------------------------
-def test_axis_velocity_from_two_samples_predicts_a_moving_axis_exactly():
-    m = AxisMotion(max_gap_s=0.5, max_speed_mps=2.0)
-    v = np.array([0.05, -0.02, 0.1])
-    m.add(1.0, AXIS)
-    assert m.velocity is None
-    np.testing.assert_array_equal(m.predicted(1.1, 0.5), AXIS)        # one sample: as measured
-    m.add(1.0 + 1 / 30, AXIS + v / 30)
-    np.testing.assert_allclose(m.velocity, np.broadcast_to(v, AXIS.shape), atol=1e-12)
-    np.testing.assert_allclose(m.predicted(1.1, 0.5), AXIS + v * 0.1, atol=1e-12)
-    np.testing.assert_allclose(m.predicted(9.0, 0.5), AXIS + v * (1 / 30 + 0.5), atol=1e-12)   # capped
-
-
-def test_axis_velocity_is_dropped_after_a_long_gap_and_capped_at_a_plausible_speed():
-    m = AxisMotion(max_gap_s=0.5, max_speed_mps=2.0)
-    m.add(0.0, AXIS)
-    m.add(1.0, AXIS + 0.1)                           # 1 s apart: not a velocity of now
-    assert m.velocity is None
-    m.add(1.01, AXIS + 0.1 + [0.1, 0.0, 0.0])        # 10 m/s: noise, capped at 2 m/s per point
-    np.testing.assert_allclose(np.linalg.norm(m.velocity, axis=1), 2.0)
-    vel = m.velocity.copy()
-    m.add(1.01, AXIS + 0.2)                          # same stamp: newer points, velocity kept
-    np.testing.assert_array_equal(m.velocity, vel)
-    np.testing.assert_array_equal(m.points, AXIS + 0.2)
-
-
-def test_axis_motion_refuses_nonsense_settings():
-    with pytest.raises(ValueError):
-        AxisMotion(0.0, 2.0)
-    with pytest.raises(ValueError):
-        AxisMotion(0.5, math.inf)
 
 
 # -- the sims on delayed measurements ------------------------------------------------------------
@@ -133,7 +101,7 @@ def test_feeding_prediction_keeps_the_clearance_the_latency_takes():
 
 def test_dressing_prediction_saves_the_fast_arm_from_20_ms_of_latency():
     over = {'measurement.in_sim': True, 'measurement.latency_s': 0.02}
-    late = _dressing('dynamic_a1.39', **over, **{'planner.predict_obstacles': False}).metrics
+    late = _dressing('dynamic_a1.39', **over, **DRESSING_THESIS_LOOP).metrics
     pred = _dressing('dynamic_a1.39', **over).metrics
     assert late['collision'] and not late['success']                   # the ring leaves the 30 mm gap
     assert pred['success'] and pred['max_axis_distance_m'] < 0.03

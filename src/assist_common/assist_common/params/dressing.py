@@ -49,10 +49,12 @@ class DressingPlanner(Strict):
         'use the arm axis predicted to the tick time from its stamp with its velocity'))
     filter_person: bool = Field(True, description=(
         'filter the measured axis points with their velocities (assist_estimator.person_state); '
-        'false: the newest sample as is, its velocity from the last two samples'))
+        'false: the newest sample as is, without a velocity (the thesis)'))
     person_accel_psd: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False, description=(
-        'q [m^2/s^3], spectral density of the person points\' acceleration in the filter'))] = 1.0
+        'q [m^2/s^3], spectral density of the person points\' acceleration in the filter'))] = 0.1
     feed_forward_arm: bool = Field(True, description='add the arm\'s velocity at T to the ring\'s velocity')
+    axis_gain: Annotated[float, Field(ge=0.0, le=100.0, allow_inf_nan=False, description=(
+        'k [1/s] of a linear pull k (T - X) towards the axis on top of beta; 0: beta alone'))] = 15.0
     end_margin_sigma: Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False, description=(
         'the task ends when the ring has passed the shoulder by this many standard deviations of '
         'the estimated shoulder (capped at half the equilibrium overshoot); 0: when s reaches 1'))] = 2.0
@@ -65,6 +67,12 @@ class DressingPlanner(Strict):
         if abs(total - 0.5) > 1e-9:
             raise ValueError(f's_a + s_c + s_d must be 0.5 (one trapezoid per half), got {total}')
         return self
+
+
+#: The planner overrides that make the thesis's loop exactly: the newest measured axis as is,
+#: the ring pulled by γ and β only, done when s reaches 1.
+THESIS_LOOP = {'planner.predict_obstacles': False, 'planner.filter_person': False,
+               'planner.feed_forward_arm': False, 'planner.axis_gain': 0.0, 'planner.end_margin_sigma': 0.0}
 
 
 class DressingParams(TaskCommon):
