@@ -24,6 +24,8 @@ Beyond the thesis (each a parameter; all off is the thesis's loop exactly):
   quadratic in ‖X − T‖, weak near the axis; before the arm's velocity is known (the first
   samples of a swing) or when its estimate is off, the ring then lags the axis by only
   ‖V_T − V̂_T‖ / k_a (2 cm at 0.3 m/s for k_a = 15 1/s) instead of until β catches up at the gap's edge.
+  For a step of Δt the pull is capped so that one Euler step never carries X past the axis:
+  (β/‖X − T‖ + k_a) Δt ≤ 1.
 - ``end_margin_sigma`` k: the task ends when X has passed the shoulder D along the upper
   arm by m = min(k σ_D, m_max), (X − D)·u₂ ≥ m, with σ_D [m] the standard deviation of the
   planner's estimate of D (the person-state filter's posterior, 0 on the truth). The
@@ -104,9 +106,10 @@ class DressingController:
             return beta_parabola(x, c.beta_max, c.x_max)               # β_2, eq. 1.29
         return beta_sigmoid_attract(x, c.beta_max, c.theta_beta)       # β_1, eq. 1.28
 
-    def velocity(self, x: Vec, axis: ArmAxis, axis_velocity=None) -> tuple[Vec, DressingInfo]:
+    def velocity(self, x: Vec, axis: ArmAxis, axis_velocity=None, dt: float = 0.0) -> tuple[Vec, DressingInfo]:
         """u of eq. 1.33 at X for ``axis``; with ``feed_forward`` and ``axis_velocity`` (the
-        (4, 3) velocities of A, B, C, D [m/s]) plus the arm's velocity at T."""
+        (4, 3) velocities of A, B, C, D [m/s]) plus the arm's velocity at T; ``dt`` [s], the
+        step u will be integrated over, caps the axis pull (module doc; 0: no cap)."""
         c = self.cfg
         cl = axis.closest(x)
         s = cl.arc_length / axis.length                 # eq. 1.24 (arc length A→T / length)
@@ -117,7 +120,9 @@ class DressingController:
         d = cl.distance                                     # x = ‖T − X‖, eq. 1.30
         bet = self.beta(d)
         if d > 0.0:
-            k = bet / d + c.axis_gain                       # + w β(‖X − T‖) of eq. 1.33 (+ k (T − X))
+            k = bet / d                                     # + w β(‖X − T‖) of eq. 1.33
+            if c.axis_gain > 0.0:                           # + k_a (T − X), never past the axis
+                k += c.axis_gain if dt <= 0.0 else min(c.axis_gain, max(1.0 / dt - k, 0.0))
             T = cl.point
             ux += (T[0] - x[0]) * k
             uy += (T[1] - x[1]) * k
@@ -139,7 +144,7 @@ class DressingController:
         return vec3.dot(vec3.sub(x, axis.D), axis.u2) >= m
 
     def step(self, x: Vec, axis: ArmAxis, dt: float, axis_velocity=None) -> tuple[Vec, Vec, DressingInfo]:
-        u, info = self.velocity(x, axis, axis_velocity)
+        u, info = self.velocity(x, axis, axis_velocity, dt)
         return (x[0] + u[0] * dt, x[1] + u[1] * dt, x[2] + u[2] * dt), u, info   # eq. 1.34
 
 

@@ -83,7 +83,7 @@ class DressingPlanner(PlannerNode):
     def advance(self, tick: Tick, inputs):
         pts, vel, sigma = inputs
         axis = ArmAxis.from_points(pts)
-        u, info = self.ctrl.velocity(self.x, axis, vel)
+        u, info = self.ctrl.velocity(self.x, axis, vel, tick.dt)
         self.rot = ring_rotation(info.closest.tangent, self.rot)
         self.run.record(tick.t, x=self.x, u=self.u, arm=pts)
         if self.ctrl.done(info, self.x, axis, sigma):

@@ -2,13 +2,14 @@
 import numpy as np
 import pytest
 
+from assist_common.params.dressing import THESIS_LOOP
 from assist_common.params.registry import load_scenario
 from assist_planner import vec3
 from assist_planner.arm_axis import ArmAxis
 from assist_planner.dressing_controller import DressingConfig, DressingController
 from human_sim.scene import HumanSim
 
-P = load_scenario('dressing', 'static_45').params
+P = load_scenario('dressing', 'static_45', THESIS_LOOP).params      # eq. 1.33 as the thesis has it
 AXIS = ArmAxis.from_points(HumanSim.for_task('dressing', P).truth(0).paths['arm_axis'])
 
 

@@ -115,4 +115,7 @@ def test_the_study_cases_cover_the_grid():
     assert set(latency_study.DRESSING) == {'dynamic_a0', 'dynamic_a0.5', 'dynamic_a1', 'dynamic_a1.39',
                                            'dynamic_a1.5'}
     o = latency_study.run(latency_study.Case('dressing', 'dynamic_a0', 30.0, 0.0, True), 0.1)
-    assert o.success and o.clearance_m == pytest.approx(0.03 - _dressing('dynamic_a0').metrics['max_axis_distance_m'])
+    # the same arm seen at every step: the truth's margin, up to the filter's velocity estimate
+    # (the truth run feeds the true velocity forward)
+    assert o.success and o.clearance_m == pytest.approx(0.03 - _dressing('dynamic_a0').metrics['max_axis_distance_m'],
+                                                        abs=1e-3)
