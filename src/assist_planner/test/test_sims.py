@@ -54,3 +54,17 @@ def test_moving_arm_ring_follows_axis():
     assert m['success'] and m['max_axis_distance_m'] < 0.03
     fast = dressing_sim.simulate(load_scenario('dressing', 'dynamic_a1', {'arm.shoulder_rate': 3.0}).params).metrics
     assert fast['max_axis_distance_m'] > m['max_axis_distance_m']
+
+
+def test_dressing_ours_keeps_a_fast_noisy_delayed_arm_inside_the_ring_where_the_thesis_loop_touches():
+    """a = 1.2 rad/s seen at 30 Hz, 50 ms late, 3 mm noise: the thesis's loop (the newest
+    sample as is, β alone) lets the ring touch the arm; the filtered, fed-forward loop keeps
+    it within about half the gap and still ends at the shoulder."""
+    from assist_common.params.dressing import THESIS_LOOP
+    over = {'measurement.in_sim': True, 'measurement.rate_hz': 30.0, 'measurement.latency_s': 0.05,
+            'measurement.noise_std_m': 0.003, 'arm.shoulder_rate': 1.2, 'dt': 0.01, 'seed': 3}
+    thesis = dressing_sim.simulate(load_scenario('dressing', 'dynamic_a0', {**over, **THESIS_LOOP}).params).metrics
+    ours = dressing_sim.simulate(load_scenario('dressing', 'dynamic_a0', over).params).metrics
+    assert thesis['collision']
+    assert ours['success'] and not ours['collision'] and ours['max_axis_distance_m'] < 0.02
+    assert ours['final_distance_DT_m'] <= 0.001
