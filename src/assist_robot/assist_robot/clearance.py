@@ -23,7 +23,16 @@ _EPS = 1e-12
 
 
 def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    """(n, m) closest distances [m] between segments p0[i]-p1[i] (n, 3) and q0[k]-q1[k] (m, 3).
+    """(n, m) closest distances [m] between segments p0[i]-p1[i] (n, 3) and q0[k]-q1[k] (m, 3)
+    (:func:`segment_closest` without the parameters)."""
+    return segment_closest(p0, p1, q0, q1)[0]
+
+
+def segment_closest(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(dist, s, t), each (n, m): closest distances [m] between segments p0[i]-p1[i] (n, 3)
+    and q0[k]-q1[k] (m, 3), and where they are: p0 + s (p1 - p0) and q0 + t (q1 - q0),
+    s, t in [0, 1].
 
     Ericson (Real-Time Collision Detection, 5.1.9) over all pairs at once, on the pairs'
     dot products only: with d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0, a = d1·d1, e = d2·d2,
@@ -49,7 +58,7 @@ def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.nda
     t_c = np.clip(t, 0.0, 1.0)
     s = np.where(t != t_c, np.clip((b * t_c - c) / a_s, 0.0, 1.0), s)
     d2_ = rr + a * s * s + e * t_c * t_c + 2.0 * (s * c - t_c * f - s * t_c * b)
-    return np.sqrt(np.maximum(d2_, 0.0))
+    return np.sqrt(np.maximum(d2_, 0.0)), s, np.broadcast_to(t_c, s.shape)
 
 
 @dataclass

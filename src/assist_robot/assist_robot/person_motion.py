@@ -89,6 +89,12 @@ class PersonMotion:
             j = self._index(f'{name}/{i}')
             self._va[j], self._vb[j], self._stamp[j] = vel[i], vel[i + 1], stamp
 
+    def velocities(self) -> tuple[np.ndarray, np.ndarray]:
+        """(va, vb): the velocity [m/s] of each capsule's ends a and b, (k, 3) in the order
+        of :attr:`person` (zero where unknown)."""
+        n = len(self.person)          # every sample grew the arrays to the person (_index)
+        return self._va[:n], self._vb[:n]
+
     # -- prediction ------------------------------------------------------------------
     def at(self, now: float) -> Person:
         """The person at ``now`` [s] (module doc); the measured :attr:`person` itself when

@@ -36,16 +36,32 @@ Each tick (dt [s]):
    without the lead the arm trails its own setpoint by v·a and steps every 10 ms), through the
    output guard :class:`~assist_robot.joint_motion.CommandLimiter` (no joint steps more
    than v_max · ``period_s``, none leaves its limits; a non-finite step holds);
-4. whole-arm clearance at the new q: below ``min_clearance_m`` and not growing
+4. speed and separation monitoring (``ssm``, :mod:`assist_robot.separation`; None: off):
+   the step is scaled by λ in [0, 1] so that no link's closest point moves toward any
+   person part faster than the SSM bound v_allow(d, v_h) (state ``running``, ``ssm``
+   'limited' when λ < 1). Where a part is closer than the arm can stop for (v_allow < 0) and
+   the step does not leave it fast enough, the target is released and the arm **backs
+   away** (:func:`~assist_robot.separation.retreat_step`: each such pair's closest point
+   moves away at −v_allow, within the joint speed and position limits, through the
+   :class:`CommandLimiter`, scaled by the other pairs' bounds): state ``holding``, reason
+   ``backing away from <part>``, ``ssm`` 'backing_away'. It backs away also while the
+   tick would hold for the target (stale, stalled), as long as the joint states and every
+   person part are fresh and accepted; it stops when no part calls for it any more (the
+   person stopped approaching), and tracking resumes. v_h is the part's measured velocity
+   (its fresh twist; path parts: from successive samples) toward the link;
+5. whole-arm clearance at the new q: below ``min_clearance_m`` and not growing
    -> hold ("clearance"). With ``predict_person`` the clearance is to the person predicted
    from the samples' stamps to the tick time (:mod:`assist_robot.person_motion`: pose
    parts with their fresh twist, path parts with the velocity of successive samples, at
    most ``person_timeout_s`` ahead); without, to the person as last measured.
+
+With SSM on, the twists of the 'pose' parts are read (optional streams, as with
+``predict_person``) whether or not the person is predicted.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -57,6 +73,7 @@ from .diff_ik import DiffIK, IKSettings
 from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
 from .person_motion import PersonMotion
+from .separation import Pairs, SeparationMonitor, SSMParams, SSMState, retreat_step
 from .task_geometry import PersonPart
 
 PERSON_MONITORING = ('required', 'off')
@@ -79,6 +96,9 @@ class TickResult:
     manipulability: float = math.nan
     damping: float = 0.0
     step_limited: bool = False
+    ssm: SSMState = SSMState.OFF
+    ssm_scale: float = 1.0      # λ applied to the step (1: not limited)
+    ssm_part: str = ''          # the part that limited the step or is backed away from
 
 
 @dataclass
@@ -105,6 +125,7 @@ class TrackerConfig:
     resume_after: int = 3
     person_monitoring: str = 'required'
     predict_person: bool = False         # clearance to the person predicted to the tick time
+    ssm: SSMParams | None = field(default_factory=SSMParams)   # None: no speed and separation monitoring
 
     def __post_init__(self):
         if self.person_monitoring not in PERSON_MONITORING:
@@ -131,13 +152,17 @@ class IKTracker:
             TWIST: StreamSpec(max(config.target_timeout_s, config.twist_timeout_s), False),
         }
         self.predict = self.monitoring and config.predict_person
+        self.ssm = (SeparationMonitor(config.ssm, robot.link_radius, config.tool_radius_m)
+                    if self.monitoring and config.ssm is not None else None)
+        velocities = self.predict or self.ssm is not None
         v = config.person_max_speed
         for name, part in self.parts.items():
             streams[name] = StreamSpec(config.person_timeout_s, True, config.person_max_speed,
                                        config.person_jump_tol_m)
-            if self.predict and part.kind == 'pose':
+            if velocities and part.kind == 'pose':
                 streams[person_twist(name)] = StreamSpec(config.person_timeout_s, False, box=((-v,) * 3, (v,) * 3))
-        self.twist_parts = tuple(n for n, part in self.parts.items() if self.predict and part.kind == 'pose')
+        self.twist_parts = tuple(n for n, part in self.parts.items() if velocities and part.kind == 'pose')
+        self._sensing = tuple(n for n in streams if n not in (TARGET, TWIST))
         self.guard = InputGuard(streams, resume_after=config.resume_after)
         self.motion = PersonMotion(config.person_timeout_s, config.person_max_speed)
         self.person: Person = self.motion.person     # as measured
@@ -145,6 +170,7 @@ class IKTracker:
         self.q_cmd: np.ndarray | None = None
         self._c_cmd: ClearanceResult | None = None   # clearance at q_cmd for the person _c_person
         self._c_person: Person | None = None
+        self._pts_cmd: np.ndarray | None = None      # capsule points at q_cmd
         self._joint_run = 0
         self._best_err = math.inf
         self._best_t = 0.0
@@ -252,13 +278,18 @@ class IKTracker:
     def person_at(self, now: float) -> Person:
         """The person the clearance is checked against at ``now``: predicted from the
         samples' stamps with ``predict_person`` (fresh twists of the pose parts), else as
-        measured."""
-        if not self.predict:
-            return self.person
+        measured. Sets the parts' velocities (:meth:`person_velocities`) either way."""
         g = self.guard
         for name in self.twist_parts:
             self.motion.set_velocity(name, g.fresh_value(person_twist(name), now))
+        if not self.predict:
+            return self.person
         return self.motion.at(now)
+
+    def person_velocities(self) -> tuple[np.ndarray, np.ndarray]:
+        """(va, vb) [m/s] of every capsule end of :attr:`person`, as of the last
+        :meth:`person_at`."""
+        return self.motion.velocities()
 
     def clearance(self, q, person: Person | None = None) -> ClearanceResult | None:
         """Whole-arm clearance to ``person`` (default: as measured); None with monitoring off."""
@@ -274,8 +305,65 @@ class IKTracker:
             self._c_cmd, self._c_person = self.clearance(self.q_cmd, person), person
         return self._c_cmd
 
+    def _points_cmd(self) -> np.ndarray:
+        if self._pts_cmd is None:
+            self._pts_cmd = self.robot.capsule_points(self.q_cmd)
+        return self._pts_cmd
+
+    def _sensing_ok(self, now: float) -> bool:
+        """Joint states and every person part accepted and fresh: the arm may move on them."""
+        g = self.guard
+        for name in self._sensing:
+            if g.streams[name].fault is not None or (g.streams[name].spec.required and not g.fresh(name, now)):
+                return False
+        return True
+
+    def _pairs(self, person: Person) -> Pairs | None:
+        va, vb = self.person_velocities()
+        return self.ssm.pairs(self._points_cmd(), person, va, vb)
+
+    def _commit(self, q_next: np.ndarray, pts_next: np.ndarray, person: Person) -> ClearanceResult:
+        c = arm_clearance(pts_next, self.robot.link_radius, self.cfg.tool_radius_m, person)
+        self.q_cmd, self._pts_cmd = q_next, pts_next
+        self._c_cmd, self._c_person = c, person
+        return c
+
+    def _back_away(self, pairs: Pairs, rows: np.ndarray, person: Person, now: float, **info) -> TickResult:
+        """One step away from the parts of ``rows`` (module doc, 4.); the target released."""
+        cfg = self.cfg
+        dq = retreat_step(self.robot, self.q_cmd, pairs, rows, cfg.period_s, self.lower, self.upper)
+        try:
+            q_next, limited = self.limiter(self.q_cmd, self.q_cmd + dq)
+        except CommandError as exc:
+            return self._hold(f'IK step refused: {exc}', person, **info)
+        pts_next = self.robot.capsule_points(q_next)
+        others = pairs.v_allow >= 0.0      # do not run into another part while backing away
+        toward = pairs.toward(self._points_cmd(), pts_next, cfg.period_s)
+        lam, _ = self.ssm.scale(pairs, np.where(others, toward, -np.inf))
+        if lam < 1.0:
+            q_next = self.q_cmd + lam * (q_next - self.q_cmd)
+            pts_next = self.robot.capsule_points(q_next)
+        worst = np.where(rows, pairs.v_allow, np.inf)
+        part = pairs.names[int(worst.argmin()) % worst.shape[1]].split('/')[0]
+        c = self._commit(q_next, pts_next, person)
+        self._best_err, self._best_t = math.inf, now        # the target was released
+        return TickResult(q_next.copy(), 'holding', f'backing away from {part}', c, step_limited=limited,
+                          ssm=SSMState.BACKING_AWAY, ssm_scale=lam, ssm_part=part, **info)
+
+    def _hold_or_back_away(self, reason: str, person: Person, now: float, **info) -> TickResult:
+        """A hold for the target (stale, stalled, refused step): unless a part calls for
+        backing away, with the sensing fresh."""
+        if self.ssm is not None and self._sensing_ok(now):
+            pairs = self._pairs(person)
+            if pairs is not None:
+                rows = pairs.v_allow < 0.0           # the arm at rest: u = 0 > v_allow
+                if rows.any():
+                    return self._back_away(pairs, rows, person, now, **info)
+        return self._hold(reason, person, **info)
+
     # -- loop --------------------------------------------------------------
     def _hold(self, reason: str, person: Person | None = None, **kw) -> TickResult:
+        kw.setdefault('ssm', SSMState.OFF if self.ssm is None else SSMState.FREE)
         return TickResult(self.q_cmd.copy(), 'holding', reason, self._clearance_at_command(person), **kw)
 
     def tick(self, now: float, dt: float) -> TickResult:
@@ -288,11 +376,11 @@ class IKTracker:
                 return TickResult(None, 'waiting', why or f'waiting for {cfg.seed_after} consistent '
                                                           f'/joint_states to start from')
             self.q_cmd = np.clip(np.asarray(q, float), self.lower, self.upper)   # box allows 1 mrad out
-            self._c_cmd = None
+            self._c_cmd = self._pts_cmd = None
         person = self.person_at(now)
         reason = g.hold_reason(now)
         if reason is not None:
-            return self._hold(reason, person)
+            return self._hold_or_back_away(reason, person, now)
         lag = float(np.abs(self.q_cmd - g.value(JOINTS)).max())
         if lag > cfg.max_lag_rad:
             return self._hold(f'the arm is {lag:.3f} rad from the command (> {cfg.max_lag_rad} rad): '
@@ -316,17 +404,36 @@ class IKTracker:
         if err < self._best_err - 1e-4:
             self._best_err, self._best_t = err, now
         if err > cfg.stall_error_m and now - self._best_t > cfg.stall_s:
-            return self._hold(f'cannot reach the target: error {err:.3f} m not shrinking', person, **info)
+            return self._hold_or_back_away(f'cannot reach the target: error {err:.3f} m not shrinking',
+                                           person, now, **info)
         try:
             q_next, limited = self.limiter(self.q_cmd, step.q)
         except CommandError as exc:
-            return self._hold(f'IK step refused: {exc}', person, **info)
-        c_next = self.clearance(q_next, person)
-        if (c_next is not None and c_next.distance < cfg.min_clearance_m
+            return self._hold_or_back_away(f'IK step refused: {exc}', person, now, **info)
+        if not self.monitoring:
+            self.q_cmd, self._pts_cmd = q_next, None
+            return TickResult(q_next.copy(), 'running', '', None, err, step.rot_error,
+                              step.manipulability, step.damping, limited)
+        pts_next = self.robot.capsule_points(q_next)
+        ssm, lam, part = SSMState.OFF, 1.0, ''
+        if self.ssm is not None:
+            pairs = self._pairs(person)
+            ssm = SSMState.FREE
+            if pairs is not None:
+                toward = pairs.toward(self._points_cmd(), pts_next, cfg.period_s)
+                lam, k = self.ssm.scale(pairs, toward)
+                rows = self.ssm.must_retreat(pairs, lam * toward)
+                if rows.any():
+                    return self._back_away(pairs, rows, person, now, **info)
+                if lam < 1.0:
+                    ssm, part = SSMState.LIMITED, pairs.names[k % len(pairs.names)].split('/')[0]
+                    q_next = self.q_cmd + lam * (q_next - self.q_cmd)
+                    pts_next = self.robot.capsule_points(q_next)
+        c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
+        if (c_next.distance < cfg.min_clearance_m
                 and c_next.distance <= self._clearance_at_command(person).distance):
             return self._hold(f'clearance {c_next.distance:.3f} m to {c_next.part} below '
-                              f'{cfg.min_clearance_m} m', person, **info)
-        self.q_cmd = q_next
-        self._c_cmd, self._c_person = c_next, person
+                              f'{cfg.min_clearance_m} m', person, ssm=ssm, ssm_scale=lam, ssm_part=part, **info)
+        self._commit(q_next, pts_next, person)
         return TickResult(q_next.copy(), 'running', '', c_next, err, step.rot_error,
-                          step.manipulability, step.damping, limited)
+                          step.manipulability, step.damping, limited, ssm, lam, part)

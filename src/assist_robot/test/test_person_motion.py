@@ -47,8 +47,11 @@ def test_a_path_part_moves_with_the_velocity_of_its_last_two_samples():
 
 
 def _hand_tracker(predict):
+    """The clearance check alone (no SSM: with it the predicted hand makes the arm back
+    away, test_tracking's SSM tests)."""
     robot = RobotModel.build('ur5', tcp_xyz=(0.0, 0.0, 0.1))
-    tr = IKTracker(robot, IKSettings(position_only=True), TrackerConfig(predict_person=predict), (HAND,))
+    tr = IKTracker(robot, IKSettings(position_only=True), TrackerConfig(predict_person=predict, ssm=None),
+                   (HAND,))
     return robot, tr
 
 

@@ -78,10 +78,11 @@ def test_rejects_out_of_workspace_and_waits_for_person():
 
 
 def test_clearance_stop_with_a_hand_on_the_forearm():
+    """Without SSM (with it the arm backs away: test_separation)."""
     robot = _robot()
     pts = robot.capsule_points(Q0)
     hand = 0.5 * (pts[3] + pts[4])
-    tr = IKTracker(robot, IKSettings(position_only=True), TrackerConfig(), (HAND,))
+    tr = IKTracker(robot, IKSettings(position_only=True), TrackerConfig(ssm=None), (HAND,))
     assert tr.set_person('right_hand', hand, 0.0, 0.0)
     goal = robot.tcp_position(Q0)      # a target that does not move the arm away: the clearance stays < 0
     q, prev, held = Q0.copy(), tr.clearance(Q0).distance, 0
