@@ -31,7 +31,12 @@ only from ``/human/measured/...`` (sizes from the task's person model,
 ``planner.predict_obstacles`` (feeding, dressing; default true) the clearance is checked
 against the person predicted from the samples' stamps to the tick time, as the planner
 does (:mod:`assist_robot.person_motion`): the hands with their measured twists, the arm
-axis with the velocity of successive samples.
+axis with the velocity of successive samples. With ``robot.ssm.enabled`` (every task's
+default) the step is bounded by speed and separation monitoring and the arm backs away
+from a part that approaches faster than it can stop for (:mod:`assist_robot.separation`;
+the pose parts' twists are then read whether or not the person is predicted); the
+status says ``holding``, reason ``backing away from <part>``, and carries ``ssm``
+(off / free / limited / backing_away), ``ssm_scale``, ``ssm_part`` and ``backing_away_ticks``.
 
 Parameters (besides ``scenario`` and its keys): ``target_timeout_s``, ``person_timeout_s``,
 ``joint_states_timeout_s``, ``gain``, ``max_twist_linear_mps``, ``max_twist_angular_radps``,
@@ -67,6 +72,7 @@ from assist_common.ur_joints import JOINT_NAMES
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel, rotation_matrix
 from assist_robot.robot_markers import arm_markers
+from assist_robot.separation import SSMParams, SSMState
 from assist_robot.task_geometry import person_parts
 from assist_robot.tracking import (JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, TrackerConfig,
                                    person_twist)
@@ -121,18 +127,22 @@ class IKNode(Node):
         parts = person_parts(task, p) if self.monitoring == 'required' else ()
         planner = getattr(p, 'planner', None)
         predict = bool(getattr(planner, 'predict_obstacles', False))
+        s = r.ssm
+        ssm = (SSMParams(s.reaction_time_s, s.stop_decel_mps2, s.intrusion_m, s.uncertainty_m,
+                         s.person_margin_mps) if s.enabled else None)
         self.tracker = IKTracker(
             self.robot, IKSettings(gain=gain, position_only=r.ik_mode == 'position'),
             TrackerConfig(target_timeout_s=target_timeout, person_timeout_s=person_timeout,
                           joint_states_timeout_s=joints_timeout, min_clearance_m=r.min_clearance_m,
                           tool_radius_m=r.tool_radius_m, period_s=1.0 / r.control_rate_hz,
                           max_twist_linear=max_lin, max_twist_angular=max_ang,
-                          person_monitoring=self.monitoring, predict_person=predict),
+                          person_monitoring=self.monitoring, predict_person=predict, ssm=ssm),
             parts)
         self.lock = threading.Lock()
         self.result = None
         self.min_clearance = math.inf
         self.holds = 0
+        self.backing = 0
         self._joint_index: tuple[list[str], list[int]] | None = None
 
         self.clock = TaskClock(self, service=False)
@@ -166,7 +176,8 @@ class IKNode(Node):
         self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
                                f'{r.ik_mode} IK at {r.control_rate_hz:g} Hz, person: '
                                f'{", ".join(q.name for q in parts) or "nobody"}'
-                               + (' (predicted to the tick)' if self.tracker.predict else ''))
+                               + (' (predicted to the tick)' if self.tracker.predict else '')
+                               + (', speed and separation monitoring on' if self.tracker.ssm else ''))
         if self.monitoring == 'off':
             self.get_logger().warn(MONITORING_OFF)
         self.loop = ControlLoop(r.control_rate_hz, self.tick, 'ik_node',
@@ -286,6 +297,8 @@ class IKNode(Node):
             return
         if res.state == 'holding':
             self.holds += 1
+        if res.ssm is SSMState.BACKING_AWAY:
+            self.backing += 1
         if res.clearance is not None and math.isfinite(res.clearance.distance):
             self.min_clearance = min(self.min_clearance, res.clearance.distance)
             self._clear_window = min(self._clear_window, res.clearance.distance)
@@ -327,6 +340,8 @@ class IKNode(Node):
             'manipulability': res.manipulability if res else math.nan,
             'damping': res.damping if res else 0.0,
             'holding_ticks': self.holds, 'step_limited_ticks': limited, 'last_rejected': last,
+            'ssm': res.ssm.value if res else 'off', 'ssm_scale': res.ssm_scale if res else 1.0,
+            'ssm_part': res.ssm_part if res else '', 'backing_away_ticks': self.backing,
         }
         now = self.now_s()
         stats = self.loop.stats

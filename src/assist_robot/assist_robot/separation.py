@@ -242,6 +242,6 @@ def retreat_step(robot, q: np.ndarray, pairs: Pairs, rows: np.ndarray, period_s:
     solver = osqp.OSQP()
     solver.setup(cost, np.zeros(nq + nr), sparse.csc_matrix(cons), low, high, verbose=False,
                  eps_abs=1e-6, eps_rel=1e-6, polish=False, max_iter=4000)
-    res = solver.solve()
+    res = solver.solve(raise_error=False)
     qd = res.x[:nq] if res.x is not None and np.all(np.isfinite(res.x[:nq])) else np.zeros(nq)
     return np.clip(qd, lo, hi) * period_s

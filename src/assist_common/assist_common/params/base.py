@@ -52,6 +52,25 @@ class Measurement(Strict):
     in_sim: bool = False
 
 
+class SeparationMonitoring(Strict):
+    """Speed and separation monitoring of the whole arm in ik_node (owner: assist_robot;
+    the formula in ``assist_robot/separation.py`` and docs/safety.md). ``enabled``: the
+    speed of every link toward every person part is bounded so the arm can stop (or back
+    away) before contact; a part approaching faster makes the arm back away.
+    ``reaction_time_s`` T_r (sensing period and latency, transport, control, the arm's lag),
+    ``stop_decel_mps2`` a (the deceleration and acceleration the arm's points are known to
+    reach), ``intrusion_m`` C, ``uncertainty_m`` Z, ``person_margin_mps`` added to each
+    part's measured speed toward the arm.
+    """
+
+    enabled: bool = True
+    reaction_time_s: Annotated[float, Field(gt=0.0, le=1.0, allow_inf_nan=False)] = 0.06
+    stop_decel_mps2: Annotated[float, Field(gt=0.0, le=50.0, allow_inf_nan=False)] = 2.0
+    intrusion_m: Annotated[float, Field(ge=0.0, le=0.2, allow_inf_nan=False)] = 0.0
+    uncertainty_m: Annotated[float, Field(ge=0.0, le=0.2, allow_inf_nan=False)] = 0.01
+    person_margin_mps: Annotated[float, Field(ge=0.0, le=3.0, allow_inf_nan=False)] = 0.05
+
+
 class RobotPlacement(Strict):
     """Which arm model runs the task and where its base sits (owner: assist_robot).
 
@@ -61,7 +80,7 @@ class RobotPlacement(Strict):
     joint order] seeds the IK for the start pose. ``ik_mode``: ``position`` (3-D
     target, orientation free) or ``pose`` (6-D). Below ``min_clearance_m`` between
     the arm and the person the robot holds. ``tool_radius_m``: capsule of the tool
-    (tool0 -> tcp) for that clearance.
+    (tool0 -> tcp) for that clearance. ``ssm``: :class:`SeparationMonitoring`.
     """
 
     model: Annotated[str, Field(pattern=r'^(ur3|ur5|ur5e|ur10|thesis_feeding|thesis_transport)$')]
@@ -74,6 +93,7 @@ class RobotPlacement(Strict):
     min_clearance_m: NonNegFloat
     tool_radius_m: Annotated[float, Field(ge=0.0, le=0.2, allow_inf_nan=False)]
     control_rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
+    ssm: SeparationMonitoring = Field(default_factory=SeparationMonitoring)
 
 
 class TaskCommon(Strict):

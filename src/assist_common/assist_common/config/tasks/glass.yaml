@@ -45,3 +45,10 @@ robot:   # owner: assist_robot (docs/assist_robot.md)
   min_clearance_m: 0.02
   tool_radius_m: 0.04
   control_rate_hz: 500.0
+  ssm:                     # speed and separation monitoring of the whole arm (docs/safety.md)
+    enabled: true
+    reaction_time_s: 0.13    # T_r, s: 10 Hz sensing (0.1 s) + transport + control + lag (nobody is monitored here)
+    stop_decel_mps2: 2.0     # a, m/s^2: deceleration (and acceleration) of the arm's points
+    intrusion_m: 0.0         # C, m: the capsules already cover body and arm
+    uncertainty_m: 0.01      # Z, m: error of the measured parts
+    person_margin_mps: 0.05  # m/s added to each part's measured speed toward the arm
