@@ -27,8 +27,9 @@ so every speed allowed here is allowed by ISO's formula too.
 **Person speed.** v_h = max(0, v_p · n) + m_h: the *measured* velocity v_p of the part's
 closest point (interpolated between the capsule's end velocities) toward the link, plus a
 margin m_h for what the measurement misses (a start from rest between two samples, noise).
-ISO 13855's constants (1.6 m/s for the body, 2.0 m/s for arms) would put S_p near 20 cm at
-rest (v_h T_r + v_h²/2a), while an assistive arm must work within centimetres of the mouth;
+ISO 13855's constants (1.6 m/s for the body, 2.0 m/s for arms) would keep the resting arm
+10-13 cm away with ISO's S_p (v_h T_r + C + Z) and 0.7-1.1 m with this one (+ v_h²/2a),
+while an assistive arm must work within centimetres of the mouth;
 a measured person speed is what makes the task possible, the margin bounds how wrong it
 may be over T_r.
 
@@ -47,7 +48,7 @@ the next command, s the closest point's place on the link; exact for the rigid l
 speed toward the part is u = −n · v. The step is scaled by λ = min(1, min v_allow / u over
 the pairs with u > v_allow >= 0) (:meth:`SeparationMonitor.scale`); a pair with
 v_allow < 0 that the scaled step does not leave fast enough calls for backing away
-(:func:`retreat_step`). The rate of change of the distance between two convex bodies is
+(:class:`RetreatQP`). The rate of change of the distance between two convex bodies is
 the relative speed of their closest points along n, so bounding the closest points bounds
 the approach of the whole link.
 """
@@ -200,48 +201,70 @@ class SeparationMonitor:
         return (pairs.v_allow < 0.0) & (toward > pairs.v_allow)
 
 
-def retreat_step(robot, q: np.ndarray, pairs: Pairs, rows: np.ndarray, period_s: float,
-                 lower: np.ndarray, upper: np.ndarray, weight: float = 1e-3) -> np.ndarray:
-    """The joint step [rad] over ``period_s`` that moves the closest point of every pair in
-    ``rows`` ((n, m) bool) away from its part at its retreat speed r = −v_allow [m/s] as
-    nearly as the arm can, without moving any other pair's closest point toward its part
-    faster than its v_allow, within the joint speed and position limits.
+class RetreatQP:
+    """The step that backs the arm away (OSQP, set up once per pair count, then updated
+    and warm-started: a backing-away tick fits the 500 Hz loop).
 
-    With J_ij = (1 − s) J_i + s J_{i+1} the linear Jacobian of the closest point on link i
-    (the chain frames' LOCAL_WORLD_ALIGNED Jacobians, exact on the rigid link),
-    a_ij = n_ijᵀ J_ij gives a_ij q̇, that point's speed away from part j. The step solves
-    the QP (OSQP; q̇ = 0 is always feasible: every other bound has v_allow >= 0)
+    For the pairs ``rows`` ((n, m) bool) the closest point should leave its part at its
+    retreat speed r = −v_allow [m/s] as nearly as the arm can, while no other pair's closest
+    point moves toward its part faster than its v_allow, within the joint speed and
+    position limits. With J_ij = (1 − s) J_i + s J_{i+1} the linear Jacobian of the closest
+    point on link i (the chain frames' LOCAL_WORLD_ALIGNED Jacobians, exact on the rigid
+    link), a_ij = n_ijᵀ J_ij gives a_ij q̇, that point's speed away from part j, and
 
-        min  ½ Σ_{R} σ_j² + ½ w Σ_i (q̇_i / v_max,i)²
-        s.t. a_j q̇ + σ_j >= −v_allow,j     (j in ``rows``: the retreat, short by σ_j)
-             a_k q̇ >= −v_allow,k           (every other pair: its SSM bound)
+        min  ½ Σ_j σ_j² + ½ w Σ_i (q̇_i / v_max,i)²
+        s.t. a_j q̇ + σ_j >= −v_allow,j           every pair j
+             0 <= σ_j <= (inf if j in rows else 0)  (only a retreat may fall short)
              max(−v_max, (lower − q)/P) <= q̇ <= min(v_max, (upper − q)/P)
 
-    (w = ``weight``: among the steps that retreat best, the slowest)."""
-    q = np.asarray(q, float)
-    pin.computeJointJacobians(robot.model, robot.data, q)
-    pin.updateFramePlacements(robot.model, robot.data)
-    jac = np.array([pin.getFrameJacobian(robot.model, robot.data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
-                    for f in robot.chain_ids])                       # (9, 3, 6)
-    sp = pairs.s[..., None, None]
-    jp = (1.0 - sp) * jac[:-1, None] + sp * jac[1:, None]           # (n, m, 3, 6)
-    a_all = np.einsum('nmk,nmkj->nmj', pairs.normal, jp).reshape(-1, q.size)
-    bound = -pairs.v_allow.ravel()
-    retreat = rows.ravel()
-    other = ~retreat & np.isfinite(bound)
-    nq, nr = q.size, int(retreat.sum())
-    v_max = np.asarray(robot.limits.velocity, float)
-    lo = np.maximum(-v_max, (np.asarray(lower, float) - q) / period_s)
-    hi = np.minimum(v_max, (np.asarray(upper, float) - q) / period_s)
-    cost = sparse.diags(np.concatenate([weight / v_max ** 2, np.ones(nr)]), format='csc')
-    cons = np.block([[a_all[retreat], np.eye(nr)],
-                     [a_all[other], np.zeros((int(other.sum()), nr))],
-                     [np.eye(nq), np.zeros((nq, nr))]])
-    low = np.concatenate([bound[retreat], bound[other], lo])
-    high = np.concatenate([np.full(nr, np.inf), np.full(int(other.sum()), np.inf), hi])
-    solver = osqp.OSQP()
-    solver.setup(cost, np.zeros(nq + nr), sparse.csc_matrix(cons), low, high, verbose=False,
-                 eps_abs=1e-6, eps_rel=1e-6, polish=False, max_iter=4000)
-    res = solver.solve(raise_error=False)
-    qd = res.x[:nq] if res.x is not None and np.all(np.isfinite(res.x[:nq])) else np.zeros(nq)
-    return np.clip(qd, lo, hi) * period_s
+    (w = ``weight``: among the steps that retreat best, the slowest). q̇ = 0 is always
+    feasible: every pair outside ``rows`` has v_allow >= 0."""
+
+    def __init__(self, robot, weight: float = 1e-3):
+        self.robot, self.weight = robot, float(weight)
+        self.v_max = np.asarray(robot.limits.velocity, float)
+        self._n = -1
+        self._solver = None
+
+    def _setup(self, n: int) -> None:
+        nq = self.v_max.size
+        pattern = np.block([[np.ones((n, nq)), np.eye(n)],
+                            [np.zeros((n, nq)), np.eye(n)],
+                            [np.eye(nq), np.zeros((nq, n))]])
+        self._a = sparse.csc_matrix(pattern)
+        self._a.sort_indices()
+        cost = sparse.diags(np.concatenate([self.weight / self.v_max ** 2, np.ones(n)]), format='csc')
+        self._solver = osqp.OSQP()
+        self._solver.setup(cost, np.zeros(nq + n), self._a, -np.ones(2 * n + nq), np.ones(2 * n + nq),
+                           verbose=False, eps_abs=1e-6, eps_rel=1e-6, polish=False, max_iter=4000,
+                           warm_starting=True)
+        self._n = n
+
+    def step(self, q: np.ndarray, pairs: Pairs, rows: np.ndarray, period_s: float,
+             lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+        """The joint step [rad] over ``period_s`` (class doc)."""
+        robot, nq = self.robot, self.v_max.size
+        q = np.asarray(q, float)
+        pin.computeJointJacobians(robot.model, robot.data, q)
+        pin.updateFramePlacements(robot.model, robot.data)
+        jac = np.array([pin.getFrameJacobian(robot.model, robot.data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
+                        for f in robot.chain_ids])                       # (9, 3, 6)
+        sp = pairs.s[..., None, None]
+        jp = (1.0 - sp) * jac[:-1, None] + sp * jac[1:, None]           # (n, m, 3, 6)
+        a_all = np.einsum('nmk,nmkj->nmj', pairs.normal, jp).reshape(-1, nq)
+        n = a_all.shape[0]
+        if n != self._n:
+            self._setup(n)
+        bound = np.where(np.isfinite(pairs.v_allow.ravel()), -pairs.v_allow.ravel(), -np.inf)
+        lo = np.maximum(-self.v_max, (np.asarray(lower, float) - q) / period_s)
+        hi = np.minimum(self.v_max, (np.asarray(upper, float) - q) / period_s)
+        # CSC data, column by column: q̇_i over the n pair rows then its bound row; each σ_j twice.
+        data = np.concatenate([np.column_stack([a_all.T, np.ones(nq)]).ravel(), np.ones(2 * n)])
+        low = np.concatenate([bound, np.zeros(n), lo])
+        high = np.concatenate([np.full(n, np.inf), np.where(rows.ravel(), np.inf, 0.0), hi])
+        self._solver.update(Ax=data, l=low, u=high)
+        res = self._solver.solve(raise_error=False)
+        x = res.x
+        if x is None or not np.all(np.isfinite(x[:nq])):
+            return np.zeros(nq)
+        return np.clip(x[:nq], lo, hi) * period_s

@@ -41,7 +41,7 @@ Each tick (dt [s]):
    person part faster than the SSM bound v_allow(d, v_h) (state ``running``, ``ssm``
    'limited' when λ < 1). Where a part is closer than the arm can stop for (v_allow < 0) and
    the step does not leave it fast enough, the target is released and the arm **backs
-   away** (:func:`~assist_robot.separation.retreat_step`: each such pair's closest point
+   away** (:class:`~assist_robot.separation.RetreatQP`: each such pair's closest point
    moves away at −v_allow, within the joint speed and position limits, through the
    :class:`CommandLimiter`, scaled by the other pairs' bounds): state ``holding``, reason
    ``backing away from <part>``, ``ssm`` 'backing_away'. It backs away also while the
@@ -73,7 +73,7 @@ from .diff_ik import DiffIK, IKSettings
 from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
 from .person_motion import PersonMotion
-from .separation import Pairs, SeparationMonitor, SSMParams, SSMState, retreat_step
+from .separation import Pairs, RetreatQP, SeparationMonitor, SSMParams, SSMState
 from .task_geometry import PersonPart
 
 PERSON_MONITORING = ('required', 'off')
@@ -154,6 +154,7 @@ class IKTracker:
         self.predict = self.monitoring and config.predict_person
         self.ssm = (SeparationMonitor(config.ssm, robot.link_radius, config.tool_radius_m)
                     if self.monitoring and config.ssm is not None else None)
+        self._retreat = RetreatQP(robot) if self.ssm is not None else None
         velocities = self.predict or self.ssm is not None
         v = config.person_max_speed
         for name, part in self.parts.items():
@@ -331,7 +332,7 @@ class IKTracker:
     def _back_away(self, pairs: Pairs, rows: np.ndarray, person: Person, now: float, **info) -> TickResult:
         """One step away from the parts of ``rows`` (module doc, 4.); the target released."""
         cfg = self.cfg
-        dq = retreat_step(self.robot, self.q_cmd, pairs, rows, cfg.period_s, self.lower, self.upper)
+        dq = self._retreat.step(self.q_cmd, pairs, rows, cfg.period_s, self.lower, self.upper)
         try:
             q_next, limited = self.limiter(self.q_cmd, self.q_cmd + dq)
         except CommandError as exc:
