@@ -27,6 +27,7 @@ CASES = {
     'slosh_mpc': ('assist_mpc', 'slosh_mpc', 'state_timeout_s', '0.0', {}),
     'glass_plant': ('assist_mpc', 'glass_plant', 'rate_hz', '0.0', {}),
     'ik_node': ('assist_robot', 'ik_node', 'target_timeout_s', '0.0', {}),
+    'ik_node-ssm': ('assist_robot', 'ik_node', 'robot.ssm.reaction_time_s', '0.0', {}),
     'ur_mock': ('assist_robot', 'ur_mock', 'rate_hz', '0.0', {}),
     'ur_mock-nan': ('assist_robot', 'ur_mock', 'rate_hz', '.nan', {}),
     'ur_mock-type': ('assist_robot', 'ur_mock', 'rate_hz', 'fast', {}),

@@ -15,6 +15,7 @@ from assist_common.qos import DIAGNOSTICS
 from assist_common.ros_msgs import pose_stamped, to_seconds
 from assist_common.ur_joints import JOINT_NAMES
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
+from assist_robot.clearance import Person, arm_clearance
 from assist_robot.kinematics import RobotModel
 
 TOPICS = {'/joint_states': JointState, '/forward_position_controller/commands': Float64MultiArray,
@@ -101,19 +102,28 @@ def test_target_stream_drives_mock_ur_and_clearance_stop():
                 assert np.max(np.abs(np.diff(cmds, axis=0))) < 0.05
                 assert lis.wait_for('/robot/clearance', 10, 10)
                 assert lis.messages['/robot/clearance'][-1][1].data > params.robot.min_clearance_m
-                # A hand sphere on the forearm: the clearance stop holds the arm.
+                # A hand sphere on the forearm: the arm backs away from it (speed and separation
+                # monitoring), then holds beside it, clear of it.
                 pts = robot.capsule_points(_q(lis.messages['/joint_states'][-1][1]))
-                streamer.hand = 0.5 * (pts[3] + pts[4])
+                hand = 0.5 * (pts[3] + pts[4])
+                streamer.hand = hand
                 streamer.target = target + np.array([0.0, -0.1, 0.05])
                 deadline = time.monotonic() + 20
-                state = {}
+                state, backed = {}, False
                 while time.monotonic() < deadline:
-                    time.sleep(0.5)
+                    time.sleep(0.1)
                     state, message = _ik_state(lis)
-                    if state.get('state') == 'holding' and 'clearance' in message:
+                    if message == 'backing away from right_hand':
+                        backed = True
+                    elif backed and state.get('state') == 'holding':
                         break
-                assert state.get('state') == 'holding' and 'clearance' in message, (state, message)
+                assert backed and state.get('state') == 'holding', (state, message)
+                person = Person()
+                person.set('right_hand', hand, hand, params.human.right_hand.radius)
+                time.sleep(0.3)        # the mock arm arrives where the last step sent it
                 q_hold = _q(lis.messages['/joint_states'][-1][1])
+                assert arm_clearance(robot.capsule_points(q_hold), robot.link_radius, params.robot.tool_radius_m,
+                                     person).distance > 0.0
                 time.sleep(1.0)
                 q_later = _q(lis.messages['/joint_states'][-1][1])
                 assert np.max(np.abs(q_later - q_hold)) < 1e-3

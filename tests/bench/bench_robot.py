@@ -16,20 +16,23 @@ from assist_robot.diff_ik import DiffIK, IKSettings
 from assist_robot.kinematics import RobotModel
 from assist_robot.clearance import arm_clearance
 from assist_robot.placement import initial_configuration
+from assist_robot.separation import SSMParams
+from assist_robot.task_geometry import PersonPart
 from assist_robot.tracking import IKTracker, TrackerConfig
 
 PACED_TICKS = 1500
 
 
-def _tracker_ticks(n: int, pause_s: float) -> float:
+def _tracker_ticks(n: int, pause_s: float, ssm: SSMParams | None = SSMParams()) -> float:
     """Thread CPU [s] per IKTracker tick of the feeding graph (its four person parts,
-    predicted), each with a fresh joint state, a 100 Hz target and twist and 30 Hz parts;
-    ``pause_s`` of sleep before each tick."""
+    predicted, speed and separation monitoring on unless ``ssm`` is None), each with a
+    fresh joint state, a 100 Hz target and twist and 30 Hz parts; ``pause_s`` of sleep
+    before each tick."""
     p = load_scenario('feeding', 'two_hands').params
     robot = RobotModel.for_task('feeding', p)
     parts = task_geometry.person_parts('feeding', p)
     tr = IKTracker(robot, IKSettings(position_only=p.robot.ik_mode == 'position'),
-                   TrackerConfig(predict_person=True), parts)
+                   TrackerConfig(predict_person=True, ssm=ssm), parts)
     q, _ = initial_configuration('feeding', p, robot)
     tp, rot = task_geometry.start_pose('feeding', p)
     person = scene_sim.person_at_start('feeding', p)
@@ -65,6 +68,32 @@ def _tracker_ticks(n: int, pause_s: float) -> float:
     return cpu[0] / n
 
 
+def _backing_away_ticks(n: int) -> float:
+    """Thread CPU [s] per IKTracker tick that backs away: a hand 1 cm off the forearm of a
+    resting UR5, coming at 0.3 m/s (every tick starts again from the same command)."""
+    robot = RobotModel.build('ur5', tcp_xyz=(0.0, 0.0, 0.1))
+    hand_part = PersonPart('right_hand', 'pose', 0.075)
+    tr = IKTracker(robot, IKSettings(position_only=True), TrackerConfig(predict_person=True), (hand_part,))
+    q0 = np.array([0.0, -1.2, 1.4, -1.0, -1.5, 0.0])
+    pts = robot.capsule_points(q0)
+    hand = 0.5 * (pts[3] + pts[4]) + [0.0, 0.0, robot.link_radius + hand_part.radius + 0.01]
+    for k in range(3):
+        tr.set_joints(q0, (k - 2) * 0.002, (k - 2) * 0.002)
+    cpu = 0.0
+    for k in range(n):
+        t = k * 0.002
+        tr.set_joints(q0, t, t)
+        tr.set_target(robot.tcp_position(q0), None, t, t)
+        tr.set_person('right_hand', hand, t, t)
+        tr.set_person_twist('right_hand', [0.0, 0.0, -0.3], t, t)
+        tr.q_cmd, tr._pts_cmd, tr._c_cmd = q0.copy(), None, None
+        c = time.thread_time()
+        res = tr.tick(t, 0.002)
+        cpu += time.thread_time() - c
+        assert res.reason == 'backing away from right_hand', res.reason
+    return cpu / n
+
+
 def run():
     out = []
     for task, name in (('feeding', 'two_hands'), ('dressing', 'static_45'), ('transport', 'direct_ideal'),
@@ -87,6 +116,12 @@ def run():
                     'unit': 'us', 'compared_with': 'issue 6 goal: < 100 us (incl. FK of the chain)'})
     hot = _tracker_ticks(PACED_TICKS, 0.0)
     paced = _tracker_ticks(PACED_TICKS, 0.002)
+    no_ssm = _tracker_ticks(PACED_TICKS, 0.0, ssm=None)
+    backing = _backing_away_ticks(PACED_TICKS)
+    out.append({'name': 'robot.tracker_tick[hot, no SSM]', 'value': no_ssm * 1e6, 'unit': 'us',
+                'compared_with': 'the tick below without speed and separation monitoring'})
+    out.append({'name': 'robot.tracker_tick[backing away]', 'value': backing * 1e6, 'unit': 'us',
+                'compared_with': 'a tick that backs away (SSM pairs, Jacobians, the retreat QP), back to back'})
     out.append({'name': 'robot.tracker_tick[hot]', 'value': hot * 1e6, 'unit': 'us',
                 'compared_with': 'IKTracker tick of the feeding graph with its inputs, back to back (CPU)'})
     out.append({'name': 'robot.tracker_tick[paced 2 ms]', 'value': paced * 1e6, 'unit': 'us',
