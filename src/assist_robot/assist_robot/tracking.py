@@ -320,8 +320,13 @@ class IKTracker:
         return True
 
     def _pairs(self, person: Person) -> Pairs | None:
+        """The SSM pairs at q_cmd; their smallest d is the clearance at q_cmd (cached)."""
         va, vb = self.person_velocities()
-        return self.ssm.pairs(self._points_cmd(), person, va, vb)
+        pairs = self.ssm.pairs(self._points_cmd(), person, va, vb)
+        if pairs is not None:
+            i, k = divmod(int(pairs.d.argmin()), pairs.d.shape[1])
+            self._c_cmd, self._c_person = ClearanceResult(float(pairs.d[i, k]), i, pairs.names[k]), person
+        return pairs
 
     def _commit(self, q_next: np.ndarray, pts_next: np.ndarray, person: Person) -> ClearanceResult:
         c = arm_clearance(pts_next, self.robot.link_radius, self.cfg.tool_radius_m, person)

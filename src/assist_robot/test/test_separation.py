@@ -54,6 +54,31 @@ def test_ssm_params_refuse_out_of_range(key, value):
         SSMParams(**{key: value})
 
 
+def test_the_pairs_give_the_whole_arm_clearance_and_the_speed_toward_each_part():
+    robot = _robot()
+    rng = np.random.default_rng(3)
+    mon = SeparationMonitor(P, robot.link_radius, 0.02)
+    for _ in range(50):
+        q = rng.uniform(-2.0, 2.0, 6)
+        person = Person()
+        for j in range(3):
+            a = rng.uniform(-0.6, 0.6, 3)
+            person.set(f'p{j}', a, a + rng.uniform(-0.2, 0.2, 3), 0.05, tool=bool(j % 2))
+        pts = robot.capsule_points(q)
+        va = rng.normal(0.0, 0.3, (3, 3))
+        pairs = mon.pairs(pts, person, va, va)
+        assert pairs.d.min() == pytest.approx(arm_clearance(pts, robot.link_radius, 0.02, person).distance,
+                                              abs=1e-12)
+        np.testing.assert_allclose(np.linalg.norm(pairs.normal, axis=2), 1.0, atol=1e-9)
+        # the arm moved rigidly by dx in one period: each pair's speed toward its part is -n.dx/P
+        dx = rng.normal(0.0, 1e-3, 3)
+        toward = pairs.toward(pts, pts + dx, DT)
+        np.testing.assert_allclose(toward, -pairs.normal @ dx / DT, atol=1e-9)
+        # a part moving with one velocity: its approach speed is its velocity along n, at least 0
+        np.testing.assert_allclose(pairs.v_h - P.person_margin_mps,
+                                   np.maximum(np.einsum('nmk,mk->nm', pairs.normal, va), 0.0), atol=1e-9)
+
+
 # -- the bound on the arm's speed ----------------------------------------------------
 def test_the_speed_toward_a_part_is_bounded_by_the_ssm():
     """A target behind a resting hand: the arm slows down on its way and no link point ever
