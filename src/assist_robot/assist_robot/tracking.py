@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -75,6 +76,17 @@ from .kinematics import RobotModel
 from .person_motion import PersonMotion
 from .separation import Pairs, RetreatQP, SeparationMonitor, SSMParams, SSMState
 from .task_geometry import PersonPart
+
+class PersonState(Protocol):
+    """What the loop reads of the person's motion: the capsules at a time and the velocity
+    [m/s] of each capsule end (today :class:`~assist_robot.person_motion.PersonMotion`, fed
+    by :meth:`IKTracker.set_person` / :meth:`IKTracker.set_person_twist`; a person-state
+    estimator with the same two reads can take its place)."""
+
+    def at(self, now: float) -> Person: ...
+
+    def velocities(self) -> tuple[np.ndarray, np.ndarray]: ...
+
 
 PERSON_MONITORING = ('required', 'off')
 JOINTS, TARGET, TWIST = 'joint_states', 'target', 'twist'
@@ -166,6 +178,7 @@ class IKTracker:
         self._sensing = tuple(n for n in streams if n not in (TARGET, TWIST))
         self.guard = InputGuard(streams, resume_after=config.resume_after)
         self.motion = PersonMotion(config.person_timeout_s, config.person_max_speed)
+        self.person_state: PersonState = self.motion
         self.person: Person = self.motion.person     # as measured
         self.reach = robot.reach                 # m, workspace bound (FK: computed once)
         self.q_cmd: np.ndarray | None = None
@@ -285,12 +298,12 @@ class IKTracker:
             self.motion.set_velocity(name, g.fresh_value(person_twist(name), now))
         if not self.predict:
             return self.person
-        return self.motion.at(now)
+        return self.person_state.at(now)
 
     def person_velocities(self) -> tuple[np.ndarray, np.ndarray]:
         """(va, vb) [m/s] of every capsule end of :attr:`person`, as of the last
         :meth:`person_at`."""
-        return self.motion.velocities()
+        return self.person_state.velocities()
 
     def clearance(self, q, person: Person | None = None) -> ClearanceResult | None:
         """Whole-arm clearance to ``person`` (default: as measured); None with monitoring off."""
