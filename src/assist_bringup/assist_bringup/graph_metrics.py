@@ -33,7 +33,7 @@ _COMMON = {names.START: Header, names.ROBOT_DESCRIPTION: String, names.DIAGNOSTI
            names.JOINT_STATES: JointState, names.EE_TARGET: PoseStamped, names.ROBOT_CLEARANCE: Float64}
 _TASK = {
     'feeding': {names.truth('right_hand'): PoseStamped, names.truth('left_hand'): PoseStamped,
-                names.truth('head'): PoseStamped},
+                names.truth('head'): PoseStamped, names.truth('torso'): PoseStamped},
     'dressing': {names.truth('arm_axis', 'path'): Path},
     'transport': {names.truth('right_hand'): PoseStamped},
     'glass': {names.truth('right_hand'): PoseStamped, names.GLASS_JOINT_STATES: JointState,
@@ -153,6 +153,7 @@ def compute(scen, listener, state: str | None, values: dict, controller: str = '
     fn = {'feeding': _feeding, 'dressing': _dressing, 'transport': _transport, 'glass': _glass}[scen.task]
     m = fn(scen, listener, t0, values)
     m['min_arm_clearance_m'] = arm_clearance(listener, t0)
+    m['min_arm_clearance_truth_m'] = arm_clearance_truth(scen, listener, t0)
     m['controller_holding_s'] = holding_time(listener, controller, t0) if controller else None
     m['ik_holding_s'] = holding_time(listener, 'ik_node', t0)
     m['ik_hold_reasons'] = hold_reasons(listener, 'ik_node', t0)
@@ -223,6 +224,52 @@ def _float(v, default=None):
 
 
 def arm_clearance(listener, t0: float) -> float | None:
-    """Smallest whole-arm clearance ik_node published during the task (m)."""
+    """Smallest whole-arm clearance ik_node published during the task (m): its own view, the
+    command against the person as measured (and predicted)."""
     vals = [m.data for _, m in listener.snapshot(names.ROBOT_CLEARANCE)]
     return float(min(vals)) if vals else None
+
+
+def arm_clearance_truth(scen, listener, t0: float) -> float | None:
+    """Smallest whole-arm clearance over the task (m, negative = contact) between the arm
+    where ``/joint_states`` puts it and the person's *truth* topics: the parts, sizes and
+    tool exemptions ik_node watches (:func:`assist_robot.task_geometry.person_parts`, the
+    capsules of :func:`assist_robot.clearance.arm_clearance`), on a GRID_HZ grid of task
+    time with both series interpolated. None when the task watches nobody."""
+    from assist_robot.clearance import Person, arm_clearance as clearance_of
+    from assist_robot.kinematics import RobotModel
+    from assist_robot.task_geometry import person_parts
+    parts = person_parts(scen.task, scen.params)
+    tq, q = joint_series(listener, t0)
+    if not parts or tq.size < 2:
+        return None
+    grid = np.arange(max(tq[0], 0.0), tq[-1] + 1e-9, 1.0 / GRID_HZ)
+    tq, idx = np.unique(tq, return_index=True)
+    qg = _resample(tq, q[idx], grid)
+    tracks = {}
+    for part in parts:
+        if part.kind == 'pose':
+            tp, pos = pose_series(listener, names.truth(part.name), t0)
+            if tp.size == 0:
+                return None
+            tracks[part.name] = _resample(tp, pos, grid)
+        else:
+            rows = sorted((to_seconds(m.header.stamp) - t0, [xyz(p.pose.position) for p in m.poses])
+                          for _, m in listener.snapshot(names.truth(part.name, 'path')))
+            rows = [r for r in rows if r[0] >= -1e-9 and len(r[1]) == len(rows[0][1])]
+            if not rows:
+                return None
+            tp, pts = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+            tracks[part.name] = np.stack([_resample(tp, pts[:, i, :], grid) for i in range(pts.shape[1])], 1)
+    model = RobotModel.for_task(scen.task, scen.params)
+    tool_r = scen.params.robot.tool_radius_m
+    person, best = Person(), np.inf
+    for k in range(grid.size):
+        for part in parts:
+            if part.kind == 'pose':
+                a, b = part.capsule(tracks[part.name][k])
+                person.set(part.name, a, b, part.radius, tool=part.tool)
+            else:
+                person.set_polyline(part.name, tracks[part.name][k], part.radius, tool=part.tool)
+        best = min(best, clearance_of(model.capsule_points(qg[k]), model.link_radius, tool_r, person).distance)
+    return float(best)
