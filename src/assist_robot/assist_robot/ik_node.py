@@ -36,7 +36,8 @@ default) the step is bounded by speed and separation monitoring and the arm back
 from a part that approaches faster than it can stop for (:mod:`assist_robot.separation`;
 the pose parts' twists are then read whether or not the person is predicted); the
 status says ``holding``, reason ``backing away from <part>``, and carries ``ssm``
-(off / free / limited / backing_away), ``ssm_scale``, ``ssm_part`` and ``backing_away_ticks``.
+(off / free / limited / backing_away), ``ssm_scale``, ``ssm_part``, ``backing_away_ticks`` and
+``ssm_limited_ticks``.
 
 Parameters (besides ``scenario`` and its keys): ``target_timeout_s``, ``person_timeout_s``,
 ``joint_states_timeout_s``, ``gain``, ``max_twist_linear_mps``, ``max_twist_angular_radps``,
@@ -143,6 +144,7 @@ class IKNode(Node):
         self.min_clearance = math.inf
         self.holds = 0
         self.backing = 0
+        self.ssm_limited = 0
         self._joint_index: tuple[list[str], list[int]] | None = None
 
         self.clock = TaskClock(self, service=False)
@@ -299,6 +301,8 @@ class IKNode(Node):
             self.holds += 1
         if res.ssm is SSMState.BACKING_AWAY:
             self.backing += 1
+        elif res.ssm is SSMState.LIMITED:
+            self.ssm_limited += 1
         if res.clearance is not None and math.isfinite(res.clearance.distance):
             self.min_clearance = min(self.min_clearance, res.clearance.distance)
             self._clear_window = min(self._clear_window, res.clearance.distance)
@@ -342,6 +346,7 @@ class IKNode(Node):
             'holding_ticks': self.holds, 'step_limited_ticks': limited, 'last_rejected': last,
             'ssm': res.ssm.value if res else 'off', 'ssm_scale': res.ssm_scale if res else 1.0,
             'ssm_part': res.ssm_part if res else '', 'backing_away_ticks': self.backing,
+            'ssm_limited_ticks': self.ssm_limited,
         }
         now = self.now_s()
         stats = self.loop.stats
