@@ -134,6 +134,18 @@ def hold_reasons(listener, node_name: str, t0: float) -> list[str]:
     return out[:5]
 
 
+def ssm_ticks(listener) -> dict[str, int] | None:
+    """ik_node's speed and separation monitoring over the run, from its last status:
+    ``{'backing_away': ticks, 'limited': ticks}`` (None without a status carrying them)."""
+    rows = task_statuses(listener, 'ik_node')
+    for _, status, _ in reversed(rows):
+        v = status.values
+        if 'backing_away_ticks' in v:
+            return {'backing_away': int(v.get('backing_away_ticks') or 0),
+                    'limited': int(v.get('ssm_limited_ticks') or 0)}
+    return None
+
+
 def loop_timing(listener) -> dict[str, dict]:
     """The latest loop-timing figures of every node: ``{node: {rate_hz, period_p99_ms,
     late_ticks, ...}}`` from its ``<node>/loop`` status (the values of
@@ -157,6 +169,7 @@ def compute(scen, listener, state: str | None, values: dict, controller: str = '
     m['controller_holding_s'] = holding_time(listener, controller, t0) if controller else None
     m['ik_holding_s'] = holding_time(listener, 'ik_node', t0)
     m['ik_hold_reasons'] = hold_reasons(listener, 'ik_node', t0)
+    m['ik_ssm_ticks'] = ssm_ticks(listener)
     m['controller_state'] = state
     # The run succeeds only when the topics say so AND the task's controller ended `done`
     # (a controller that failed — spill judged on its plant state, time limit — or never
