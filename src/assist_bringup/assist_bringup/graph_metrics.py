@@ -75,6 +75,7 @@ def joint_series(listener, t0: float, joints=JOINT_NAMES, topic: str = names.JOI
 #: converges to X asymptotically, is counted as arrived within b + this.
 ARM_TRACKING_TOL_M = 1e-3
 GRID_HZ = 100.0  # /joint_states (500 Hz, jittery stamps) resampled to a uniform grid
+JOINT_MATCH_S = 0.005   # the truth clearance uses a joint state at most this far from its time
 
 
 def ee_series(scen, listener, t0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -248,7 +249,10 @@ def arm_clearance_truth(scen, listener, t0: float) -> float | None:
     where ``/joint_states`` puts it and the person's *truth* topics: the parts, sizes and
     tool exemptions ik_node watches (:func:`assist_robot.task_geometry.person_parts`, the
     capsules of :func:`assist_robot.clearance.arm_clearance`), on a GRID_HZ grid of task
-    time with both series interpolated. None when the task watches nobody."""
+    time: the person's truth interpolated, the arm at the joint state nearest in time, grid
+    points with none within JOINT_MATCH_S left out (a listener that lost /joint_states
+    messages under load must not invent arm poses between them). None when the task
+    watches nobody."""
     from assist_robot.clearance import Person, arm_clearance as clearance_of
     from assist_robot.kinematics import RobotModel
     from assist_robot.task_geometry import person_parts
@@ -257,8 +261,10 @@ def arm_clearance_truth(scen, listener, t0: float) -> float | None:
     if not parts or tq.size < 2:
         return None
     grid = np.arange(max(tq[0], 0.0), tq[-1] + 1e-9, 1.0 / GRID_HZ)
-    tq, idx = np.unique(tq, return_index=True)
-    qg = _resample(tq, q[idx], grid)
+    near = np.clip(np.searchsorted(tq, grid), 1, tq.size - 1)
+    near = np.where(np.abs(tq[near - 1] - grid) < np.abs(tq[near] - grid), near - 1, near)
+    keep = np.abs(tq[near] - grid) <= JOINT_MATCH_S
+    grid, qg = grid[keep], q[near[keep]]
     tracks = {}
     for part in parts:
         if part.kind == 'pose':
