@@ -215,3 +215,26 @@ def test_a_hand_slower_than_the_retreat_speed_never_touches_the_arm(link, frac, 
     out, clear, _ = _approach(robot, start, speed * direction, Phases(0.25 / speed, duration=0.25 / speed + 0.5))
     assert any(r.ssm is SSMState.BACKING_AWAY for _, r in out)
     assert clear.min() >= 0.0, f'clearance {clear.min():.4f} m'
+
+
+def test_it_backs_away_while_the_target_is_stale_but_not_on_stale_person_data():
+    """No target (it went stale): a hand coming at the resting arm still makes it back away;
+    with the hand's stream stale, nothing moves (the arm cannot know where the hand is)."""
+    robot = _robot()
+    start, direction = _onto(robot, 3, 0.5, [0.0, 0.0, 1.0], 0.02)
+    for stale_hand in (False, True):
+        tr = IKTracker(robot, IKSettings(position_only=True), TrackerConfig(predict_person=True), (HAND,))
+        for k in range(3):
+            tr.set_joints(Q0, (k - 2) * DT, (k - 2) * DT)
+        tr.set_target(robot.tcp_position(Q0), None, 0.0, 0.0)
+        t = 1.0                                          # the target is 1 s old: stale
+        tr.set_joints(Q0, t, t)
+        stamp = t - 1.0 if stale_hand else t
+        tr.set_person('right_hand', start, stamp, t)
+        tr.set_person_twist('right_hand', 0.3 * direction, stamp, t)
+        res = tr.tick(t, DT)
+        if stale_hand:
+            assert res.state == 'holding' and res.ssm is not SSMState.BACKING_AWAY
+            np.testing.assert_array_equal(res.q_cmd, Q0)
+        else:
+            assert res.reason == 'backing away from right_hand' and np.abs(res.q_cmd - Q0).max() > 0
