@@ -74,7 +74,7 @@ from .diff_ik import DiffIK, IKSettings
 from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
 from .person_motion import PersonMotion
-from .separation import Pairs, RetreatQP, SeparationMonitor, SSMParams, SSMState
+from .separation import Pairs, RetreatQP, SeparationMonitor, SSMParams, SSMState, allowed_speed
 from .task_geometry import PersonPart
 
 class PersonState(Protocol):
@@ -332,6 +332,20 @@ class IKTracker:
                 return False
         return True
 
+    def _clear_of_everyone(self, d_next: float, pts_next: np.ndarray) -> bool:
+        """The step from q_cmd to the chain points ``pts_next`` keeps every SSM bound, by a
+        bound over all pairs at once (most ticks, far from the person, end here): no arm
+        point moves faster than u_max = max |ΔP| / P (a link's points move with convex
+        combinations of its ends), every clearance at q_cmd is at least d_next − max |ΔP|,
+        no part comes faster than v_max (its fastest capsule end, plus the margin), and
+        allowed_speed grows with d and shrinks with v_h: u_max <= allowed_speed(d_next −
+        max |ΔP|, v_max) bounds every pair (and leaves none owing a retreat)."""
+        step = float(np.sqrt(((pts_next - self._points_cmd()) ** 2).sum(axis=1).max()))
+        va, vb = self.person_velocities()
+        v_max = math.sqrt(max(float((va * va).sum(axis=1).max(initial=0.0)),
+                              float((vb * vb).sum(axis=1).max(initial=0.0)))) + self.ssm.p.person_margin_mps
+        return step / self.cfg.period_s <= float(allowed_speed(d_next - step, v_max, self.ssm.p))
+
     def _pairs(self, person: Person) -> Pairs | None:
         """The SSM pairs at q_cmd; their smallest d is the clearance at q_cmd (cached)."""
         va, vb = self.person_velocities()
@@ -434,10 +448,11 @@ class IKTracker:
             return TickResult(q_next.copy(), 'running', '', None, err, step.rot_error,
                               step.manipulability, step.damping, limited)
         pts_next = self.robot.capsule_points(q_next)
+        c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
         ssm, lam, part = SSMState.OFF, 1.0, ''
         if self.ssm is not None:
-            pairs = self._pairs(person)
             ssm = SSMState.FREE
+            pairs = None if self._clear_of_everyone(c_next.distance, pts_next) else self._pairs(person)
             if pairs is not None:
                 toward = pairs.toward(self._points_cmd(), pts_next, cfg.period_s)
                 lam, k = self.ssm.scale(pairs, toward)
@@ -448,7 +463,7 @@ class IKTracker:
                     ssm, part = SSMState.LIMITED, pairs.names[k % len(pairs.names)].split('/')[0]
                     q_next = self.q_cmd + lam * (q_next - self.q_cmd)
                     pts_next = self.robot.capsule_points(q_next)
-        c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
+                    c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
         if (c_next.distance < cfg.min_clearance_m
                 and c_next.distance <= self._clearance_at_command(person).distance):
             return self._hold(f'clearance {c_next.distance:.3f} m to {c_next.part} below '
