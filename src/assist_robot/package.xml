@@ -10,6 +10,7 @@
   <buildtool_depend>ament_python</buildtool_depend>
 
   <exec_depend>assist_common</exec_depend>
+  <exec_depend>assist_estimator</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>human_sim</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -144,12 +144,7 @@ class PointTrack:
         dt = stamp - self.stamp
         if dt < 0.0:
             return False
-        # predict: P⁻ = F P Fᵀ + q_i Q₁(Δt) for every point i at once
-        F = np.array([[1.0, dt], [0.0, 1.0]])
-        Q1 = Q_continuous_white_noise(dim=2, dt=dt, spectral_density=1.0)
-        Pm = F @ self.P @ F.T + self.q[:, None, None] * Q1
-        pm = self.p + self.v * dt
-        vm = self.v
+        Pm, pm, vm = self._predicted(dt)
         if zv is None:                                    # H = [1 0]: K = P⁻[:, 0] / S
             k = Pm[:, :, 0] / (Pm[:, 0, 0] + self._r)[:, None]          # (n, 2)
             y = z - pm
@@ -163,12 +158,41 @@ class PointTrack:
             self.p = pm + K[:, 0, :1] * y + K[:, 0, 1:] * yv
             self.v = vm + K[:, 1, :1] * y + K[:, 1, 1:] * yv
             KH = K
+        self._posterior(KH, Pm, stamp)
+        return True
+
+    def update_velocity(self, stamp: float, velocity) -> bool:
+        """Fuse a measured velocity (n, 3) [m/s] taken at ``stamp`` (a twist that came apart
+        from its position, H = [0 1], R = σ_v²). False before the first position sample, for a
+        stamp before the newest, a wrong shape or non-finite numbers."""
+        zv = np.asarray(velocity, float).reshape(-1, 3)
+        if self.stamp is None or zv.shape[0] != self.n or not (math.isfinite(stamp) and np.all(np.isfinite(zv))):
+            return False
+        dt = stamp - self.stamp
+        if dt < 0.0 or dt > self.cfg.lost_after_s:
+            return False
+        Pm, pm, vm = self._predicted(dt)
+        k = Pm[:, :, 1] / (Pm[:, 1, 1] + self._rv)[:, None]               # K = P⁻[:, 1] / S
+        y = zv - vm
+        self.p = pm + k[:, :1] * y
+        self.v = vm + k[:, 1:] * y
+        KH = np.zeros((self.n, 2, 2))
+        KH[:, :, 1] = k
+        self._posterior(KH, Pm, stamp)
+        return True
+
+    def _predicted(self, dt: float):
+        """(P⁻, p⁻, v⁻) after dt [s]: P⁻ = F P Fᵀ + q_i Q₁(Δt) for every point i at once."""
+        F = np.array([[1.0, dt], [0.0, 1.0]])
+        Q1 = Q_continuous_white_noise(dim=2, dt=dt, spectral_density=1.0)
+        return F @ self.P @ F.T + self.q[:, None, None] * Q1, self.p + self.v * dt, self.v
+
+    def _posterior(self, KH: np.ndarray, Pm: np.ndarray, stamp: float) -> None:
         P = (np.eye(2) - KH) @ Pm
         self.P = 0.5 * (P + np.swapaxes(P, 1, 2))
         self.v = self._bounded(self.v)
         self.stamp = float(stamp)
         self.samples += 1
-        return True
 
     def horizon(self, now: float) -> float:
         """τ = min(max(now − stamp, 0), max_horizon_s) [s] (0 before any sample)."""

@@ -128,6 +128,8 @@ class IKNode(Node):
         parts = person_parts(task, p) if self.monitoring == 'required' else ()
         planner = getattr(p, 'planner', None)
         predict = bool(getattr(planner, 'predict_obstacles', False))
+        measurement = getattr(p, 'measurement', None) or getattr(getattr(p, 'human', None), 'measurement', None)
+        noise = float(getattr(measurement, 'noise_std_m', 0.005))
         s = r.ssm
         ssm = (SSMParams(s.reaction_time_s, s.stop_decel_mps2, s.intrusion_m, s.uncertainty_m,
                          s.person_margin_mps) if s.enabled else None)
@@ -137,7 +139,10 @@ class IKNode(Node):
                           joint_states_timeout_s=joints_timeout, min_clearance_m=r.min_clearance_m,
                           tool_radius_m=r.tool_radius_m, period_s=1.0 / r.control_rate_hz,
                           max_twist_linear=max_lin, max_twist_angular=max_ang,
-                          person_monitoring=self.monitoring, predict_person=predict, ssm=ssm),
+                          person_monitoring=self.monitoring, predict_person=predict, ssm=ssm,
+                          person_filter=bool(getattr(planner, 'filter_person', True)),
+                          person_noise_std_m=noise,
+                          person_accel_psd=float(getattr(planner, 'person_accel_psd', 0.1))),
             parts)
         self.lock = threading.Lock()
         self.result = None

@@ -79,9 +79,9 @@ from .task_geometry import PersonPart
 
 class PersonState(Protocol):
     """What the loop reads of the person's motion: the capsules at a time and the velocity
-    [m/s] of each capsule end (today :class:`~assist_robot.person_motion.PersonMotion`, fed
-    by :meth:`IKTracker.set_person` / :meth:`IKTracker.set_person_twist`; a person-state
-    estimator with the same two reads can take its place)."""
+    [m/s] of each capsule end (:class:`~assist_robot.person_motion.PersonMotion`, the capsule
+    view over the shared person state, fed by :meth:`IKTracker.set_person` /
+    :meth:`IKTracker.set_person_twist`)."""
 
     def at(self, now: float) -> Person: ...
 
@@ -137,6 +137,9 @@ class TrackerConfig:
     resume_after: int = 3
     person_monitoring: str = 'required'
     predict_person: bool = False         # clearance to the person predicted to the tick time
+    person_filter: bool = True           # capsule ends filtered with their velocities (person_motion)
+    person_noise_std_m: float = 0.005    # σ of a measured person position [m] (the filter's R)
+    person_accel_psd: float = 0.1        # the filter's process noise [m²/s³]
     ssm: SSMParams | None = field(default_factory=SSMParams)   # None: no speed and separation monitoring
 
     def __post_init__(self):
@@ -177,7 +180,8 @@ class IKTracker:
         self.twist_parts = tuple(n for n, part in self.parts.items() if velocities and part.kind == 'pose')
         self._sensing = tuple(n for n in streams if n not in (TARGET, TWIST))
         self.guard = InputGuard(streams, resume_after=config.resume_after)
-        self.motion = PersonMotion(config.person_timeout_s, config.person_max_speed)
+        self.motion = PersonMotion(config.person_timeout_s, config.person_max_speed, config.person_noise_std_m,
+                                   config.person_accel_psd, config.person_filter)
         self.person_state: PersonState = self.motion
         self.person: Person = self.motion.person     # as measured
         self.reach = robot.reach                 # m, workspace bound (FK: computed once)
@@ -295,7 +299,7 @@ class IKTracker:
         measured. Sets the parts' velocities (:meth:`person_velocities`) either way."""
         g = self.guard
         for name in self.twist_parts:
-            self.motion.set_velocity(name, g.fresh_value(person_twist(name), now))
+            self.motion.set_velocity(name, g.fresh_value(person_twist(name), now), g.stamp(person_twist(name)))
         if not self.predict:
             return self.person
         return self.person_state.at(now)

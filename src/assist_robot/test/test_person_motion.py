@@ -1,5 +1,5 @@
-"""The person predicted to the tick time for the whole-arm clearance (issue 13), alone and
-inside IKTracker."""
+"""The person predicted to the tick time for the whole-arm clearance, alone and inside
+IKTracker: the raw view (the newest sample, a pose part's fresh twist) and the filtered one."""
 import numpy as np
 import pytest
 
@@ -16,7 +16,7 @@ AXIS = PersonPart('arm_axis', 'path', 0.05, tool=False)
 
 
 def test_a_pose_part_moves_with_its_twist_by_its_age_at_most_the_horizon():
-    m = PersonMotion(max_horizon_s=0.4, max_speed=3.0)
+    m = PersonMotion(max_horizon_s=0.4, max_speed=3.0, filtered=False)
     m.set('right_hand', [0.0, 0.5, 0.4], [0.0, 0.5, 0.4], 0.075, True, stamp=10.0)
     assert m.at(10.1) is m.person                                # no velocity yet: as measured
     m.set_velocity('right_hand', [0.0, 0.0, 0.2])
@@ -30,20 +30,40 @@ def test_a_pose_part_moves_with_its_twist_by_its_age_at_most_the_horizon():
     assert m.at(10.1) is m.person
 
 
-def test_a_path_part_moves_with_the_velocity_of_its_last_two_samples():
-    m = PersonMotion(max_horizon_s=0.4, max_speed=3.0)
+def test_a_path_part_is_filtered_hinged_at_its_last_point_and_predicted():
+    m = PersonMotion(max_horizon_s=0.4, max_speed=3.0, noise_std_m=0.0)
     pts = np.array([[0.0, 0.5, 0.3], [0.2, 0.5, 0.3], [0.3, 0.5, 0.4], [0.3, 0.5, 0.6]])
     v = np.array([0.1, 0.0, -0.05])
     m.set_polyline('arm_axis', pts, 0.05, False, stamp=1.0)
     assert not m.moving
     m.set_polyline('arm_axis', pts + v / 30, 0.05, False, stamp=1.0 + 1 / 30)
-    p = m.at(1.0 + 1 / 30 + 0.05)
+    p = m.at(1.0 + 1 / 30 + 0.05)           # exact samples: the velocity of the two
     for i in range(3):
-        np.testing.assert_allclose(p.a[i], pts[i] + v * (1 / 30 + 0.05), atol=1e-12)
-        np.testing.assert_allclose(p.b[i], pts[i + 1] + v * (1 / 30 + 0.05), atol=1e-12)
+        np.testing.assert_allclose(p.a[i], pts[i] + v * (1 / 30 + 0.05), atol=1e-6)
+        np.testing.assert_allclose(p.b[i], pts[i + 1] + v * (1 / 30 + 0.05), atol=1e-6)
     assert not p.tool.any() and p.names == ['arm_axis/0', 'arm_axis/1', 'arm_axis/2']
-    m.set_polyline('arm_axis', pts, 0.05, False, stamp=5.0)      # after a long gap: no velocity
+    va, vb = m.velocities()
+    np.testing.assert_allclose(va, np.broadcast_to(v, (3, 3)), atol=1e-4)
+    m.set_polyline('arm_axis', pts, 0.05, False, stamp=5.0)      # after a long gap: a new track
     assert not m.moving
+    assert m.at(5.1) is m.at(5.2)                                # still: one object, cached
+
+
+def test_a_filtered_hand_fuses_its_twist_once_and_smooths_its_noise():
+    m = PersonMotion(max_horizon_s=0.4, max_speed=3.0, noise_std_m=0.005)
+    rng = np.random.default_rng(1)
+    errs = []
+    for k in range(120):
+        t = k / 30
+        c = np.array([0.0, 0.5, 0.4 + 0.1 * t])
+        z = c + 0.005 * rng.standard_normal(3)
+        m.set('right_hand', z, z, 0.075, True, stamp=t)
+        m.set_velocity('right_hand', [0.0, 0.0, 0.1] + 0.005 * rng.standard_normal(3), t)
+        m.set_velocity('right_hand', [0.0, 0.0, 5.0], t)              # the same stamp again: not fused
+        if k > 30:
+            errs.append(m.at(t).a[0] - c)
+    assert np.std(errs) < 0.7 * 0.005
+    assert m.velocities()[0][0, 2] == pytest.approx(0.1, abs=0.02)
 
 
 def _hand_tracker(predict):
@@ -101,8 +121,10 @@ def test_person_twists_are_guarded_inputs_only_with_prediction():
     assert on.rejected == 2
 
 
-def test_a_stale_twist_is_not_used():
-    robot, tr = _hand_tracker(True)
+def test_a_stale_twist_is_not_used_in_the_raw_view():
+    robot = RobotModel.build('ur5', tcp_xyz=(0.0, 0.0, 0.1))
+    tr = IKTracker(robot, IKSettings(position_only=True),
+                   TrackerConfig(predict_person=True, ssm=None, person_filter=False), (HAND,))
     tr.set_person('right_hand', [0.3, 0.3, 0.5], 1.0, 1.0)
     tr.set_person_twist('right_hand', [0.0, 0.0, 1.0], 1.0, 1.0)
     np.testing.assert_allclose(tr.person_at(1.1).a[0], [0.3, 0.3, 0.6])
