@@ -28,7 +28,7 @@ def test_seeds_differ(feeding):
 
 def test_options_are_paired_on_the_same_scene(feeding):
     trials = make_trials('feeding', feeding, 8, seed=0)
-    assert [t.option for t in trials] == ['latest', 'predicted'] * 4
+    assert [t.option for t in trials] == ['thesis', 'ours'] * 4
     assert [t.scene for t in trials] == [0, 0, 1, 1, 2, 2, 3, 3]
     for a, b in zip(trials[0::2], trials[1::2]):
         assert a.values == b.values and a.seed == b.seed

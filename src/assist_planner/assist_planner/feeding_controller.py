@@ -15,6 +15,25 @@ Discrete-time safety (not in the thesis, which relies on ε → ∞): ε is capp
 moves X by more than ``head_step_fraction`` of its current clearance from the head
 surface, so X cannot jump into the head however large Δt is.
 
+Ours, beside the thesis's loop (``planner.detour``, ``planner.approach_limit``; both off is
+the thesis's loop exactly):
+
+- detour (:mod:`assist_planner.detour`): when the straight segment X–B meets a keep-out
+  sphere (hand radius + ``keepout_margin_m`` + its speed × ``detour_replan_s``, the head
+  radius + ``keepout_margin_m``) the field's attractor is the next waypoint W of a path
+  around them, re-planned every ``detour_replan_s`` and whenever X comes within 1 cm of W:
+  v = (W − X)/‖W − X‖ in eq. 1.21, γ(s) still of s toward B. The fields' β and ε stay as in
+  eq. 1.21. A floor on progress: when the fields leave less than γ_min of u along v (the
+  field's local minimum, where γ and β cancel), u gets the missing part along v, so the
+  field cannot stall short of B; the approach limit and ε keep that safe;
+- blocked goal (:mod:`assist_planner.goal_block`): while B lies inside a hand's keep-out
+  (radius + ``robot.min_clearance_m``) the attractor is the hold point on the hand's side
+  toward X, at ``keepout_margin_m`` beyond that keep-out, approached at
+  min(γ, ‖H − X‖ / 0.5 s); :attr:`FeedingController.block` says by which hand;
+- approach limit (:mod:`assist_planner.approach_limit`): the component of u toward each
+  hand and the head is capped at max(d − ``robot.min_clearance_m``, 0) / ``approach_tau_s``
+  (d its surface distance), after every other term.
+
 Thesis values come from config/tasks/feeding.yaml through :meth:`FeedingConfig.from_params`:
 ``planner.beta_max`` max_β = 0.2 m/s (eq. 1.14), ``planner.theta_beta`` θ_β = 44 1/m
 (eq. 1.15), ``planner.w_eps`` W_ε = 200000 (eq. 1.18).
@@ -25,8 +44,11 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
+from . import detour as detour_mod
 from . import vec3
+from .approach_limit import limit_approach
 from .escape_loop import EscapeLoop, escape_direction
+from .goal_block import GoalBlock
 from .profiles import beta_bump, epsilon, gamma_trapezoid
 from .vec3 import Vec
 
@@ -60,6 +82,12 @@ class FeedingConfig:
     escape_speed: float         # escape_gain · γ_max
     escape_max_s: float
     head_step_fraction: float
+    detour: bool = False
+    keepout_margin_m: float = 0.05      # [m] planning keep-out beyond the radii
+    detour_replan_s: float = 0.1        # [s]
+    clearance_m: float = 0.02           # [m] robot.min_clearance_m: blocked goal, approach stop
+    approach_limit: bool = False
+    approach_tau_s: float = 0.25        # [s]
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':
@@ -68,7 +96,9 @@ class FeedingConfig:
         return cls(vec3.as_vec(p.path.start), vec3.as_vec(p.path.goal), p.path.tolerance_m,
                    pl.gamma_min, pl.gamma_max, pl.s_a, pl.s_c, pl.beta_max, pl.theta_beta,
                    pl.w_eps, pl.eps_cap, pl.escape_r, pl.escape_k * pl.escape_ref_dt,
-                   pl.escape_gain * pl.gamma_max, pl.escape_max_s, pl.head_step_fraction)
+                   pl.escape_gain * pl.gamma_max, pl.escape_max_s, pl.head_step_fraction,
+                   pl.detour, pl.keepout_margin_m, pl.detour_replan_s, p.robot.min_clearance_m,
+                   pl.approach_limit, pl.approach_tau_s)
 
     def speed_bound(self, n_hands: int) -> float:
         """Largest |u| the controller can command [m/s]: γ_max + n β_max + ε_cap + escape
@@ -85,21 +115,35 @@ class StepInfo:
     field_speed: float
     escaping: bool
     limited: bool
+    waypoint: Vec | None = None      # the detour's attractor (None: B, the thesis's)
+    blocked: bool = False
+    approach_cut: bool = False
+
+
+HOLD_SETTLE_S = 0.5        # [s] the hold point is approached at most at distance / this
+WAYPOINT_REACHED_M = 0.01  # [m] within this of the waypoint X re-plans
 
 
 class FeedingController:
-    """Stateful only through the escape loop and the last step's speed."""
+    """Stateful through the escape loop, the last step's speed and (ours) the detour path
+    and the blocked-goal state."""
 
     def __init__(self, cfg: FeedingConfig):
         self.cfg = cfg
         self.ab = vec3.norm(vec3.sub(cfg.start, cfg.goal))
         self.escape = EscapeLoop(cfg.escape_r * cfg.gamma_min, cfg.escape_wait_s, cfg.gamma_min,
                                  cfg.escape_speed, cfg.escape_max_s)
-        self.last_speed = math.inf
+        self.block = GoalBlock(cfg.clearance_m, 0.01, cfg.keepout_margin_m)
+        self.reset()
 
     def reset(self) -> None:
         self.escape.reset()
+        self.block.reset()
         self.last_speed = math.inf
+        self.path: list[Vec] | None = None
+        self.since_plan = math.inf
+        self.plans = 0
+        self.detour_s = 0.0          # [s] time spent following a waypoint other than B
 
     def progress(self, x: Vec) -> float:
         """s of eq. 1.4, clamped to [0, 1]."""
@@ -112,8 +156,11 @@ class FeedingController:
     def reached(self, x: Vec) -> bool:
         return self.distance_to_goal(x) <= self.cfg.tolerance_m
 
-    def fields(self, x: Vec, hands: Sequence[Obstacle], head: Obstacle) -> tuple[Vec, StepInfo]:
-        """u of eq. 1.21 (eq. 1.7 with two hands and the head) without the escape term [m/s]."""
+    def fields(self, x: Vec, hands: Sequence[Obstacle], head: Obstacle,
+               attractor: Vec | None = None, speed_cap: float = math.inf) -> tuple[Vec, StepInfo]:
+        """u of eq. 1.21 (eq. 1.7 with two hands and the head) without the escape term [m/s].
+        ``attractor``: the point v points to (None: B, the thesis's); ``speed_cap``: γ is
+        at most this [m/s] (the hold point's settling)."""
         c = self.cfg
         gx, gy, gz = c.goal
         bx, by, bz = gx - x[0], gy - x[1], gz - x[2]
@@ -121,6 +168,10 @@ class FeedingController:
         s = (self.ab - db) / self.ab                        # eq. 1.4
         s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
         gam = gamma_trapezoid(s, c.gamma_min, c.gamma_max, c.s_a, c.s_c)
+        if attractor is not None:
+            gam = min(gam, speed_cap)
+            bx, by, bz = attractor[0] - x[0], attractor[1] - x[1], attractor[2] - x[2]
+            db = math.sqrt(bx * bx + by * by + bz * bz)
         if db > 0.0:
             k = gam / db
             ux, uy, uz = bx * k, by * k, bz * k             # v γ(s), v of eq. 1.12
@@ -150,9 +201,17 @@ class FeedingController:
 
     def velocity(self, x: Vec, hands: Sequence[Obstacle], head: Obstacle, dt: float) -> tuple[Vec, StepInfo]:
         """The commanded velocity u [m/s] for a step of ``dt`` [s] from X (advances the
-        escape loop's timers by dt)."""
-        u, info = self.fields(x, hands, head)
+        escape loop's timers, and with the detour the re-planning and blocked timers, by dt)."""
         c = self.cfg
+        attractor, cap = None, math.inf
+        if c.detour:
+            attractor, cap = self._attractor(x, hands, head, dt)
+        u, info = self.fields(x, hands, head, attractor, cap)
+        if c.detour:
+            info.blocked = self.block.blocked
+            info.waypoint = attractor
+            if attractor != c.goal:
+                self.detour_s += dt
 
         def direction() -> Vec:
             if not hands:
@@ -164,6 +223,11 @@ class FeedingController:
         if self.escape.active:
             u = vec3.add(u, esc)                            # + u_esc of eq. 1.10
             info.escaping = True
+        if c.detour:
+            u = self._progress_floor(x, u, attractor, min(c.gamma_min, cap))
+        if c.approach_limit:
+            near = [(h.center, h.radius) for h in hands] + [(head.center, head.radius)]
+            u, info.approach_cut = limit_approach(x, u, near, c.clearance_m, c.approach_tau_s)
         # one step never covers more than a fraction of the clearance from the head
         step = vec3.norm(u) * dt
         clear = vec3.norm(vec3.sub(x, head.center)) - head.radius
@@ -172,6 +236,46 @@ class FeedingController:
             info.limited = True
         self.last_speed = vec3.norm(u)
         return u, info
+
+    # --- ours: detour, blocked goal, progress floor ----------------------------------------
+    def keep_outs(self, hands: Sequence[Obstacle], head: Obstacle) -> list[detour_mod.KeepOut]:
+        """The planning keep-out spheres: hands (radius + margin + speed × re-plan period)
+        and the head (radius + margin) [m]."""
+        c = self.cfg
+        out = [detour_mod.KeepOut(h.center, h.radius + c.keepout_margin_m
+                                  + (vec3.norm(h.velocity) * c.detour_replan_s if h.velocity else 0.0))
+               for h in hands]
+        out.append(detour_mod.KeepOut(head.center, head.radius + c.keepout_margin_m))
+        return out
+
+    def _attractor(self, x: Vec, hands: Sequence[Obstacle], head: Obstacle, dt: float) -> tuple[Vec, float]:
+        """The point the field heads for and the cap on γ (module doc: detour, blocked goal)."""
+        c = self.cfg
+        self.block.update(c.goal, [(h.center, h.radius) for h in hands], dt)
+        if self.block.blocked:
+            h = hands[self.block.by]
+            target = self.block.hold_point(x, h.center, h.radius)
+            cap = vec3.norm(vec3.sub(target, x)) / HOLD_SETTLE_S
+        else:
+            target, cap = c.goal, math.inf
+        self.since_plan += dt
+        stale = (self.path is None or vec3.norm(vec3.sub(self.path[-1], target)) > WAYPOINT_REACHED_M or self.since_plan >= c.detour_replan_s
+                 or vec3.norm(vec3.sub(self.path[1], x)) < WAYPOINT_REACHED_M)
+        if stale:
+            keep = self.keep_outs(hands, head)
+            self.path = detour_mod.plan(x, target, keep) or [x, target]
+            self.since_plan = 0.0
+            self.plans += 1
+        return self.path[1], cap
+
+    @staticmethod
+    def _progress_floor(x: Vec, u: Vec, attractor: Vec, floor: float) -> Vec:
+        """u with at least ``floor`` [m/s] along v = (W − X)/‖W − X‖ (module doc)."""
+        v = vec3.unit(vec3.sub(attractor, x))
+        along = vec3.dot(u, v)
+        if along < floor:
+            u = vec3.add(u, vec3.scale(v, floor - along))
+        return u
 
     def step(self, x: Vec, hands: Sequence[Obstacle], head: Obstacle, dt: float) -> tuple[Vec, Vec, StepInfo]:
         """One Euler step (eq. 1.22; eq. 1.8 in general): returns (X⁺, u, info)."""

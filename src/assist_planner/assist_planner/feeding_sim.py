@@ -12,6 +12,11 @@ the head as the planner knows them:
   node does. Without a sample, or with one older than ``planner.input_timeout_s``, the
   step holds (X stays, u = 0), as the node's input guard does.
 
+With ``planner.detour`` (ours) the metrics add ``blocked_s`` (time B lay inside a hand's
+keep-out, :mod:`assist_planner.goal_block`), ``blocked_at_end`` (B still blocked when the run
+ended: the controller's reason is then ``blocked_reason``), ``detour_s`` (time the field
+followed a waypoint other than B) and ``detour_plans``.
+
 The loop stops when ‖B − X‖ ≤ b (success) or t > time_limit_s. The completion time is
 t_k at the first sample within b (the thesis's iteration count × Δt). The metrics are
 always against the ground truth (``right_hand``/``left_hand`` in the trace are true; the
@@ -39,6 +44,14 @@ def _obstacles(snap, predict_to: float | None, max_horizon_s: float):
         hands = [predict_obstacle(h, snap.t, predict_to, max_horizon_s) for h in hands]
         head = predict_obstacle(head, snap.t, predict_to, max_horizon_s)
     return hands, head
+
+
+def detour_metrics(ctrl: FeedingController, hand_names) -> dict:
+    """The detour's and the blocked goal's figures of a run (module doc)."""
+    b = ctrl.block
+    return {'blocked_s': b.blocked_s, 'blocked_episodes': b.episodes, 'blocked_at_end': b.blocked,
+            'blocked_reason': b.reason(hand_names[b.by]) if b.blocked else None,
+            'detour_s': ctrl.detour_s, 'detour_plans': ctrl.plans}
 
 
 def simulate(params) -> SimResult:
@@ -95,4 +108,6 @@ def simulate(params) -> SimResult:
     metrics = feeding_metrics.compute(trace['t'], trace['ee'], trace['right_hand'], trace['left_hand'], p,
                                       escape_activations=ctrl.escape.activations, velocity=trace['u'])
     metrics['steps'] = len(ts) - 1
+    if ctrl.cfg.detour:
+        metrics.update(detour_metrics(ctrl, HANDS))
     return SimResult(metrics, trace)

@@ -76,6 +76,24 @@ class FeedingPlanner(Strict):
     use_tracker: bool
     predict_obstacles: bool = Field(True, description=(
         'use each obstacle (hands, head) predicted to the tick time from its stamp and velocity'))
+    detour: bool = Field(False, description=(
+        'ours: follow a path around the hands and the head when the straight one is blocked, '
+        'a floor on progress, and hold at a blocked goal (false: the thesis\'s field alone)'))
+    keepout_margin_m: Annotated[float, Field(0.05, ge=0.0, le=0.5, allow_inf_nan=False, description=(
+        'm; the detour keeps this far beyond the hands\' and the head\'s radii'))]
+    detour_replan_s: Annotated[float, Field(0.1, gt=0.0, le=5.0, allow_inf_nan=False, description=(
+        's; the detour path is planned again at least this often'))]
+    approach_limit: bool = Field(False, description=(
+        'ours: cap the velocity toward each hand and the head at '
+        '(surface distance - robot.min_clearance_m) / approach_tau_s'))
+    approach_tau_s: Annotated[float, Field(0.25, gt=0.0, le=10.0, allow_inf_nan=False, description=(
+        's; time constant of the approach limit'))]
+    hand_filter: Literal['none', 'kalman'] = Field('none', description=(
+        'the hands as measured (none) or through a constant-velocity Kalman filter (kalman)'))
+    hand_filter_q: Annotated[float, Field(1e-3, ge=0.0, le=10.0, allow_inf_nan=False, description=(
+        'the hand filter\'s process variance per 0.1 s (m^2, (m/s)^2)'))]
+    hand_filter_r: Annotated[float, Field(2.5e-5, ge=0.0, le=1.0, allow_inf_nan=False, description=(
+        'the hand filter\'s measurement variance (m^2, (m/s)^2)'))]
 
     @model_validator(mode='after')
     def _design_rules(self) -> 'FeedingPlanner':

@@ -4,10 +4,12 @@
 description: >-
   Hands (0-2) placed uniformly in a box around A-B and moving along z (eq. 1.23) at a drawn peak
   speed and frequency, measured at 10-60 Hz with 0-100 ms latency, noise and random losses.
-  Compared: `latest`, the thesis's loop (the planner acts on the newest measurement as if it had
-  no age), against `predicted`, ours (each obstacle predicted from its stamp to the tick time with
-  its measured twist). The planner's field parameters are the thesis's in both: the feeding planner
-  has no other tuning of ours, so this is also the thesis-vs-ours comparison.
+  Compared: `thesis`, the thesis's loop exactly (the planner acts on the newest measurement as if it
+  had no age, the field alone with its escape loop), against `ours` (each obstacle predicted from
+  its stamp to the tick time with its measured twist; a detour path around the hands and the head
+  when the straight one is blocked, followed by the same field, with a floor on progress; a hold at
+  a goal inside a hand's keep-out; the velocity toward a nearby hand or the head capped). The field
+  parameters are the thesis's in both.
 scenario: no_obstacles
 set:
   human.measurement.in_sim: true          # the sim's planner sees sampled, delayed, noisy measurements
@@ -25,8 +27,8 @@ hands:
 compare:                                  # paired: each scene runs both options
   name: prediction
   options:
-    latest: {planner.predict_obstacles: false}     # the thesis's loop: the latest measurement as if it had no age
-    predicted: {planner.predict_obstacles: true}   # ours: each obstacle predicted to the tick time (issue 13)
+    thesis: {planner.predict_obstacles: false, planner.detour: false, planner.approach_limit: false, planner.hand_filter: none}
+    ours: {planner.predict_obstacles: true, planner.detour: true, planner.approach_limit: true, planner.hand_filter: none}
 bins: 5
 curves: [hands.speed_mps, human.measurement.latency_s, human.measurement.rate_hz, hands.ab_clearance_m]
 report_trials: 600

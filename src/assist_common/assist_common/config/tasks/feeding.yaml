@@ -44,6 +44,14 @@ planner:
   input_timeout_s: 0.5
   use_tracker: false
   predict_obstacles: true  # hands/head predicted from their stamp to the tick time (measured twist, or the tracker's)
+  detour: false            # ours: path around the hands when the straight one is blocked, progress floor, hold at a blocked goal
+  keepout_margin_m: 0.05   # m: the detour keeps this far beyond the hands' and head's radii
+  detour_replan_s: 0.1     # s: the detour path is planned again at least this often
+  approach_limit: false    # ours: velocity toward a hand/head capped at (d - robot.min_clearance_m) / approach_tau_s
+  approach_tau_s: 0.25     # s
+  hand_filter: none        # none | kalman: the hands through a constant-velocity Kalman filter
+  hand_filter_q: 0.001     # process variance per 0.1 s
+  hand_filter_r: 0.000025  # measurement variance (5 mm)^2
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur5
   base_xyz: [0.3, 0.44, 0.3]

@@ -1,0 +1,70 @@
+"""Whether the goal B is blocked by a measured hand, with hysteresis (no ROS).
+
+B is blocked by hand j when it lies inside the hand's keep-out sphere:
+
+    ‖B − C_j‖ < R_j + m            (m = the clearance margin, ``robot.min_clearance_m``)
+
+(the criterion that counts a feeding scene as unsolvable while it lasts: the spoon cannot be
+at B without being within m of the hand). Once blocked, B counts as free again only when
+‖B − C_j‖ ≥ R_j + m + h for every hand (h = ``release_m``), so measurement noise on a hand
+sitting at the border does not toggle the state each tick.
+
+While blocked the planner does not head for B: it waits at the hold point
+
+    H = C_j + (R_j + m + s) (X − C_j)/‖X − C_j‖       (s = the standoff, m)
+
+on the line from the hand to X (so it stops short of the hand on its own side, no closer
+than m + s to its surface); when X is already that close, ‖X − C_j‖ ≤ R_j + m + s, H = X
+(it holds where it is, and the fields' repulsion pushes it off). :attr:`blocked_s` sums the time spent blocked [s].
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+from . import vec3
+from .vec3 import Vec
+
+
+class GoalBlock:
+    __slots__ = ('margin', 'release', 'standoff', 'blocked', 'by', 'gap', 'blocked_s', 'episodes')
+
+    def __init__(self, margin_m: float, release_m: float, standoff_m: float):
+        self.margin, self.release, self.standoff = float(margin_m), float(release_m), float(standoff_m)
+        self.reset()
+
+    def reset(self) -> None:
+        self.blocked = False
+        self.by: int | None = None        # index of the blocking hand
+        self.gap = 0.0                    # ‖B − C_j‖ − R_j of the blocking hand [m]
+        self.blocked_s = 0.0
+        self.episodes = 0
+
+    def update(self, goal: Vec, hands: Sequence[tuple[Vec, float]], dt: float) -> bool:
+        """Update with the hands (centre, radius) of this step; returns whether B is blocked."""
+        gaps = [vec3.norm(vec3.sub(goal, c)) - r for c, r in hands]
+        if not gaps:
+            self.blocked, self.by = False, None
+            return False
+        j = min(range(len(gaps)), key=gaps.__getitem__)
+        limit = self.margin + (self.release if self.blocked else 0.0)
+        was = self.blocked
+        self.blocked = gaps[j] < limit
+        self.by, self.gap = (j, gaps[j]) if self.blocked else (None, gaps[j])
+        if self.blocked:
+            self.blocked_s += dt
+            if not was:
+                self.episodes += 1
+        return self.blocked
+
+    def hold_point(self, x: Vec, center: Vec, radius: float) -> Vec:
+        """H of the module doc for the blocking hand (centre, radius)."""
+        dv = vec3.sub(x, center)
+        dist = vec3.norm(dv)
+        keep = radius + self.margin + self.standoff
+        if dist <= keep or dist == 0.0:
+            return x
+        return vec3.add(center, vec3.scale(dv, keep / dist))
+
+    def reason(self, name: str) -> str:
+        return (f'goal B blocked: inside the keep-out of the {name} '
+                f'({self.gap * 100:.1f} cm from its surface, keep-out {self.margin * 100:.1f} cm)')
