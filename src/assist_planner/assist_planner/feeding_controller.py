@@ -27,8 +27,8 @@ the thesis's loop exactly):
   field's local minimum, where γ and β cancel), u gets the missing part along v, so the
   field cannot stall short of B; the approach limit and ε keep that safe;
 - blocked goal (:mod:`assist_planner.goal_block`): while B lies inside a hand's keep-out
-  (radius + ``robot.min_clearance_m``) the attractor is the hold point on the hand's side
-  toward X, at ``keepout_margin_m`` beyond that keep-out, approached at
+  (radius + ``robot.min_clearance_m``) the attractor is the hold point nearest B at
+  ``keepout_margin_m`` beyond that keep-out, approached at
   min(γ, ‖H − X‖ / 0.5 s); :attr:`FeedingController.block` says by which hand;
 - approach limit (:mod:`assist_planner.approach_limit`): the component of u toward each
   hand and the head is capped at max(d − ``robot.min_clearance_m``, 0) / ``approach_tau_s``
@@ -254,7 +254,7 @@ class FeedingController:
         self.block.update(c.goal, [(h.center, h.radius) for h in hands], dt)
         if self.block.blocked:
             h = hands[self.block.by]
-            target = self.block.hold_point(x, h.center, h.radius)
+            target = self.block.hold_point(x, c.goal, h.center, h.radius)
             cap = vec3.norm(vec3.sub(target, x)) / HOLD_SETTLE_S
         else:
             target, cap = c.goal, math.inf

@@ -11,11 +11,13 @@ sitting at the border does not toggle the state each tick.
 
 While blocked the planner does not head for B: it waits at the hold point
 
-    H = C_j + (R_j + m + s) (X − C_j)/‖X − C_j‖       (s = the standoff, m)
+    H = C_j + (R_j + m + s) (B − C_j)/‖B − C_j‖       (s = the standoff, m)
 
-on the line from the hand to X (so it stops short of the hand on its own side, no closer
-than m + s to its surface); when X is already that close, ‖X − C_j‖ ≤ R_j + m + s, H = X
-(it holds where it is, and the fields' repulsion pushes it off). :attr:`blocked_s` sums the time spent blocked [s].
+the point nearest B at m + s from the hand's surface, on the ray from the hand through B:
+as the hand moves off B, H moves onto B, so the spoon is as close as the standoff allows
+when B frees (B itself when C_j = B: then H = X, it holds where it is). The fields'
+repulsion keeps acting while it waits, so it stays off a hand that comes toward it.
+:attr:`blocked_s` sums the time spent blocked [s].
 """
 from __future__ import annotations
 
@@ -56,14 +58,13 @@ class GoalBlock:
                 self.episodes += 1
         return self.blocked
 
-    def hold_point(self, x: Vec, center: Vec, radius: float) -> Vec:
-        """H of the module doc for the blocking hand (centre, radius)."""
-        dv = vec3.sub(x, center)
+    def hold_point(self, x: Vec, goal: Vec, center: Vec, radius: float) -> Vec:
+        """H of the module doc for the blocking hand (centre, radius) [m]."""
+        dv = vec3.sub(goal, center)
         dist = vec3.norm(dv)
-        keep = radius + self.margin + self.standoff
-        if dist <= keep or dist == 0.0:
+        if dist == 0.0:
             return x
-        return vec3.add(center, vec3.scale(dv, keep / dist))
+        return vec3.add(center, vec3.scale(dv, (radius + self.margin + self.standoff) / dist))
 
     def reason(self, name: str) -> str:
         return (f'goal B blocked: inside the keep-out of the {name} '
