@@ -7,7 +7,12 @@ tests and any outside tool read the state, never words inside a message.
 
 Fixed keys, always present and in this order: ``state``, ``reason``, ``t`` (task time,
 s; empty before the start), ``rejected_inputs`` (count since start); then the node's own.
-Level: OK for waiting, running and done; WARN for holding; ERROR for failed.
+States: ``waiting`` (before the start), ``running``, ``holding`` (an input is missing or
+refused: the controller stands still), ``blocked`` (the inputs are fine but the task's goal
+is not reachable now, e.g. a hand over the feeding goal: the controller holds safely and
+says why in ``reason``; it resumes by itself; a run blocked until its time limit ends
+``failed``), ``done``, ``failed``.
+Level: OK for waiting, running and done; WARN for holding and blocked; ERROR for failed.
 """
 from __future__ import annotations
 
@@ -25,6 +30,7 @@ class TaskState(str, enum.Enum):
     WAITING = 'waiting'
     RUNNING = 'running'
     HOLDING = 'holding'
+    BLOCKED = 'blocked'
     DONE = 'done'
     FAILED = 'failed'
 
@@ -34,7 +40,7 @@ class TaskState(str, enum.Enum):
 
     @property
     def level(self) -> int:
-        return {TaskState.HOLDING: WARN, TaskState.FAILED: ERROR}.get(self, OK)
+        return {TaskState.HOLDING: WARN, TaskState.BLOCKED: WARN, TaskState.FAILED: ERROR}.get(self, OK)
 
 
 def format_value(v: Any) -> str:

@@ -4,39 +4,40 @@ feeding planner (the hybrid the thesis names as future work: a global planner wh
 Keep-out spheres K_j = (C_j, ρ_j), ρ_j = R_j + m [m] (hand or head radius plus a clearance
 margin). The path is the shortest one on a visibility graph:
 
-- nodes: X, the goal G, and around each sphere the 26 points P = C_j + κ ρ_j d_i, d_i the
-  unit vectors of the cube's faces, edges and corners (neighbours at most 45° apart);
-  κ = 1.1 ≥ 1/cos(22.5°) = 1.082, so the chord between two neighbouring points of one sphere
-  stays outside it. Points inside another keep-out sphere are dropped;
+- nodes: X, the goal G, and around each sphere the 14 points P = C_j + κ ρ_j d_i, d_i the
+  unit vectors to the cube's faces and corners (neighbours 54.7° apart);
+  κ = 1.15 ≥ 1/cos(27.4°) = 1.126, so the chord between two neighbouring points of one
+  sphere stays outside it. Points inside another keep-out sphere are dropped;
 - edges: every segment that meets no keep-out sphere: the distance from C_j to the segment,
   ‖C_j − (P_0 + t (P_1 − P_0))‖ with t the clamped projection, is ≥ ρ_j for every j. A sphere
   that already contains X (a hand came closer than the margin) does not constrain the edges
   from X, and one that contains G does not constrain the edges into G: the path may then
   start or end inside that margin (the field's repulsion and the approach limit of
   :mod:`assist_planner.approach_limit` keep the spoon off the hand itself);
-- Dijkstra (scipy.sparse.csgraph) from X to G.
+- Dijkstra from X to G (dense, :func:`_dijkstra`).
 
-The result is exact on this graph, not the true shortest path: around one sphere it is at
-most the factor κ = 1.1 (plus the 45° polygon) longer than the tangent path. Cost: one
-vectorised segment-sphere test of every node pair (≤ 80 nodes for two hands and the head)
-and one Dijkstra, ~0.3 ms. :func:`segment_clear` alone (straight path free?) is ~10 µs.
+The result is exact on this graph, not the true shortest path: around one sphere it is
+longer than the tangent path by the factor κ = 1.15 and the polygon's corners at most.
+Cost: one vectorised segment-sphere test of every node pair (≤ 44 nodes for two hands and
+the head) and one Dijkstra, ~0.5 ms. :func:`segment_clear` alone (straight path free?) is ~10 µs.
 """
 from __future__ import annotations
 
+import heapq
 import itertools
 import math
 from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.sparse.csgraph import dijkstra
 
 from . import vec3
 from .vec3 import Vec
 
-KAPPA = 1.1
-_DIRS = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3) if any(d)], float)
-_DIRS /= np.linalg.norm(_DIRS, axis=1, keepdims=True)          # (26, 3)
+KAPPA = 1.15
+_DIRS = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3)
+                  if sum(map(abs, d)) in (1.0, 3.0)], float)       # faces and corners
+_DIRS /= np.linalg.norm(_DIRS, axis=1, keepdims=True)          # (14, 3)
 
 
 @dataclass(frozen=True)
@@ -78,33 +79,35 @@ def plan(x: Vec, goal: Vec, keep: Sequence[KeepOut]) -> list[Vec] | None:
     c = np.array([k.center for k in keep], float).reshape(-1, 3)
     r = np.array([k.radius for k in keep], float)
     around = (c[:, None, :] + KAPPA * r[:, None, None] * _DIRS[None, :, :]).reshape(-1, 3)
-    # drop points inside any keep-out sphere
-    dc = np.linalg.norm(around[:, None, :] - c[None, :, :], axis=2)
-    around = around[np.all(dc >= r[None, :], axis=1)]
+    dc2 = ((around[:, None, :] - c[None, :, :]) ** 2).sum(axis=2)
+    around = around[np.all(dc2 >= r[None, :] ** 2, axis=1)]       # drop points inside a keep-out
     pts = np.vstack([np.asarray(x, float), np.asarray(goal, float), around])    # 0 = X, 1 = G
     n = len(pts)
-    p0 = pts[:, None, :]                       # (n, 1, 3)
-    d = pts[None, :, :] - p0                   # (n, n, 3) segment i -> j
-    dd = np.einsum('ijk,ijk->ij', d, d)
+    # segment i -> j: P_i + t (P_j - P_i); squared distance of C to it, t clamped to [0, 1]:
+    # |C - P_i|^2 - 2 t (C - P_i).d + t^2 |d|^2, t = (C - P_i).d / |d|^2
+    pd = pts @ pts.T                                   # P_i . P_j
+    sq = np.diag(pd).copy()                            # |P_i|^2
+    dd = sq[:, None] + sq[None, :] - 2.0 * pd          # |d|^2
+    pid = pd - sq[:, None]                             # P_i . d  (d = P_j - P_i)
+    safe_dd = np.where(dd > 0.0, dd, 1.0)
+    pc = pts @ c.T                                     # P_i . C_k, (n, m)
     free = np.ones((n, n), bool)
-    ignore_x = np.linalg.norm(c - pts[0], axis=1) < r     # spheres containing X
-    ignore_g = np.linalg.norm(c - pts[1], axis=1) < r     # spheres containing G
-    for j in range(len(r)):
-        cp = c[j] - p0                         # (n, 1, 3)
-        with np.errstate(invalid='ignore', divide='ignore'):
-            t = np.clip(np.einsum('ijk,ijk->ij', np.broadcast_to(cp, d.shape), d) / dd, 0.0, 1.0)
-        t = np.nan_to_num(t)
-        closest = p0 + t[:, :, None] * d
-        blocked = np.linalg.norm(closest - c[j], axis=2) < r[j]
-        if ignore_x[j]:
+    for k in range(len(r)):
+        cd = pc[None, :, k] - pc[:, None, k]           # C . d = C.P_j - C.P_i
+        cpd = cd - pid                                 # (C - P_i) . d
+        cp2 = (sq - 2.0 * pc[:, k] + c[k] @ c[k])[:, None]   # |C - P_i|^2
+        t = np.clip(cpd / safe_dd, 0.0, 1.0)
+        d2 = cp2 - 2.0 * t * cpd + t * t * dd
+        blocked = d2 < r[k] * r[k]
+        if cp2[0, 0] < r[k] * r[k]:                    # a sphere containing X: not on edges from X
             blocked[0, :] = blocked[:, 0] = False
-        if ignore_g[j]:
+        if cp2[1, 0] < r[k] * r[k]:                    # ... containing G: not on edges into G
             blocked[1, :] = blocked[:, 1] = False
         free &= ~blocked
     np.fill_diagonal(free, False)
-    weights = np.where(free, np.sqrt(dd), 0.0)       # dense input: 0 = no edge
-    dist, pred = dijkstra(weights, directed=False, indices=0, return_predecessors=True)
-    if not math.isfinite(dist[1]):
+    w = np.where(free, np.sqrt(np.maximum(dd, 0.0)), np.inf)
+    pred = _dijkstra(w, 0, 1)
+    if pred[1] < 0:
         return None
     path, i = [], 1
     while i != 0:
@@ -112,6 +115,36 @@ def plan(x: Vec, goal: Vec, keep: Sequence[KeepOut]) -> list[Vec] | None:
         i = int(pred[i])
     path.append(0)
     return [vec3.as_vec(pts[i]) for i in reversed(path)]
+
+
+def _dijkstra(w: np.ndarray, source: int, target: int) -> np.ndarray:
+    """Predecessors on the shortest paths from ``source`` (dense weights ``w``, inf = no
+    edge), searched until ``target`` is settled: heap-based Dijkstra over the finite
+    entries; for the ≤ 50 nodes here faster than scipy.sparse.csgraph's, whose input
+    validation alone costs more than the search."""
+    n = len(w)
+    rows = [np.nonzero(np.isfinite(w[i]))[0].tolist() for i in range(n)]
+    wl = w.tolist()
+    dist = [math.inf] * n
+    pred = np.full(n, -1)
+    dist[source] = 0.0
+    heap = [(0.0, source)]
+    done = [False] * n
+    while heap:
+        d, i = heapq.heappop(heap)
+        if done[i]:
+            continue
+        done[i] = True
+        if i == target:
+            break
+        wi = wl[i]
+        for j in rows[i]:
+            nd = d + wi[j]
+            if nd < dist[j]:
+                dist[j] = nd
+                pred[j] = i
+                heapq.heappush(heap, (nd, j))
+    return pred
 
 
 def path_length(path: Sequence[Vec]) -> float:

@@ -268,6 +268,15 @@ class FeedingController:
             self.plans += 1
         return self.path[1], cap
 
+    def detour_metrics(self, hand_names: Sequence[str]) -> dict:
+        """``blocked_s`` [s], ``blocked_episodes``, ``blocked_at_end``, ``blocked_reason``
+        (None unless blocked at the end), ``detour_s`` [s] (time following a waypoint other
+        than B), ``detour_plans`` of the run so far."""
+        b = self.block
+        return {'blocked_s': b.blocked_s, 'blocked_episodes': b.episodes, 'blocked_at_end': b.blocked,
+                'blocked_reason': b.reason(hand_names[b.by]) if b.blocked else None,
+                'detour_s': self.detour_s, 'detour_plans': self.plans}
+
     @staticmethod
     def _progress_floor(x: Vec, u: Vec, attractor: Vec, floor: float) -> Vec:
         """u with at least ``floor`` [m/s] along v = (W − X)/‖W − X‖ (module doc)."""

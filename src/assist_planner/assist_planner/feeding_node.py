@@ -15,6 +15,12 @@ With ``planner.predict_obstacles`` (default) each tick uses the hands moved from
 pose stamp to the tick time with their fresh twist (C + v τ,
 :mod:`assist_planner.obstacle_prediction`); the head, which has no twist, as measured.
 The logs behind the status metrics hold the obstacles as the planner used them.
+
+With ``planner.hand_filter: kalman`` each hand's newest pose (and its fresh twist) goes
+through :class:`~assist_planner.hand_filter.HandFilter` before that prediction. With
+``planner.detour`` (ours, :mod:`assist_planner.feeding_controller`) a tick at which the goal
+lies inside a hand's keep-out reports the state ``blocked`` with the reason (and
+``blocked_s``) while the controller holds off the hand; it resumes by itself when B frees.
 """
 from __future__ import annotations
 
@@ -28,6 +34,7 @@ from assist_common.task_status import TaskState
 
 from . import feeding_metrics, vec3
 from .feeding_controller import FeedingConfig, FeedingController, Obstacle
+from .hand_filter import HandFilter
 from .obstacle_prediction import predict_obstacle
 from .planner_inputs import FEEDING_PARTS, HANDS, feeding_streams, twist_stream
 from .planner_node import INPUTS, PlannerNode
@@ -44,6 +51,8 @@ class FeedingPlanner(PlannerNode):
         self.ctrl = FeedingController(FeedingConfig.from_params(p))
         self.radii = {part: getattr(p.human, part).radius for part in FEEDING_PARTS}
         self.predict = p.planner.predict_obstacles
+        self.filters = ({h: HandFilter(p.planner.hand_filter_q, p.planner.hand_filter_r, p.planner.input_timeout_s)
+                         for h in HANDS} if p.planner.hand_filter == 'kalman' else None)
         self.inputs = FEEDING_PARTS + tuple(twist_stream(h) for h in HANDS)
         for part in FEEDING_PARTS:
             if part == 'right_hand' and p.planner.use_tracker:
@@ -94,6 +103,12 @@ class FeedingPlanner(PlannerNode):
         g = self.guard
         vel = {h: g.fresh_value(twist_stream(h), now) for h in HANDS}
         obs = {part: Obstacle(g.value(part), self.radii[part], vel.get(part)) for part in FEEDING_PARTS}
+        if self.filters is not None:
+            for h in HANDS:
+                f = self.filters[h]
+                f.update(g.stamp(h), obs[h].center, obs[h].velocity)
+                _, pos, v = f.estimate()
+                obs[h] = Obstacle(pos, self.radii[h], v)
         if self.predict:
             horizon = self.p.planner.input_timeout_s
             obs = {part: predict_obstacle(ob, g.stamp(part), now, horizon) for part, ob in obs.items()}
@@ -109,16 +124,24 @@ class FeedingPlanner(PlannerNode):
             return self.x, vec3.ZERO
         if tick.dt <= 0.0:           # the clock did not advance (use_sim_time): no step, same u
             return self.x, self.u
-        x, u, _ = self.ctrl.step(self.x, hands, head, tick.dt)
+        x, u, info = self.ctrl.step(self.x, hands, head, tick.dt)
+        if info.blocked:
+            self.run.block(self.ctrl.block.reason(HANDS[self.ctrl.block.by]), tick.dt)
         return x, u
 
     def metrics_of(self, logs) -> dict:
-        return feeding_metrics.compute(logs['t'], logs['x'], logs['right_hand'], logs['left_hand'], self.p,
-                                       head_xyz=logs['head'], escape_activations=self.ctrl.escape.activations,
-                                       velocity=logs['u'])
+        m = feeding_metrics.compute(logs['t'], logs['x'], logs['right_hand'], logs['left_hand'], self.p,
+                                    head_xyz=logs['head'], escape_activations=self.ctrl.escape.activations,
+                                    velocity=logs['u'])
+        if self.ctrl.cfg.detour:
+            m.update(self.ctrl.detour_metrics(HANDS))
+        return m
 
     def status_values(self) -> dict:
-        return {'escape_activations': self.ctrl.escape.activations}
+        out = {'escape_activations': self.ctrl.escape.activations}
+        if self.ctrl.cfg.detour:
+            out.update(blocked_s=self.run.blocked_s, detour_plans=self.ctrl.plans)
+        return out
 
 
 def main(args=None) -> int:

@@ -52,14 +52,6 @@ def _obstacles(snap, predict_to: float | None, max_horizon_s: float, filters=Non
     return hands, head
 
 
-def detour_metrics(ctrl: FeedingController, hand_names) -> dict:
-    """The detour's and the blocked goal's figures of a run (module doc)."""
-    b = ctrl.block
-    return {'blocked_s': b.blocked_s, 'blocked_episodes': b.episodes, 'blocked_at_end': b.blocked,
-            'blocked_reason': b.reason(hand_names[b.by]) if b.blocked else None,
-            'detour_s': ctrl.detour_s, 'detour_plans': ctrl.plans}
-
-
 def simulate(params) -> SimResult:
     p = params
     ctrl = FeedingController(FeedingConfig.from_params(p))
@@ -121,5 +113,5 @@ def simulate(params) -> SimResult:
                                       escape_activations=ctrl.escape.activations, velocity=trace['u'])
     metrics['steps'] = len(ts) - 1
     if ctrl.cfg.detour:
-        metrics.update(detour_metrics(ctrl, HANDS))
+        metrics.update(ctrl.detour_metrics(HANDS))
     return SimResult(metrics, trace)

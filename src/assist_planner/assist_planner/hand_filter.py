@@ -3,7 +3,10 @@ feeding planner's ``planner.hand_filter: kalman``.
 
 State x = [p; v] (m, m/s). Between samples Δt [s] apart (their stamps):
 
-    F = [[I, Δt I], [0, I]],   Q = q I · Δt / 0.1 s                 (q per 0.1 s, the thesis's step)
+    F = [[I, Δt I], [0, I]],   Q = q [[Δt³/3 I, Δt²/2 I], [Δt²/2 I, Δt I]]
+
+(the discretised white-noise acceleration model; q [m²/s³] is the acceleration's spectral
+density: a hand whose acceleration changes by ~a over T has q ≈ a² T).
 
 Measurement: position and the measured twist, z = x + n, or the position alone when no
 fresh twist came with it (H = [I 0]); R = r I. The filter gives the posterior at the newest
@@ -15,7 +18,8 @@ first one (P0 = diag(r, r, r, 1, 1, 1) without a twist: the velocity unknown).
 
 Error bound: for white noise of std σ on positions and twists (r = σ²) the steady-state
 position error is below σ; against the hand's motion the constant-velocity model lags by
-about its acceleration · (q-dependent time constant), which is why it is a parameter.
+about its acceleration times a time constant that shrinks as q grows, which is why q is a
+parameter.
 """
 from __future__ import annotations
 
@@ -26,7 +30,6 @@ from filterpy.kalman import KalmanFilter
 
 from .vec3 import Vec
 
-Q_REF_DT_S = 0.1
 _H_POS = np.hstack([np.eye(3), np.zeros((3, 3))])
 
 
@@ -60,7 +63,7 @@ class HandFilter:
         dt = stamp - self.stamp
         F = np.eye(6)
         F[0, 3] = F[1, 4] = F[2, 5] = dt
-        self.kf.predict(F=F, Q=np.eye(6) * (self.q * dt / Q_REF_DT_S))
+        self.kf.predict(F=F, Q=self.q * np.kron([[dt ** 3 / 3.0, dt ** 2 / 2.0], [dt ** 2 / 2.0, dt]], np.eye(3)))
         if v is None:
             self.kf.update(np.array(p, float).reshape(3, 1), R=self.r * np.eye(3), H=_H_POS)
         else:

@@ -16,7 +16,10 @@ fresh and valid), and returns a :class:`Tick`:
    - ``waiting``: t is None or t < 0;
    - ``failed``: t > ``time_limit_s`` (the run ends here: metrics are computed);
    - ``holding``: the guard gave a reason (it becomes the tick's reason);
-   - ``running``: the planner may take one Euler step of Δt (Δt = 0: no step).
+   - ``running``: the planner may take one Euler step of Δt (Δt = 0: no step). The
+     controller may then mark the tick ``blocked`` (:meth:`block`: the goal is not
+     reachable now; it still takes its step, which holds safely) with its reason; the
+     next tick starts from the rules above again.
 
 3. the step it computes may still be thrown away: the node takes its inputs under the
    guard's lock, computes the step outside it, and :meth:`admit` s it only when the count
@@ -28,8 +31,8 @@ While running the node :meth:`record` s the samples the metrics need (task time 
 a sample at the same t as the last recorded one replaces it, an earlier one is dropped,
 so a clock that did not advance between ticks, e.g. under ``use_sim_time``, leaves no
 repeated time in the logs, and the last X of every t is kept) and ends the run with :meth:`finish` when its controller says so; ``metrics`` (the
-``metrics_fn`` of the logs) is then computed once. ``holding`` and ``running`` are the
-only states a run can leave.
+``metrics_fn`` of the logs) is then computed once. ``holding``, ``blocked`` and ``running`` are
+the only states a run can leave; ``blocked_s`` sums the task time of blocked ticks.
 """
 from __future__ import annotations
 
@@ -66,6 +69,7 @@ class PlannerRun:
         self.logs: dict[str, list] = {}
         self.metrics: dict | None = None
         self.discarded_steps = 0
+        self.blocked_s = 0.0
         self._last_now: float | None = None
         self._refused: int | None = None
 
@@ -96,6 +100,13 @@ class PlannerRun:
             return True
         self.discarded_steps += 1
         return False
+
+    def block(self, reason: str, dt: float = 0.0) -> None:
+        """Mark this running tick ``blocked`` with ``reason`` (``dt``: its step, added to
+        ``blocked_s``); no effect in any other state."""
+        if self.state is TaskState.RUNNING:
+            self.state, self.reason = TaskState.BLOCKED, reason
+            self.blocked_s += dt
 
     def finish(self, state: TaskState, reason: str) -> None:
         """End the run (``done`` or ``failed``) and compute the metrics of the logs once."""

@@ -90,8 +90,8 @@ class FeedingPlanner(Strict):
         's; time constant of the approach limit'))]
     hand_filter: Literal['none', 'kalman'] = Field('none', description=(
         'the hands as measured (none) or through a constant-velocity Kalman filter (kalman)'))
-    hand_filter_q: Annotated[float, Field(1e-3, ge=0.0, le=10.0, allow_inf_nan=False, description=(
-        'the hand filter\'s process variance per 0.1 s (m^2, (m/s)^2)'))]
+    hand_filter_q: Annotated[float, Field(0.1, ge=0.0, le=100.0, allow_inf_nan=False, description=(
+        'm^2/s^3; the hand filter\'s acceleration noise density (white-noise acceleration model)'))]
     hand_filter_r: Annotated[float, Field(2.5e-5, ge=0.0, le=1.0, allow_inf_nan=False, description=(
         'the hand filter\'s measurement variance (m^2, (m/s)^2)'))]
 

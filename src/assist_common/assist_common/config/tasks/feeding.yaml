@@ -50,7 +50,7 @@ planner:
   approach_limit: false    # ours: velocity toward a hand/head capped at (d - robot.min_clearance_m) / approach_tau_s
   approach_tau_s: 0.25     # s
   hand_filter: none        # none | kalman: the hands through a constant-velocity Kalman filter
-  hand_filter_q: 0.001     # process variance per 0.1 s
+  hand_filter_q: 0.1       # m^2/s^3: acceleration noise density of the filter's model
   hand_filter_r: 0.000025  # measurement variance (5 mm)^2
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur5

@@ -1,0 +1,194 @@
+"""Ours beside the thesis's loop: the detour around a hand on A-B, the blocked goal, the
+approach limit, the hand filter."""
+import math
+import time
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from assist_common.params.registry import load_scenario
+from assist_common.task_status import TaskState
+from assist_planner import detour, feeding_sim, vec3
+from assist_planner.approach_limit import approach_speed, limit_approach
+from assist_planner.feeding_controller import FeedingConfig, FeedingController, Obstacle
+from assist_planner.hand_filter import HandFilter
+from assist_planner.planner_run import PlannerRun
+
+OURS = {'planner.detour': True, 'planner.approach_limit': True}
+NO_ESCAPE = {'planner.escape_k': 1000, 'time_limit_s': 20.0}
+HEAD = Obstacle((0.0, 0.0, 0.6), 0.1)
+A, B = (0.0, 0.7, 0.3), (0.0, 0.18, 0.6)
+
+
+def _ctrl(**over):
+    p = load_scenario('feeding', 'no_obstacles', {**OURS, **over}).params
+    return FeedingController(FeedingConfig.from_params(p)), p
+
+
+# --- the detour path ------------------------------------------------------------------
+def test_plan_is_straight_when_clear():
+    assert detour.plan(A, B, [detour.KeepOut((0.35, 0.0, 0.2), 0.125)]) == [A, B]
+
+
+def test_plan_goes_around_a_sphere_on_the_segment():
+    keep = [detour.KeepOut((0.0, 0.44, 0.45), 0.125), detour.KeepOut(HEAD.center, 0.15)]
+    path = detour.plan(A, B, keep)
+    assert path is not None and len(path) >= 3 and path[0] == A and path[-1] == B
+    for a, b in zip(path, path[1:]):
+        for k in keep:
+            assert detour.segment_distance(a, b, k.center) >= k.radius - 1e-9
+    assert detour.path_length(path) < 1.6 * vec3.norm(vec3.sub(B, A))
+
+
+def test_plan_is_fast():
+    keep = [detour.KeepOut((0.0, 0.44, 0.45), 0.155), detour.KeepOut((0.05, 0.3, 0.55), 0.125),
+            detour.KeepOut(HEAD.center, 0.15)]
+    best = math.inf
+    for _ in range(30):
+        t0 = time.perf_counter()
+        detour.plan(A, B, keep)
+        best = min(best, time.perf_counter() - t0)
+    assert best < 0.005        # ~0.4 ms on an idle core here; the fastest of 30 ignores a loaded machine
+
+
+def test_detour_gets_around_a_hand_on_AB_where_the_field_stalls():
+    """hand_on_AB without the escape loop: the thesis's field stalls in front of the hand
+    (the aligned case); with the detour the spoon goes around it, never inside its margin."""
+    thesis = feeding_sim.simulate(load_scenario('feeding', 'hand_on_AB', NO_ESCAPE).params).metrics
+    ours = feeding_sim.simulate(load_scenario('feeding', 'hand_on_AB', {**NO_ESCAPE, **OURS}).params).metrics
+    assert not thesis['success'] and thesis['final_distance_m'] > 0.1
+    assert ours['success'] and not ours['collision'] and ours['escape_activations'] == 0
+    assert ours['min_clearance_hand_m'] > 0.02 and ours['detour_s'] > 0.0
+    assert ours['completion_time_s'] < 20.0
+
+
+def test_detour_reaches_B_past_a_hand_near_B():
+    """hand_critical: the thesis fails (β at B exceeds γ_min); the progress floor gets there."""
+    thesis = feeding_sim.simulate(load_scenario('feeding', 'hand_critical').params).metrics
+    ours = feeding_sim.simulate(load_scenario('feeding', 'hand_critical', OURS).params).metrics
+    assert not thesis['success']
+    assert ours['success'] and ours['min_clearance_hand_m'] > 0.02
+
+
+# --- the blocked goal -----------------------------------------------------------------
+def test_blocked_goal_holds_off_the_hand_and_resumes_when_it_leaves():
+    ctrl, p = _ctrl()
+    other = Obstacle((-0.35, 0.0, 0.2), 0.075)
+    on_b = Obstacle((0.0, 0.2, 0.56), 0.075)            # B 4.5 cm inside its surface
+    away = Obstacle((0.35, 0.0, 0.2), 0.075)
+    x, dt, t = A, 0.01, 0.0
+    states = []
+    while t < 15.0:                                     # the hand sits on B
+        x, u, info = ctrl.step(x, [on_b, other], HEAD, dt)
+        states.append(info.blocked)
+        gap = vec3.norm(vec3.sub(x, on_b.center)) - on_b.radius
+        assert gap > p.robot.min_clearance_m
+        t += dt
+    assert all(states[1:]) and ctrl.block.blocked and not ctrl.reached(x)
+    assert 'blocked' in ctrl.block.reason('right_hand') and 'right_hand' in ctrl.block.reason('right_hand')
+    assert ctrl.block.blocked_s == pytest.approx(15.0, abs=0.02)
+    assert vec3.norm(u) < 0.005                          # it holds: no creeping toward B
+    while t < 30.0 and not ctrl.reached(x):             # the hand leaves
+        x, u, info = ctrl.step(x, [away, other], HEAD, dt)
+        t += dt
+    assert ctrl.reached(x) and not ctrl.block.blocked and ctrl.block.episodes == 1
+
+
+def test_planner_run_reports_blocked_and_keeps_running():
+    run = PlannerRun(10.0, 0.1)
+    run.tick(0.0, 0.0, None)
+    assert run.tick(0.05, 0.05, None).running
+    run.block('goal B blocked: inside the keep-out of the right_hand', 0.05)
+    assert run.state is TaskState.BLOCKED and run.state.level == 1 and not run.ended
+    assert 'right_hand' in run.reason and run.blocked_s == pytest.approx(0.05)
+    assert run.tick(0.1, 0.1, None).state is TaskState.RUNNING     # a tick later: the rules again
+    run.tick(0.2, 10.5, None)
+    assert run.state is TaskState.FAILED                            # blocked to the time limit: failed
+
+
+def test_sim_reports_a_goal_blocked_for_the_whole_run():
+    over = {**OURS, 'time_limit_s': 10.0, 'human.right_hand.center': [0.0, 0.2, 0.56]}
+    m = feeding_sim.simulate(load_scenario('feeding', 'no_obstacles', over).params).metrics
+    assert not m['success'] and not m['collision'] and m['blocked_at_end']
+    assert m['blocked_s'] == pytest.approx(10.0, abs=0.2) and 'right_hand' in m['blocked_reason']
+    assert m['min_clearance_hand_m'] > 0.02
+
+
+# --- never toward a nearby hand -------------------------------------------------------
+vecs = st.tuples(*[st.floats(-1.0, 1.0)] * 3)
+
+
+@settings(max_examples=300, deadline=None)
+@given(x=vecs, u=vecs, c1=vecs, c2=vecs, r=st.floats(0.01, 0.2))
+def test_approach_limit_never_steps_toward_an_obstacle_within_the_margin(x, u, c1, c2, r):
+    obs = [(c1, r), (c2, r)]
+    u2, _ = limit_approach(x, u, obs, 0.02, 0.25)
+    for c, rad in obs:
+        d = vec3.norm(vec3.sub(c, x)) - rad
+        if vec3.norm(vec3.sub(c, x)) > 0:
+            assert approach_speed(x, u2, c) <= max(d - 0.02, 0.0) / 0.25 + 1e-9
+    assert vec3.norm(u2) <= vec3.norm(u) + 1e-12
+
+
+def test_spoon_never_steps_toward_a_hand_it_is_within_the_margin_of():
+    """X squeezed between two hands 1.5 cm from either, their axis tilted toward B: their
+    repulsions cancel, so the thesis's loop moves X toward one of them at γ (v·n); ours
+    never moves toward a hand closer than the margin (robot.min_clearance_m, 2 cm)."""
+    x = (0.0, 0.5, 0.4)
+    v = vec3.unit(vec3.sub(B, x))
+    e = vec3.unit(vec3.add(v, (1.0, 0.0, 0.0)))
+    hands = [Obstacle(vec3.add(x, vec3.scale(e, 0.075 + 0.015)), 0.075),
+             Obstacle(vec3.sub(x, vec3.scale(e, 0.075 + 0.015)), 0.075)]
+    thesis = FeedingController(FeedingConfig.from_params(load_scenario('feeding', 'no_obstacles').params))
+    ours, _ = _ctrl()
+    toward = {}
+    for name, ctrl in (('thesis', thesis), ('ours', ours)):
+        u, _ = ctrl.velocity(x, hands, HEAD, 0.01)
+        toward[name] = max(approach_speed(x, u, h.center) for h in hands)
+        if name == 'ours':
+            assert vec3.norm(u) > 0.01           # it still moves: along the gap, not into a hand
+    assert toward['thesis'] > 0.05
+    assert toward['ours'] <= 1e-9
+
+
+def test_slow_hand_on_the_path_is_passed_beyond_the_planning_margin():
+    """A hand on A-B moving at 0.1 m/s (below β_max), sensed at 30 Hz with 50 ms latency:
+    the thesis's field brushes past it at 2.4 cm from its surface; ours keeps the planning
+    keep-out (5 cm) around it, beyond the sensing error."""
+    over = {'human.right_hand.center': [0.0, 0.42, 0.46],
+            'human.right_hand.motion.kind': 'sine_z', 'human.right_hand.motion.amplitude_m': 0.05,
+            'human.right_hand.motion.frequency': 2.0,
+            'human.measurement.in_sim': True, 'human.measurement.latency_s': 0.05, 'dt': 0.01}
+    thesis = feeding_sim.simulate(load_scenario('feeding', 'hand_on_AB', over).params).metrics
+    ours = feeding_sim.simulate(load_scenario('feeding', 'hand_on_AB', {**over, **OURS}).params).metrics
+    assert thesis['min_clearance_hand_m'] < 0.03
+    assert ours['success'] and ours['min_clearance_hand_m'] > 0.05
+
+
+# --- the hand filter ------------------------------------------------------------------
+def test_hand_filter_reduces_position_noise_and_keeps_the_velocity():
+    rng = np.random.default_rng(3)
+    f = HandFilter(0.01, 0.005 ** 2, 0.5)
+    errs, raw = [], []
+    for k in range(300):
+        t = k / 30.0
+        p = (0.1 * t, 0.0, 0.4)
+        z = tuple(np.array(p) + rng.normal(0, 0.005, 3))
+        v = tuple(np.array((0.1, 0.0, 0.0)) + rng.normal(0, 0.005, 3))
+        f.update(t, z, v)
+        if k > 30:
+            _, pe, ve = f.estimate()
+            errs.append(vec3.norm(vec3.sub(pe, p)))
+            raw.append(vec3.norm(vec3.sub(z, p)))
+    assert np.mean(errs) < 0.6 * np.mean(raw)
+    assert abs(f.estimate()[2][0] - 0.1) < 0.01
+
+
+def test_hand_filter_restarts_after_a_gap_and_ignores_old_stamps():
+    f = HandFilter(1e-3, 1e-6, 0.5)
+    f.update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+    f.update(1.0, (1.0, 1.0, 1.0), None)            # after a gap: starts there
+    assert f.estimate()[1] == pytest.approx((1.0, 1.0, 1.0))
+    f.update(0.5, (5.0, 5.0, 5.0), None)            # older: ignored
+    assert f.estimate()[0] == 1.0 and math.isfinite(f.estimate()[2][0])
