@@ -114,20 +114,20 @@ def task_statuses(listener, node_name: str, t0: float | None = None) -> list[tup
     return rows
 
 
-def holding_time(listener, node_name: str, t0: float) -> float:
-    """Seconds of task time (after ``t0``) during which ``node_name`` reported state
-    ``holding`` on /diagnostics (time between consecutive statuses, attributed to the
-    earlier one)."""
+def holding_time(listener, node_name: str, t0: float, state: TaskState = TaskState.HOLDING) -> float:
+    """Seconds of task time (after ``t0``) during which ``node_name`` reported ``state``
+    (``holding``, or e.g. ``blocked``) on /diagnostics (time between consecutive statuses,
+    attributed to the earlier one)."""
     rows = task_statuses(listener, node_name, t0)
-    return float(sum(b[0] - a[0] for a, b in zip(rows, rows[1:]) if a[1].state is TaskState.HOLDING))
+    return float(sum(b[0] - a[0] for a, b in zip(rows, rows[1:]) if a[1].state is state))
 
 
-def hold_reasons(listener, node_name: str, t0: float) -> list[str]:
-    """Distinct reasons ``node_name`` gave while holding during the task (the status's
+def hold_reasons(listener, node_name: str, t0: float, state: TaskState = TaskState.HOLDING) -> list[str]:
+    """Distinct reasons ``node_name`` gave while in ``state`` during the task (the status's
     ``reason``, else its message)."""
     out = []
     for _, status, message in task_statuses(listener, node_name, t0):
-        if status.state is TaskState.HOLDING:
+        if status.state is state:
             reason = status.reason or message
             if reason not in out:
                 out.append(reason)
@@ -154,6 +154,8 @@ def compute(scen, listener, state: str | None, values: dict, controller: str = '
     m = fn(scen, listener, t0, values)
     m['min_arm_clearance_m'] = arm_clearance(listener, t0)
     m['controller_holding_s'] = holding_time(listener, controller, t0) if controller else None
+    m['controller_blocked_s'] = holding_time(listener, controller, t0, TaskState.BLOCKED) if controller else None
+    m['controller_blocked_reasons'] = hold_reasons(listener, controller, t0, TaskState.BLOCKED) if controller else []
     m['ik_holding_s'] = holding_time(listener, 'ik_node', t0)
     m['ik_hold_reasons'] = hold_reasons(listener, 'ik_node', t0)
     m['controller_state'] = state

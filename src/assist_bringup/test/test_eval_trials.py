@@ -33,7 +33,8 @@ def test_options_are_paired_on_the_same_scene(feeding):
     for a, b in zip(trials[0::2], trials[1::2]):
         assert a.values == b.values and a.seed == b.seed
         diff = {k for k in a.overrides if a.overrides[k] != b.overrides.get(k)}
-        assert diff == {'planner.predict_obstacles'}
+        thesis, ours = feeding.compare.options['thesis'], feeding.compare.options['ours']
+        assert diff == {k for k in thesis if thesis[k] != ours[k]} and 'planner.detour' in diff
 
 
 def test_adding_a_factor_leaves_the_others_draws_alone(feeding):
