@@ -67,5 +67,6 @@ class GoalBlock:
         return vec3.add(center, vec3.scale(dv, (radius + self.margin + self.standoff) / dist))
 
     def reason(self, name: str) -> str:
-        return (f'goal B blocked: inside the keep-out of the {name} '
-                f'({self.gap * 100:.1f} cm from its surface, keep-out {self.margin * 100:.1f} cm)')
+        where = (f'{-self.gap * 100:.1f} cm inside the {name}' if self.gap < 0.0
+                 else f'{self.gap * 100:.1f} cm from the {name}\'s surface')
+        return f'goal B blocked: B lies {where}, within its keep-out of {self.margin * 100:.1f} cm'
