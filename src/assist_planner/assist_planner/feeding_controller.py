@@ -102,8 +102,11 @@ class FeedingConfig:
 
     def speed_bound(self, n_hands: int) -> float:
         """Largest |u| the controller can command [m/s]: γ_max + n β_max + ε_cap + escape
-        (n β_max is the worst case of eq. 1.17: n hands pushing the same way)."""
-        return self.gamma_max + n_hands * self.beta_max + self.eps_cap + self.escape_speed
+        (n β_max is the worst case of eq. 1.17: n hands pushing the same way), + γ_min with
+        the detour's progress floor (it replaces u's part along v by at most γ_min, so |u|
+        grows by at most that; the approach limit only removes)."""
+        return (self.gamma_max + n_hands * self.beta_max + self.eps_cap + self.escape_speed
+                + (self.gamma_min if self.detour else 0.0))
 
 
 @dataclass
