@@ -6,7 +6,8 @@ description: >-
   speed and frequency, measured at 10-60 Hz with 0-100 ms latency, noise and random losses.
   Compared: `thesis`, the thesis's loop exactly (the planner acts on the newest measurement as if it
   had no age, the field alone with its escape loop), against `ours` (each obstacle predicted from
-  its stamp to the tick time with its measured twist; a detour path around the hands and the head
+  its stamp to the tick time with its measured twist, the hands through a constant-velocity
+  Kalman filter first; a detour path around the hands and the head
   when the straight one is blocked, followed by the same field, with a floor on progress; a hold at
   a goal inside a hand's keep-out; the velocity toward a nearby hand or the head capped). The field
   parameters are the thesis's in both.
@@ -28,7 +29,7 @@ compare:                                  # paired: each scene runs both options
   name: prediction
   options:
     thesis: {planner.predict_obstacles: false, planner.detour: false, planner.approach_limit: false, planner.hand_filter: none}
-    ours: {planner.predict_obstacles: true, planner.detour: true, planner.approach_limit: true, planner.hand_filter: none}
+    ours: {planner.predict_obstacles: true, planner.detour: true, planner.approach_limit: true, planner.hand_filter: kalman}
 bins: 5
 curves: [hands.speed_mps, human.measurement.latency_s, human.measurement.rate_hz, hands.ab_clearance_m]
 report_trials: 600
