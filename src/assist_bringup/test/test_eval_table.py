@@ -9,12 +9,12 @@ from assist_common.params.distributions import load_distribution
 
 
 def _rows(dist, n=40):
-    """Synthetic feeding rows: success falls with hand speed, the predicted option never collides."""
+    """Synthetic feeding rows: success falls with hand speed, the option ours never collides."""
     rows = []
     for i in range(n):
         scene, opt = divmod(i, 2)[0], dist.compare.labels[i % 2]
         speed = 0.3 * (scene % 10) / 10
-        ok = speed < 0.15 or opt == 'predicted'
+        ok = speed < 0.15 or opt == 'ours'
         rows.append({'trial': i, 'scene': scene, 'option': opt, 'seed': 7, 'valid': True, 'error': '',
                      'success': ok, 'completion_time_s': 10.0 + speed if ok else None,
                      'human.measurement.rate_hz': 10.0 + scene, 'human.measurement.latency_s': 0.001 * scene,
@@ -49,11 +49,11 @@ def test_summary_counts_only_rows_that_ran(dist):
     assert s['trials'] == 41 and s['ran'] == 40 and s['invalid'] == 1
     k = sum(r['success'] for r in rows[:40])
     assert s['success_rate'] == k / 40 and s['success_ci95'] == list(wilson(k, 40))
-    assert s['by_option']['predicted']['success_rate'] == 1.0
-    assert s['by_option']['predicted']['collision_rate'] == 0.0
-    assert s['by_option']['latest']['collision_rate'] == pytest.approx(10 / 20)   # speeds 0.15 .. 0.27
-    p = s['paired']['predicted_vs_latest']
-    assert p['scenes'] == 20 and p['only_predicted'] == 10 and p['only_latest'] == 0
+    assert s['by_option']['ours']['success_rate'] == 1.0
+    assert s['by_option']['ours']['collision_rate'] == 0.0
+    assert s['by_option']['thesis']['collision_rate'] == pytest.approx(10 / 20)   # speeds 0.15 .. 0.27
+    p = s['paired']['ours_vs_thesis']
+    assert p['scenes'] == 20 and p['only_ours'] == 10 and p['only_thesis'] == 0
     assert p['mean_delta_clearance_m'] == pytest.approx(10 * 0.06 / 20)
     assert s['completion_time_s']['n'] == k
     json.dumps(s)
@@ -64,8 +64,8 @@ def test_rates_per_bin(dist):
     speed = s['bins']['hands.speed_mps']
     assert len(speed) == dist.bins and sum(e['n'] for e in speed) == 40
     assert speed[0]['success_rate'] == 1.0                 # slow hands always succeed
-    assert speed[-1]['by_option']['latest']['success_rate'] == 0.0
-    assert speed[-1]['by_option']['predicted']['success_rate'] == 1.0
+    assert speed[-1]['by_option']['thesis']['success_rate'] == 0.0
+    assert speed[-1]['by_option']['ours']['success_rate'] == 1.0
     counts = s['bins']['hands.count']                      # integers: one bin per value
     assert [e['bin'] for e in counts] == ['0', '1', '2']
     assert sum(e['n'] for e in s['bins']['hands.ab_clearance_m']) == sum(
@@ -76,7 +76,7 @@ def test_markdown_and_curves(tmp_path, dist):
     rows = _rows(dist)
     s = table.summarize('feeding', dist, rows, seed=7)
     md = table.markdown('feeding', dist, s)
-    assert 'prediction = `predicted`' in md and 'hands.speed_mps' in md and 'Paired' in md
+    assert 'prediction = `ours`' in md and 'hands.speed_mps' in md and 'Paired' in md
     paths = curves.write_all('feeding', dist, s, rows, tmp_path, names=dist.curves)
     assert len(paths) == len(dist.curves) + 2
     for p in paths:
