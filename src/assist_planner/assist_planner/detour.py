@@ -10,10 +10,10 @@ margin). The path is the shortest one on a visibility graph:
   sphere stays outside it. Points inside another keep-out sphere are dropped;
 - edges: every segment that meets no keep-out sphere: the distance from C_j to the segment,
   ‖C_j − (P_0 + t (P_1 − P_0))‖ with t the clamped projection, is ≥ ρ_j for every j. A sphere
-  that already contains X (a hand came closer than the margin) does not constrain the edges
-  from X, and one that contains G does not constrain the edges into G: the path may then
-  start or end inside that margin (the field's repulsion and the approach limit of
-  :mod:`assist_planner.approach_limit` keep the spoon off the hand itself);
+  that already contains X (a hand came closer than the margin) is shrunk, for the edges from
+  X, to the sphere through X: those edges may not go deeper toward the hand, only along or
+  away from it; likewise one that contains G for the edges into G (the field's repulsion and
+  the approach limit of :mod:`assist_planner.approach_limit` keep the spoon off the hand);
 - Dijkstra from X to G (dense, :func:`_dijkstra`).
 
 The result is exact on this graph, not the true shortest path: around one sphere it is
@@ -35,6 +35,7 @@ from . import vec3
 from .vec3 import Vec
 
 KAPPA = 1.15
+SHRINK = 1.0 - 1e-9      # a sphere containing an end point is shrunk to just inside it
 _DIRS = np.array([d for d in itertools.product((-1.0, 0.0, 1.0), repeat=3)
                   if sum(map(abs, d)) in (1.0, 3.0)], float)       # faces and corners
 _DIRS /= np.linalg.norm(_DIRS, axis=1, keepdims=True)          # (14, 3)
@@ -61,12 +62,15 @@ def inside(p: Vec, k: KeepOut) -> bool:
 
 
 def segment_clear(p0: Vec, p1: Vec, keep: Sequence[KeepOut]) -> bool:
-    """Whether [p0, p1] meets no keep-out sphere (those containing p0 or p1 excepted, as
-    for the graph's edges from X and into G)."""
+    """Whether [p0, p1] meets no keep-out sphere (one containing p0 or p1 shrunk to pass
+    through it, as for the graph's edges from X and into G)."""
     for k in keep:
-        if inside(p0, k) or inside(p1, k):
-            continue
-        if segment_distance(p0, p1, k.center) < k.radius:
+        radius = k.radius
+        for end in (p0, p1):
+            dist = vec3.norm(vec3.sub(end, k.center))
+            if dist < radius:
+                radius = dist * SHRINK
+        if segment_distance(p0, p1, k.center) < radius:
             return False
     return True
 
@@ -99,10 +103,13 @@ def plan(x: Vec, goal: Vec, keep: Sequence[KeepOut]) -> list[Vec] | None:
         t = np.clip(cpd / safe_dd, 0.0, 1.0)
         d2 = cp2 - 2.0 * t * cpd + t * t * dd
         blocked = d2 < r[k] * r[k]
-        if cp2[0, 0] < r[k] * r[k]:                    # a sphere containing X: not on edges from X
-            blocked[0, :] = blocked[:, 0] = False
-        if cp2[1, 0] < r[k] * r[k]:                    # ... containing G: not on edges into G
-            blocked[1, :] = blocked[:, 1] = False
+        for end in (0, 1):                             # a sphere containing X (G): shrunk to it
+            if cp2[end, 0] < r[k] * r[k]:
+                inner = cp2[end, 0] * SHRINK * SHRINK
+                blocked[end, :] = d2[end, :] < inner
+                blocked[:, end] = d2[:, end] < inner
+        if cp2[0, 0] < r[k] * r[k] and cp2[1, 0] < r[k] * r[k]:
+            blocked[0, 1] = blocked[1, 0] = d2[0, 1] < min(cp2[0, 0], cp2[1, 0]) * SHRINK * SHRINK
         free &= ~blocked
     np.fill_diagonal(free, False)
     w = np.where(free, np.sqrt(np.maximum(dd, 0.0)), np.inf)

@@ -41,6 +41,21 @@ def test_plan_goes_around_a_sphere_on_the_segment():
     assert detour.path_length(path) < 1.6 * vec3.norm(vec3.sub(B, A))
 
 
+def test_plan_from_inside_a_margin_does_not_go_deeper():
+    """A hand came to 3 cm of X, right on the line to B (X inside its 5 cm planning margin):
+    the path leaves along or away from it, not straight through it."""
+    x = (0.0, 0.5, 0.4)
+    v = vec3.unit(vec3.sub(B, x))
+    hand = vec3.add(x, vec3.scale(v, 0.075 + 0.03))
+    keep = [detour.KeepOut(hand, 0.125), detour.KeepOut(HEAD.center, 0.15)]
+    path = detour.plan(x, B, keep)
+    assert path is not None and len(path) >= 3
+    first = vec3.unit(vec3.sub(path[1], x))
+    assert vec3.dot(first, vec3.unit(vec3.sub(hand, x))) <= 1e-6      # not toward the hand
+    for a, b in zip(path[1:], path[2:]):
+        assert detour.segment_distance(a, b, hand) >= 0.125 - 1e-9
+
+
 def test_plan_is_fast():
     keep = [detour.KeepOut((0.0, 0.44, 0.45), 0.155), detour.KeepOut((0.05, 0.3, 0.55), 0.125),
             detour.KeepOut(HEAD.center, 0.15)]
