@@ -28,12 +28,13 @@ def test_seeds_differ(feeding):
 
 def test_options_are_paired_on_the_same_scene(feeding):
     trials = make_trials('feeding', feeding, 8, seed=0)
-    assert [t.option for t in trials] == ['latest', 'predicted'] * 4
+    assert [t.option for t in trials] == ['thesis', 'ours'] * 4
     assert [t.scene for t in trials] == [0, 0, 1, 1, 2, 2, 3, 3]
     for a, b in zip(trials[0::2], trials[1::2]):
         assert a.values == b.values and a.seed == b.seed
         diff = {k for k in a.overrides if a.overrides[k] != b.overrides.get(k)}
-        assert diff == {'planner.predict_obstacles'}
+        thesis, ours = feeding.compare.options['thesis'], feeding.compare.options['ours']
+        assert diff == {k for k in thesis if thesis[k] != ours[k]} and 'planner.detour' in diff
 
 
 def test_adding_a_factor_leaves_the_others_draws_alone(feeding):
