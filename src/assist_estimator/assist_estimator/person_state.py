@@ -256,6 +256,11 @@ class RawTrack:
         self.v = None if velocity is None else np.asarray(velocity, float).reshape(-1, 3).copy()
         return True
 
+    def set_velocity(self, velocity) -> None:
+        """The velocity (n, 3) [m/s] the newest sample moves with (None: none), e.g. a fresh
+        twist that came after its position."""
+        self.v = None if velocity is None else np.asarray(velocity, float).reshape(-1, 3).copy()
+
     def horizon(self, now: float) -> float:
         if self.stamp is None:
             return 0.0

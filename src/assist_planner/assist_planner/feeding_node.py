@@ -11,13 +11,12 @@ Every sample goes through the input guard with plausibility bounds
 keeps the last X with zero twist and the reason on /diagnostics; done when ‖B − X‖ ≤ b,
 then the status carries the feeding metrics (and ``escape_activations`` always).
 
-With ``planner.predict_obstacles`` (default) each tick uses the hands moved from their
-pose stamp to the tick time with their fresh twist (C + v τ,
-:mod:`assist_planner.obstacle_prediction`); the head, which has no twist, as measured.
-The logs behind the status metrics hold the obstacles as the planner used them.
-
-With ``planner.hand_filter: kalman`` each hand's newest pose (and its fresh twist) goes
-through :class:`~assist_planner.hand_filter.HandFilter` before that prediction. With
+Every accepted pose goes into the planner's person state (the same as `assist sim`'s,
+:func:`~assist_planner.planner_inputs.feeding_person`): with ``planner.hand_filter: kalman``
+the hands filtered with their velocities (a fresh twist fused with its pose), else the newest
+pose with the hand's fresh twist; with ``planner.predict_obstacles`` (default) moved from
+their stamp to the tick time (C + v τ); the head, which has no twist, as measured. The logs
+behind the status metrics hold the obstacles as the planner used them. With
 ``planner.detour`` (ours, :mod:`assist_planner.feeding_controller`) a tick at which the goal
 lies inside a hand's keep-out reports the state ``blocked`` with the reason (and
 ``blocked_s``) while the controller holds off the hand; it resumes by itself when B frees.
@@ -33,10 +32,8 @@ from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, t
 from assist_common.task_status import TaskState
 
 from . import feeding_metrics, vec3
-from .feeding_controller import FeedingConfig, FeedingController, Obstacle
-from .hand_filter import HandFilter
-from .obstacle_prediction import predict_obstacle
-from .planner_inputs import FEEDING_PARTS, HANDS, feeding_streams, twist_stream
+from .feeding_controller import FeedingConfig, FeedingController
+from .planner_inputs import FEEDING_PARTS, HANDS, feeding_obstacles, feeding_person, feeding_streams, twist_stream
 from .planner_node import INPUTS, PlannerNode
 from .planner_run import Tick
 
@@ -51,8 +48,7 @@ class FeedingPlanner(PlannerNode):
         self.ctrl = FeedingController(FeedingConfig.from_params(p))
         self.radii = {part: getattr(p.human, part).radius for part in FEEDING_PARTS}
         self.predict = p.planner.predict_obstacles
-        self.filters = ({h: HandFilter(p.planner.hand_filter_q, p.planner.hand_filter_r, p.planner.input_timeout_s)
-                         for h in HANDS} if p.planner.hand_filter == 'kalman' else None)
+        self.state = feeding_person(p.planner, self.bounds)
         self.inputs = FEEDING_PARTS + tuple(twist_stream(h) for h in HANDS)
         for part in FEEDING_PARTS:
             if part == 'right_hand' and p.planner.use_tracker:
@@ -100,19 +96,15 @@ class FeedingPlanner(PlannerNode):
     # --- tick (loop thread) -------------------------------------------------------
     def read_inputs(self, now: float):
         """The hands (with their fresh twists) and the head, predicted to ``now``."""
-        g = self.guard
-        vel = {h: g.fresh_value(twist_stream(h), now) for h in HANDS}
-        obs = {part: Obstacle(g.value(part), self.radii[part], vel.get(part)) for part in FEEDING_PARTS}
-        if self.filters is not None:
-            for h in HANDS:
-                f = self.filters[h]
-                f.update(g.stamp(h), obs[h].center, obs[h].velocity)
-                _, pos, v = f.estimate()
-                obs[h] = Obstacle(pos, self.radii[h], v)
-        if self.predict:
-            horizon = self.p.planner.input_timeout_s
-            obs = {part: predict_obstacle(ob, g.stamp(part), now, horizon) for part, ob in obs.items()}
-        return obs
+        g, state = self.guard, self.state
+        for part in FEEDING_PARTS:
+            v = g.fresh_value(twist_stream(part), now) if part in HANDS else None
+            st = g.stamp(part)
+            if state.stamp(part) is None or st > state.stamp(part):
+                state.update(part, st, g.value(part), v)
+            elif part in HANDS and not state.filtered:
+                state.tracks[part].set_velocity(v)     # the raw view: the hand's twist while fresh
+        return feeding_obstacles(state, now, self.radii)
 
     def advance(self, tick: Tick, obs):
         hands = [obs[h] for h in HANDS]

@@ -7,11 +7,12 @@ the head as the planner knows them:
   ``HumanSim.for_task('feeding', p).truth(t_k)``, positions and velocities;
 - true: what human_sim would publish (:class:`human_sim.scene.MeasuredFeed`): the newest
   sample arrived by t_k (taken at ``rate_hz``, with ``noise_std_m``, losses, published
-  ``latency_s`` after its stamp), with ``planner.predict_obstacles`` predicted from its
-  stamp to t_k with its measured twist (:mod:`assist_planner.obstacle_prediction`), as the
-  node does; with ``planner.hand_filter: kalman`` each hand's samples go through
-  :class:`~assist_planner.hand_filter.HandFilter` first. Without a sample, or with one older than ``planner.input_timeout_s``, the
-  step holds (X stays, u = 0), as the node's input guard does.
+  ``latency_s`` after its stamp), through the planner's person state
+  (:func:`~assist_planner.planner_inputs.feeding_person`: with ``planner.hand_filter: kalman``
+  the hands filtered with their velocities, else as measured with their twist) and with
+  ``planner.predict_obstacles`` predicted from its stamp to t_k, as the node does. Without a
+  sample, or with one older than ``planner.input_timeout_s``, the step holds (X stays, u = 0),
+  as the node's input guard does.
 
 With ``planner.detour`` (ours) the metrics add ``blocked_s`` (time B lay inside a hand's
 keep-out, :mod:`assist_planner.goal_block`), ``blocked_at_end`` (B still blocked when the run
@@ -32,24 +33,15 @@ from human_sim.scene import HumanSim, MeasuredFeed
 
 from . import feeding_metrics, vec3
 from .feeding_controller import FeedingConfig, FeedingController, Obstacle
-from .hand_filter import HandFilter
-from .obstacle_prediction import predict_obstacle
+from .planner_inputs import FEEDING_PARTS, Plausibility, feeding_obstacles, feeding_person
 
 HANDS = ('right_hand', 'left_hand')
 
 
-def _obstacles(snap, predict_to: float | None, max_horizon_s: float, filters=None):
-    """Hands (with their velocities) and head of a snapshot, predicted to ``predict_to``;
-    with ``filters`` ({hand: HandFilter} fed with this snapshot) the hands as filtered."""
+def _truth_obstacles(snap):
+    """Hands (with their velocities) and head of a true snapshot."""
     hands = [Obstacle(vec3.as_vec(snap.position(n)), snap.radii[n], vec3.as_vec(snap.twists[n])) for n in HANDS]
-    if filters is not None:
-        hands = [Obstacle(pos, h.radius, vel) for h, (_, pos, vel) in
-                 zip(hands, (filters[n].estimate() for n in HANDS))]
-    head = Obstacle(vec3.as_vec(snap.position('head')), snap.radii['head'])
-    if predict_to is not None:
-        hands = [predict_obstacle(h, snap.t, predict_to, max_horizon_s) for h in hands]
-        head = predict_obstacle(head, snap.t, predict_to, max_horizon_s)
-    return hands, head
+    return hands, Obstacle(vec3.as_vec(snap.position('head')), snap.radii['head'])
 
 
 def simulate(params) -> SimResult:
@@ -59,8 +51,8 @@ def simulate(params) -> SimResult:
     feed = MeasuredFeed(human) if p.human.measurement.in_sim else None
     timeout, predict = p.planner.input_timeout_s, p.planner.predict_obstacles
     latest = None
-    filters = ({n: HandFilter(p.planner.hand_filter_q, p.planner.hand_filter_r, timeout) for n in HANDS}
-               if feed is not None and p.planner.hand_filter == 'kalman' else None)
+    state = feeding_person(p.planner, Plausibility())
+    radii = {part: getattr(p.human, part).radius for part in FEEDING_PARTS}
     dt = p.dt
     x = vec3.as_vec(p.path.start)
     n_max = int(np.ceil(p.time_limit_s / dt)) + 1
@@ -69,17 +61,21 @@ def simulate(params) -> SimResult:
         t = k * dt
         snap = human.truth(t)
         if feed is None:             # the thesis: the truth, no age
-            obs = _obstacles(snap, None, timeout)
+            obs = _truth_obstacles(snap)
             true_r, true_l = obs[0][0].center, obs[0][1].center
         else:                        # the newest sample arrived by t, as the node's guard has it
             got = feed.arrived(t)
             latest = got[-1] if got else latest
-            if filters is not None:
-                for sample in got:
-                    for n in HANDS:
-                        filters[n].update(sample.t, vec3.as_vec(sample.position(n)), vec3.as_vec(sample.twists[n]))
+            for sample in got:
+                for part in FEEDING_PARTS:
+                    state.update(part, sample.t, sample.position(part),
+                                 sample.twists[part] if part in HANDS else None)
             fresh = latest is not None and t - latest.t <= timeout
-            obs = _obstacles(latest, t if predict else None, timeout, filters) if fresh else None
+            if fresh:
+                view = feeding_obstacles(state, t, radii)
+                obs = ([view[n] for n in HANDS], view['head'])
+            else:
+                obs = None
             true_r, true_l = vec3.as_vec(snap.position('right_hand')), vec3.as_vec(snap.position('left_hand'))
             seen_r.append(obs[0][0].center if obs else (np.nan,) * 3)
             seen_l.append(obs[0][1].center if obs else (np.nan,) * 3)

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from assist_common.input_guard import StreamSpec
 from assist_estimator.person_state import PersonState, TrackConfig
 
+from .feeding_controller import Obstacle
+
 FEEDING_PARTS = ('head', 'right_hand', 'left_hand')
 HANDS = ('right_hand', 'left_hand')
 ARM_AXIS = 'arm_axis'
@@ -73,3 +75,29 @@ def person_state(parts: dict[str, int], planner, measurement, bounds: Plausibili
                       max_speed_mps=bounds.max_speed_mps, max_horizon_s=planner.input_timeout_s,
                       lost_after_s=planner.input_timeout_s)
     return PersonState(parts, cfg, filtered=planner.filter_person, predict=planner.predict_obstacles)
+
+
+def feeding_person(planner, bounds: Plausibility) -> PersonState:
+    """The feeding planner's view of the hands and the head (one point each): with
+    ``planner.hand_filter: kalman`` filtered with their velocities (q = ``hand_filter_q``
+    [m²/s³]; ``hand_filter_r`` [m², (m/s)²] the variance of a measured position and twist),
+    else the newest sample as is with the hand's measured twist (the thesis's view); predicted
+    to the tick time with ``planner.predict_obstacles``, at most ``input_timeout_s`` ahead."""
+    sigma = math.sqrt(planner.hand_filter_r)
+    cfg = TrackConfig(noise_std_m=sigma, velocity_std_mps=sigma, accel_psd=planner.hand_filter_q,
+                      max_speed_mps=bounds.max_speed_mps, max_horizon_s=planner.input_timeout_s,
+                      lost_after_s=planner.input_timeout_s)
+    return PersonState({part: 1 for part in FEEDING_PARTS}, cfg, filtered=planner.hand_filter == 'kalman',
+                       predict=planner.predict_obstacles)
+
+
+def feeding_obstacles(state: PersonState, now: float, radii: dict[str, float]) -> dict[str, Obstacle]:
+    """Every part of ``state`` at ``now`` as an obstacle: centre, radius and (hands) velocity,
+    None while unknown; the head carries none (it has no twist)."""
+    out = {}
+    for part in FEEDING_PARTS:
+        pos, vel = state.at(part, now)
+        known = part in HANDS and (state.filtered or state.tracks[part].v is not None)
+        out[part] = Obstacle((float(pos[0, 0]), float(pos[0, 1]), float(pos[0, 2])), radii[part],
+                             (float(vel[0, 0]), float(vel[0, 1]), float(vel[0, 2])) if known else None)
+    return out

@@ -17,7 +17,7 @@ the subclass's :meth:`PlannerNode.advance`. This module only wires them:
   sample holds that very tick); their callbacks only check and store the sample in the
   guard (under a lock shared with the tick); the subclass's
   :meth:`read_inputs` gives the tick the obstacles predicted from their stamps to the tick
-  time (``planner.predict_obstacles``, :mod:`assist_planner.obstacle_prediction`);
+  time (``planner.predict_obstacles``, :mod:`assist_estimator.person_state`);
 - a refusal holds the very next tick: the tick reads the guard's hold reason and its inputs
   under the lock, computes the step outside it, and publishes the step only if no sample
   was refused meanwhile (``rejected_inputs`` unchanged, checked under the lock again);

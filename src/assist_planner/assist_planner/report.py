@@ -189,7 +189,7 @@ def _latency_study(out: Path) -> list[str]:
              '`planner.predict_obstacles: false`, the newest sample used as if it had no age (the thesis had no '
              'latency). *Predicted* (the default): each obstacle moved from its stamp to the step time, C + v τ — the '
              'hands with their measured twist, the dressing axis with the velocity of its last two samples '
-             '(`assist_planner.obstacle_prediction`). The planner holds until the first sample arrives. Cells: '
+             '(`assist_estimator.person_state`). The planner holds until the first sample arrives. Cells: '
              '✓ success / ✗ failure, and the clearance in mm — feeding: the spoon point from the hand surface; '
              'dressing: 30 mm (ring − arm radius) − max ‖X − T‖ on the true axis; negative = collision. '
              'One case: `assist sim feeding --scenario moving_hand_f3 --set human.measurement.in_sim=true '

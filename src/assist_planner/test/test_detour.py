@@ -12,7 +12,6 @@ from assist_common.task_status import TaskState
 from assist_planner import detour, feeding_sim, vec3
 from assist_planner.approach_limit import approach_speed, limit_approach
 from assist_planner.feeding_controller import FeedingConfig, FeedingController, Obstacle
-from assist_planner.hand_filter import HandFilter
 from assist_planner.planner_run import PlannerRun
 
 OURS = {'planner.detour': True, 'planner.approach_limit': True}
@@ -203,28 +202,3 @@ def test_slow_hand_on_the_path_is_passed_beyond_the_planning_margin():
 
 
 # --- the hand filter ------------------------------------------------------------------
-def test_hand_filter_reduces_position_noise_and_keeps_the_velocity():
-    rng = np.random.default_rng(3)
-    f = HandFilter(0.01, 0.005 ** 2, 0.5)
-    errs, raw = [], []
-    for k in range(300):
-        t = k / 30.0
-        p = (0.1 * t, 0.0, 0.4)
-        z = tuple(np.array(p) + rng.normal(0, 0.005, 3))
-        v = tuple(np.array((0.1, 0.0, 0.0)) + rng.normal(0, 0.005, 3))
-        f.update(t, z, v)
-        if k > 30:
-            _, pe, ve = f.estimate()
-            errs.append(vec3.norm(vec3.sub(pe, p)))
-            raw.append(vec3.norm(vec3.sub(z, p)))
-    assert np.mean(errs) < 0.6 * np.mean(raw)
-    assert abs(f.estimate()[2][0] - 0.1) < 0.01
-
-
-def test_hand_filter_restarts_after_a_gap_and_ignores_old_stamps():
-    f = HandFilter(1e-3, 1e-6, 0.5)
-    f.update(0.0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
-    f.update(1.0, (1.0, 1.0, 1.0), None)            # after a gap: starts there
-    assert f.estimate()[1] == pytest.approx((1.0, 1.0, 1.0))
-    f.update(0.5, (5.0, 5.0, 5.0), None)            # older: ignored
-    assert f.estimate()[0] == 1.0 and math.isfinite(f.estimate()[2][0])

@@ -1,36 +1,14 @@
-"""Obstacles predicted to the tick time (issue 13): the prediction itself, the arm axis's
-velocity from successive samples, and the sims planning on delayed measurements."""
+"""Obstacles predicted to the tick time: the raw view's prediction with a measured twist, and
+the sims planning on delayed measurements."""
 import math
 
 import numpy as np
 import pytest
 
 from assist_common.params.dressing import THESIS_LOOP as DRESSING_THESIS_LOOP
-
 from assist_common.params.registry import load_scenario
+from assist_estimator.person_state import RawTrack
 from assist_planner import dressing_sim, feeding_sim, latency_study
-from assist_planner.feeding_controller import Obstacle
-from assist_planner.obstacle_prediction import horizon, predict_obstacle, predict_point
-
-
-
-# -- the prediction ------------------------------------------------------------------------
-def test_horizon_is_the_age_clamped_to_zero_and_the_timeout():
-    assert horizon(10.0, 10.03, 0.5) == pytest.approx(0.03)
-    assert horizon(10.0, 9.99, 0.5) == 0.0          # stamp ahead of now (skew): no prediction
-    assert horizon(10.0, 12.0, 0.5) == 0.5          # never further than the timeout
-    assert horizon(10.0, 10.0, 0.5) == 0.0
-
-
-def test_a_hand_is_moved_along_its_velocity_by_its_age():
-    hand = Obstacle((0.0, 0.45, 0.4), 0.075, (0.0, 0.0, 0.2))
-    moved = predict_obstacle(hand, stamp=5.0, now=5.05, max_horizon_s=0.5)
-    assert moved.center == pytest.approx((0.0, 0.45, 0.41))
-    assert moved.radius == hand.radius and moved.velocity == hand.velocity
-    assert predict_obstacle(hand, 5.0, 5.0, 0.5) is hand               # no age: as measured
-    head = Obstacle((0.0, 0.0, 0.6), 0.1)                              # no velocity: as measured
-    assert predict_obstacle(head, 5.0, 5.3, 0.5) is head
-    assert predict_point((1.0, 2.0, 3.0), None, 0.1) == (1.0, 2.0, 3.0)
 
 
 def test_prediction_removes_the_lag_of_a_hand_measured_late():
@@ -43,9 +21,10 @@ def test_prediction_removes_the_lag_of_a_hand_measured_late():
     for t in np.arange(1.0, 5.0, 0.01):
         k = math.floor((t - 0.05) * 30.0)           # newest sample published by t
         ts = k / 30.0
-        ob = Obstacle((0.0, 0.45, z(ts)), 0.075, (0.0, 0.0, vz(ts)))
-        worst_raw = max(worst_raw, abs(ob.center[2] - z(t)))
-        worst_pred = max(worst_pred, abs(predict_obstacle(ob, ts, t, 0.5).center[2] - z(t)))
+        tr = RawTrack(1, 0.5)
+        tr.update(ts, [[0.0, 0.45, z(ts)]], [[0.0, 0.0, vz(ts)]])
+        worst_raw = max(worst_raw, abs(tr.p[0, 2] - z(t)))
+        worst_pred = max(worst_pred, abs(tr.at(t)[0][0, 2] - z(t)))
     tau = 0.05 + 1 / 30
     assert worst_raw > 0.015 and worst_pred <= 0.5 * amp * f * f * tau * tau + 1e-9
 
