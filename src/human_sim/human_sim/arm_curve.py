@@ -151,7 +151,22 @@ class ArmCurve:
         return np.vstack([self.A, self.B, self.C, self.D])
 
     def rotated_about(self, pivot, rotation) -> 'ArmCurve':
-        """The curve moved rigidly by a scipy ``Rotation`` about ``pivot``."""
+        """The curve moved rigidly by ``rotation`` (a scipy ``Rotation`` or a 3x3 matrix)
+        about ``pivot``. A rigid motion keeps the bend, the radius and the lengths, so the
+        derived quantities are rotated rather than rebuilt from the points (the same curve
+        to round-off, at a fraction of the cost: the dressing truth is evaluated per step)."""
+        m = rotation if isinstance(rotation, np.ndarray) else rotation.as_matrix()
+        m = np.asarray(m, float)
         pivot = np.asarray(pivot, float)
-        pts = rotation.apply(self.key_points() - pivot) + pivot
-        return ArmCurve(*pts)
+        out = object.__new__(ArmCurve)
+        put = object.__setattr__
+        for name in 'ABCD':
+            put(out, name, m @ (getattr(self, name) - pivot) + pivot)
+        put(out, 'u1', m @ self.u1)
+        put(out, 'u2', m @ self.u2)
+        put(out, 'alpha', self.alpha)
+        put(out, 'rho', self.rho)
+        put(out, 'normal', None if self.normal is None else m @ self.normal)
+        put(out, 'center', None if self.center is None else m @ (self.center - pivot) + pivot)
+        put(out, 'lengths', self.lengths)
+        return out

@@ -10,7 +10,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from .arm_curve import ArmCurve
 from .snapshot import IDENTITY_QUAT, Snapshot
@@ -45,7 +44,8 @@ class DressingArm:
         xi = self.xi(t)
         if xi == 0.0:
             return self.rest
-        return self.rest.rotated_about(self.rest.D, Rotation.from_rotvec(xi * ROTATION_AXIS))
+        c, s = math.cos(xi), math.sin(xi)       # about +y (ROTATION_AXIS) by xi
+        return self.rest.rotated_about(self.rest.D, np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))
 
     def snapshot(self, t: float) -> Snapshot:
         c = self.curve(t)

@@ -3,10 +3,16 @@
 Sample k of a stream is taken at t_k = k / rate_hz (task time, s) and stamped t_k;
 it is published (seen by a subscriber) at t_k + latency_s. It is lost when t_k lies
 in a dropout window or, independently with probability ``dropout_prob``, when the
-draw u_k ~ U[0, 1) seeded by (seed, 'dropout', k) is below it (every stream of the
-sample is lost together: one camera frame). Its noise is drawn from a generator
-seeded by (seed, stream, k). So `assist sim` and the human_sim node produce the
-very same samples whatever the publish timing.
+draw u_k ~ U[0, 1) is below it (every stream of the sample is lost together: one
+camera frame). Its noise is n_k = sigma * Z_k, Z_k ~ N(0, I).
+
+Draws come in blocks of :data:`BLOCK` samples: block j of a stream is drawn at once from
+the generator seeded by (seed, stream, size, j) (``'dropout'`` for the losses), so sample k
+is row k mod BLOCK of block k div BLOCK. It depends only on (seed, stream, k) — not on the
+order or timing in which samples are asked for — so `assist sim` and the human_sim node
+produce the very same samples whatever the publish timing, at one generator per
+:data:`BLOCK` samples instead of one per sample (building a generator costs ~20 µs, which
+was most of a feeding trial's CPU). Blocks are cached per model (a few per stream).
 """
 from __future__ import annotations
 
@@ -17,6 +23,8 @@ from typing import Sequence
 import numpy as np
 
 _DROPOUT_STREAM = zlib.crc32(b'dropout')
+#: Samples drawn per generator (a 30 Hz stream: one generator per 8.5 s).
+BLOCK = 256
 
 
 @dataclass(frozen=True)
@@ -29,6 +37,7 @@ class MeasurementModel:
     seed: int = 0
     latency_s: float = 0.0      # s, from a sample's stamp to its publication
     dropout_prob: float = 0.0   # probability that a sample is lost (independent draws)
+    _blocks: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         if not self.rate_hz > 0:
@@ -62,15 +71,30 @@ class MeasurementModel:
             return True
         if self.dropout_prob <= 0.0:
             return False
-        rng = np.random.default_rng([self.seed, _DROPOUT_STREAM, k])
-        return bool(rng.random() < self.dropout_prob)
+        return bool(self._block(_DROPOUT_STREAM, 0, k)[k % BLOCK] < self.dropout_prob)
 
     def noise(self, stream: str, k: int, size: int = 3) -> np.ndarray:
-        """Noise vector of sample k of ``stream`` (deterministic)."""
+        """Noise vector of sample k of ``stream`` (deterministic, see the module doc)."""
         if self.noise_std == 0.0:
             return np.zeros(size)
-        rng = np.random.default_rng([self.seed, zlib.crc32(stream.encode()), k])
-        return self.noise_std * rng.standard_normal(size)      # n(k) = σ·Z(k), eq. 2.21
+        z = self._block(zlib.crc32(stream.encode()), size, k)[k % BLOCK]
+        return self.noise_std * z                             # n(k) = σ·Z(k), eq. 2.21
+
+    def _block(self, stream: int, size: int, k: int) -> np.ndarray:
+        """The block of draws holding sample k: (BLOCK,) uniforms (size 0) or (BLOCK, size)
+        standard normals, from the generator of (seed, stream, size, k div BLOCK)."""
+        if k < 0:
+            raise ValueError(f'sample index must be >= 0, got {k}')
+        j = k // BLOCK
+        key = (stream, size, j)
+        block = self._blocks.get(key)
+        if block is None:
+            rng = np.random.default_rng([self.seed, stream, size, j])
+            block = rng.random(BLOCK) if size == 0 else rng.standard_normal((BLOCK, size))
+            if len(self._blocks) > 64:        # a long run: forget the older blocks
+                self._blocks.clear()
+            self._blocks[key] = block
+        return block
 
 
 def dropout_windows(windows: Sequence[Sequence[float]]) -> tuple[tuple[float, float], ...]:
