@@ -78,7 +78,7 @@ def test_markdown_and_curves(tmp_path, dist):
     md = table.markdown('feeding', dist, s)
     assert 'prediction = `predicted`' in md and 'hands.speed_mps' in md and 'Paired' in md
     paths = curves.write_all('feeding', dist, s, rows, tmp_path, names=dist.curves)
-    assert len(paths) == len(dist.curves) + 2
+    assert len(paths) == len(dist.curves) + len(table.DISTRIBUTIONS['feeding'])   # curves and histograms
     for p in paths:
         assert p.exists() and p.read_bytes()[:4] == b'\x89PNG'
     links = curves.markdown('feeding', dist, s, 'eval/feeding', dist.curves)

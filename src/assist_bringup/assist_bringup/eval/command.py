@@ -12,8 +12,11 @@ rates beside the graph's (``graph.csv``, ``graph.md``).
 Exit: 0 every trial ran (the success rate is the measurement, not a verdict), 1 some trial
 raised inside the simulator (its row has ``error``), 2 bad arguments (unknown key: named) or
 the cluster could not be used. With ``--json`` the last stdout line is the summary: ``task,
-trials, seed, success_rate, success_ci95`` (Wilson), ``collision_rate`` (feeding, dressing)
-or ``spill_rate`` (glass), ``table`` (the CSV's path), then the rest.
+trials, seed, success_rate, success_ci95`` (Wilson), ``collision_rate`` (feeding, dressing:
+any contact of the arm or tool, whole arm included) or ``spill_rate`` (glass), for feeding and
+dressing ``robot_contact_rate``, ``failure_causes`` ({cause: count}) and
+``solvable_success_rate``, ``by_option`` (the same keys per compared option), ``table`` (the
+CSV's path), then the rest.
 """
 from __future__ import annotations
 
@@ -119,12 +122,17 @@ def _print(task: str, s: dict[str, Any]) -> None:
     ci = s['success_ci95']
     print(f"{task}: {s['ran']} of {s['trials']} trials ran (seed {s['seed']}): success {f(s['success_rate'])} "
           f"(95 % Wilson [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}] %)")
-    for key in ('collision_rate', 'spill_rate'):
+    keys = ('collision_rate', 'robot_contact_rate', 'spill_rate', 'solvable_success_rate')
+    for key in keys:
         if key in s:
             print(f"  {key.replace('_', ' ')}: {f(s[key])}")
+    if s.get('failure_causes'):
+        print('  failure causes: ' + ', '.join(f'{c} {k}' for c, k in s['failure_causes'].items() if k))
     for o, r in s.get('by_option', {}).items():
-        extra = ''.join(f", {k.replace('_', ' ')} {f(r[k])}" for k in ('collision_rate', 'spill_rate') if k in r)
-        print(f"  {s['compare']} = {o}: success {f(r['success_rate'])} of {r['n']}{extra}")
+        extra = ''.join(f", {k.replace('_', ' ')} {f(r[k])}" for k in keys if k in r)
+        causes = ', '.join(f'{c} {k}' for c, k in r.get('failure_causes', {}).items() if k)
+        print(f"  {s['compare']} = {o}: success {f(r['success_rate'])} of {r['n']}{extra}"
+              + (f'; causes: {causes}' if causes else ''))
     if 'graph' in s:
         g = s['graph']
         print(f"  graph sample: sim {f(g['sim_success_rate'])} vs graph {f(g['graph_success_rate'])} "

@@ -1,5 +1,6 @@
-"""Curves of an eval: success (and collision or spill) rate per bin of a factor, one line per
-compared option with its 95 % Wilson band; histograms of the task's distributions.
+"""Curves of an eval: success (and collision or spill, and for feeding and dressing the
+robot-caused contacts) rate per bin of a factor, one line per compared option with its 95 %
+Wilson band on success; histograms of the task's distributions.
 
 ``success_vs_<factor>.png`` (dots in the factor's name become ``-``) and ``hist_<column>.png``
 are written into the output folder; :func:`markdown` links them relatively.
@@ -42,7 +43,8 @@ def _x(entries: list[dict[str, Any]]) -> tuple[np.ndarray, list[str], bool]:
 
 def plot_factor(task: str, dist: Distribution, summary: dict[str, Any], name: str, path: Path,
                 title: Optional[str] = None) -> Path:
-    """Success (solid) and collision/spill (dashed) rate per bin of ``name``."""
+    """Success (solid), collision/spill (dashed) and robot-caused contact (dotted) rate per
+    bin of ``name``."""
     plt = _plt()
     entries = summary['bins'][name]
     x, labels, numeric = _x(entries)
@@ -64,6 +66,10 @@ def plot_factor(task: str, dist: Distribution, summary: dict[str, Any], name: st
             q = np.array([v[ev[1]] if v['n'] else np.nan for v in vals], float)
             ax.plot(x[ok], q[ok], 's--', color=c, alpha=0.8,
                     label=f"{ev[0]}, {name_o}" if dist.compare else ev[0])
+        if vals and 'robot_contact_rate' in vals[0]:
+            q = np.array([v['robot_contact_rate'] if v['n'] else np.nan for v in vals], float)
+            ax.plot(x[ok], q[ok], '^:', color=c, alpha=0.8,
+                    label=f"robot-caused contact, {name_o}" if dist.compare else 'robot-caused contact')
     ax.set_ylim(-0.02, 1.02)
     ax.set_ylabel('rate (band: 95 % Wilson)')
     ax.set_xlabel(name)

@@ -6,7 +6,13 @@ then the task's metrics (:data:`assist_bringup.eval.worker.METRICS`), then ``cpu
 Floats are written with ``repr`` (round-trip exact), None as an empty cell.
 
 The summary counts only rows that ran (``valid`` and no ``error``): success rate with its 95 %
-Wilson interval, collision rate (feeding, dressing) or spill rate (glass), the clearance and
+Wilson interval, collision rate (feeding, dressing: any contact of the arm or tool, judged
+where the replayed arm is, :mod:`.arm_check`) or spill rate (glass); for feeding and dressing
+also ``robot_contact_rate`` (trials with a robot-caused contact, :mod:`.contacts`),
+``person_contact_rate``, ``failure_causes`` ({cause: failed trials}, :mod:`.causes`) and
+``solvable_success_rate`` (success over the scenes the causes' criterion counts as
+solvable, with ``solvable_n``) and ``planned_collision_rate`` (the sim's own criterion on the
+planned tcp point, the collision rate before the arm was modelled); the clearance and
 completion-time distributions (quantiles over the successful runs for the time), the same per
 compared option, and rates per bin of every factor (equal-width bins over its range; integers
 and choices per value), per option too.
@@ -19,6 +25,7 @@ from typing import Any, Iterable, Optional, Sequence
 
 from assist_common.params.distributions import Choice, Distribution, Integers
 
+from .causes import CAUSES
 from .stats import bin_edges, bin_index, quantiles, rate
 from .trials import column_names
 from .worker import HEAD, METRICS
@@ -30,8 +37,10 @@ EVENT: dict[str, tuple[str, str]] = {'feeding': ('collision', 'collision_rate'),
 #: Distributions reported per task: (column, unit, what it is).
 DISTRIBUTIONS: dict[str, tuple[tuple[str, str, str], ...]] = {
     'feeding': (('clearance_m', 'm', 'smallest clearance to a hand or the head (negative: inside)'),
+                ('arm_clearance_m', 'm', 'whole-arm clearance (links and spoon) to the person, where the arm is'),
                 ('completion_time_s', 's', 'completion time of the successful runs')),
     'dressing': (('clearance_m', 'm', "ring's margin to the arm (allowed minus largest axis distance)"),
+                 ('arm_clearance_m', 'm', "the robot's links' clearance to the person's arm, where the arm is"),
                  ('completion_time_s', 's', 'completion time of the successful runs')),
     'transport': (('max_error_m', 'm', 'largest end-effector error against the hand + offset'),
                   ('completion_time_s', 's', 'completion time of the successful runs')),
@@ -102,6 +111,21 @@ def _rates(task: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
         e = rate(r.get(col) for r in rows)
         out[key] = e.rate
         out[key.replace('_rate', '_ci95')] = list(e.ci95)
+    if task in CAUSES:
+        rc = rate(r.get('robot_contact') for r in rows)
+        out['robot_contact_rate'] = rc.rate
+        out['robot_contact_ci95'] = list(rc.ci95)
+        out['person_contact_rate'] = rate(r.get('contact') == 'person' for r in rows).rate
+        out['planned_collision_rate'] = rate(r.get('planned_collision') for r in rows).rate
+        causes = {c: 0 for c in CAUSES[task]}
+        for r in rows:
+            if not r['success'] and r.get('cause'):
+                causes[r['cause']] = causes.get(r['cause'], 0) + 1
+        out['failure_causes'] = causes
+        sol = rate(r['success'] for r in rows if r.get('solvable'))
+        out['solvable_n'] = sol.n
+        out['solvable_success_rate'] = sol.rate
+        out['solvable_success_ci95'] = list(sol.ci95)
     return out
 
 
@@ -168,6 +192,10 @@ def summarize(task: str, dist: Distribution, rows: list[dict[str, Any]], *, seed
         out[key] = head[key]
         out[key.replace('_rate', '_ci95')] = head[key.replace('_rate', '_ci95')]
     out['table'] = table
+    for key in ('robot_contact_rate', 'robot_contact_ci95', 'person_contact_rate', 'planned_collision_rate',
+                'failure_causes', 'solvable_success_rate', 'solvable_success_ci95', 'solvable_n'):
+        if key in head:
+            out[key] = head[key]
     out['scenario'] = dist.scenario
     out['ran'] = len(good)
     out['invalid'] = sum(1 for r in rows if not r.get('valid'))
@@ -203,18 +231,37 @@ def _ci(ci: Sequence[float]) -> str:
     return f'[{100 * ci[0]:.1f}, {100 * ci[1]:.1f}] %'
 
 
+def causes_markdown(task: str, summary: dict[str, Any]) -> str:
+    """The failure causes (:mod:`.causes`) as a table: failed trials per cause, all and per option."""
+    opts = list(summary.get('by_option', {}))
+    cols = [('all', summary)] + [(f"`{o}`", summary['by_option'][o]) for o in opts]
+    lines = ['Failure causes (one per failed trial; criteria in docs/evaluation.md):', '',
+             '| cause |' + ''.join(f' {c} |' for c, _ in cols), '|---|' + '---|' * len(cols)]
+    total = {c: sum(r.get('failure_causes', {}).values()) for c, r in cols}
+    for cause in CAUSES[task]:
+        lines.append(f'| `{cause}` |' + ''.join(f" {r.get('failure_causes', {}).get(cause, 0)} |" for _, r in cols))
+    lines.append('| failed |' + ''.join(f" {total[c]} of {r.get('n', r.get('ran'))} |" for c, r in cols))
+    return '\n'.join(lines) + '\n'
+
+
 def markdown(task: str, dist: Distribution, summary: dict[str, Any]) -> str:
     """Tables of a summary: headline, per option, distributions, rates per bin."""
     ev = EVENT.get(task)
     lines = [f"**{summary['ran']} trials ran** of {summary['trials']} (seed {summary['seed']}, base scenario "
              f"`{summary['scenario']}`; {summary['invalid']} scenes refused by the schema, "
              f"{summary['errors']} simulator errors).", '']
-    hdr = '| | n | success | 95 % (Wilson) |' + (f' {ev[1].replace("_", " ")} |' if ev else '')
-    lines += [hdr, '|---|---|---|---|' + ('---|' if ev else '')]
+    arm = task in CAUSES
+    hdr = ('| | n | success | 95 % (Wilson) |' + (f' {ev[1].replace("_", " ")} |' if ev else '')
+           + (' robot-caused | person-caused | success of the solvable (n) |' if arm else ''))
+    lines += [hdr, '|---|---|---|---|' + ('---|' if ev else '') + ('---|---|---|' if arm else '')]
 
     def row(label, r):
         s = f"| {label} | {r['n']} | {_pct(r['success_rate'])} | {_ci(r['success_ci95'])} |"
-        return s + (f" {_pct(r[ev[1]])} |" if ev else '')
+        s += f" {_pct(r[ev[1]])} |" if ev else ''
+        if arm:
+            s += (f" {_pct(r['robot_contact_rate'])} | {_pct(r['person_contact_rate'])} | "
+                  f"{_pct(r['solvable_success_rate'])} ({r['solvable_n']}) |")
+        return s
     lines.append(row('all', {'n': summary['ran'], **summary}))
     for o, r in summary.get('by_option', {}).items():
         lines.append(row(f"{summary['compare']} = `{o}`", r))
@@ -225,6 +272,8 @@ def markdown(task: str, dist: Distribution, summary: dict[str, Any]) -> str:
                                                      if k.startswith('only_'))
                   + ''.join(f"; mean Δ`{k.removeprefix('mean_delta_')}` {v:+.4g}" for k, v in d.items() if v is not None)
                   + '.']
+    if arm:
+        lines += ['', causes_markdown(task, summary)]
     lines += ['', '| distribution | unit | n | p5 | p25 | median | p75 | p95 |', '|---|---|---|---|---|---|---|---|']
     for col, unit, what in DISTRIBUTIONS[task]:
         q = summary[col]

@@ -3,7 +3,10 @@
 Each trial is the base scenario's tree (cached per process) with the trial's overrides,
 validated by the task's schema, then run by the same core as ``assist sim``
 (``SIMULATORS`` in :mod:`assist_bringup.cli`) and scored by
-:func:`assist_common.results.finalize`. One table row per trial (:data:`METRICS` columns);
+:func:`assist_common.results.finalize`. Feeding and dressing trials then put the arm in
+(:mod:`.arm_check`: the tcp trace through ik_node's tracker on a mock UR, whole-arm contacts
+and who caused them, the failure cause): their ``success`` and ``collision`` are judged
+where the arm is, the sim's own planned-point verdict stays as ``planned_collision``. One table row per trial (:data:`METRICS` columns);
 a scene the schema refuses (a cross-key design rule) is a row with ``valid`` false, a
 simulator exception a row with ``error`` set — neither counts in the rates. ``cpu_s`` is
 the trial's CPU time (the only column that differs between two runs of the same trials).
@@ -21,14 +24,15 @@ from typing import Any, Iterable
 from assist_common.params.registry import ParamError, _set_dotted, _validate, scenario_tree
 from assist_common.results import finalize
 
+from . import arm_check
 from .trials import Trial
 
 #: The task's metric columns, in table order: (column, metrics key or callable).
 METRICS: dict[str, tuple[str, ...]] = {
     'feeding': ('collision', 'clearance_m', 'min_clearance_hand_m', 'min_clearance_head_m',
-                'final_distance_m', 'path_length_m', 'escape_activations'),
+                'final_distance_m', 'path_length_m', 'escape_activations') + arm_check.COLUMNS,
     'dressing': ('collision', 'clearance_m', 'max_axis_distance_m', 'final_distance_DT_m',
-                 'path_length_m'),
+                 'path_length_m') + arm_check.COLUMNS,
     'transport': ('max_error_m', 'rms_error_m', 'max_error_dropout_m', 'jerk_rms'),
     'glass': ('spilled', 'theta_max_rad', 'ei_max_m', 'overshoot_m', 'max_speed_mps', 'fallbacks'),
 }
@@ -87,6 +91,12 @@ def run_trial(task: str, trial: Trial) -> dict[str, Any]:
         sim = importlib.import_module(_simulators()[task])
         result = sim.simulate(params)
         m = finalize(task, trial.scenario, params.dt, result.metrics)
+        if task in arm_check.TASKS:
+            arm = arm_check.check(task, params, result)
+            arm.pop('_contacts')
+            if not arm['success']:
+                m['completion_time_s'] = None
+            m.update(arm)
     except Exception as exc:  # a simulator bug is a finding: recorded, not fatal to the sweep
         row['error'] = f'{type(exc).__name__}: {exc}'
         row['cpu_s'] = time.process_time() - t0

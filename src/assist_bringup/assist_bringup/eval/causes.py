@@ -1,0 +1,151 @@
+"""Why a trial failed: exactly one cause per failed trial, from a fixed list, and whether
+its scene was solvable at all.
+
+The causes that excuse the robot are decided from the true scene and the sensing alone,
+never from what the planner did; the others name what of the robot failed. In order (the
+first that applies is the cause):
+
+0. ``contact_at_start`` — the scene starts touching: a person part overlaps the arm (or
+   the ring) in its start configuration at t = 0, before anything moved.
+1. ``robot_contact`` — a robot-caused contact (:mod:`.contacts`: the arm's or tool's
+   touching point moved toward the person faster than 0.01 m/s at onset).
+2. ``person_faster_than_retreat`` (feeding) / ``arm_faster_than_ring`` (dressing) — a
+   person-caused contact in which the person's point approached faster than the tool may
+   retreat: v_person > β_max, the planner's largest repulsive speed (``planner.beta_max``,
+   feeding 0.2 m/s: the spoon's largest retreat speed; dressing 0.2 m/s: the ring's largest
+   correction speed toward the axis). No field-limited tool can get out of the way.
+3. ``sensing_lost`` — a person-caused contact begun while the planner had no fresh
+   measurement (the newest arrived sample older than ``planner.input_timeout_s``: it holds,
+   blind), or the sensing was stale for longer in total than the slack of the time limit,
+   time_limit_s − t_nominal (t_nominal = |A − B| / γ_max feeding, arm length / γ_max dressing:
+   the time the attractive field needs at its top speed).
+4. ``goal_blocked`` (feeding) — B inside a hand's keep-out sphere, |B − C_h(t)| <
+   r_hand + ``robot.min_clearance_m``, at every moment t of [t_arrive, time_limit_s], with
+   t_arrive = |A − B| / v_max the earliest the tool could be at B (v_max = 1 m/s, the fastest
+   tcp twist ik_node accepts), on the true hand trajectories.
+5. ``arm_held`` — no contact, the planner's tcp reached the goal but the arm did not
+   (ik_node held it, or it lagged more than :data:`ARM_REACH_TOL_M` at the end).
+6. ``planner`` — anything else: the scene allowed success (no reason above), the robot did
+   not achieve it (stopped short, local minimum, timed out, or touched a person who was
+   slower than the tool's retreat speed).
+
+``solvable``: the scene does not start touching, is not ``goal_blocked`` and its sensing is
+not stale beyond the slack (criteria 0, 4 and the second half of 3), for every trial, failed
+or not.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .contacts import Contact
+
+CAUSES: dict[str, tuple[str, ...]] = {
+    'feeding': ('contact_at_start', 'robot_contact', 'person_faster_than_retreat', 'sensing_lost', 'goal_blocked',
+                'arm_held', 'planner'),
+    'dressing': ('contact_at_start', 'robot_contact', 'arm_faster_than_ring', 'sensing_lost', 'arm_held', 'planner'),
+}
+#: [m/s] fastest tcp twist ik_node accepts (its ``max_twist_linear_mps`` default).
+V_MAX_TCP = 1.0
+#: [m] the arm counts as where the planner put it when its tcp is this close at the end
+#: (ik_node's ``stall_error_m``).
+ARM_REACH_TOL_M = 0.01
+#: [s] time step of the goal-blocked check over the true hand trajectories.
+BLOCK_STEP_S = 0.02
+
+
+@dataclass(frozen=True)
+class Sensing:
+    """When the planner had no fresh measurement: stale stretches [(t0, t1)] [s] and their total."""
+
+    stale: tuple[tuple[float, float], ...]
+    total_s: float
+
+    def at(self, t: float) -> bool:
+        return any(a <= t < b for a, b in self.stale)
+
+
+def sensing(measurement, timeout_s: float, time_limit_s: float) -> Sensing:
+    """Stale stretches of a :class:`human_sim.measurement.MeasurementModel` for a planner that
+    holds when its newest arrived sample (stamp t_k, arrival t_k + latency) is older than
+    ``timeout_s``: fresh on [t_k + latency, t_k + timeout) for every kept sample k."""
+    m = measurement
+    n = m.samples_until(time_limit_s)
+    kept = [m.sample_time(k) for k in range(n) if not m.dropped(k)]
+    stale: list[tuple[float, float]] = []
+    fresh_until = 0.0
+    for tk in kept:
+        arrive = tk + m.latency_s
+        if arrive > time_limit_s:
+            break
+        if arrive > fresh_until + 1e-12:
+            stale.append((fresh_until, arrive))
+        fresh_until = max(fresh_until, tk + timeout_s)
+    if fresh_until < time_limit_s:
+        stale.append((fresh_until, time_limit_s))
+    return Sensing(tuple(stale), float(sum(b - a for a, b in stale)))
+
+
+def t_nominal(task: str, params) -> float:
+    """[s] the attractive field's time to the goal at its top speed γ_max."""
+    if task == 'feeding':
+        d = float(np.linalg.norm(np.subtract(params.path.goal, params.path.start)))
+    else:
+        a = params.arm
+        d = a.forearm_length + a.upper_arm_length
+    return d / params.planner.gamma_max
+
+
+def goal_blocked(params, step_s: float = BLOCK_STEP_S) -> bool:
+    """Feeding: criterion 4 of the module doc, on the true hands (human_sim's scene)."""
+    from human_sim.feeding_scene import FeedingScene
+    scene = FeedingScene.from_params(params)
+    a, b = np.asarray(params.path.start, float), np.asarray(params.path.goal, float)
+    t0 = float(np.linalg.norm(b - a)) / V_MAX_TCP
+    times = np.arange(t0, params.time_limit_s + 1e-9, step_s)
+    keep_out = scene.hand_radius + params.robot.min_clearance_m
+    for hand in (scene.right_hand, scene.left_hand):
+        if float(np.linalg.norm(hand.center - b)) - abs(hand.amplitude) >= keep_out:
+            continue                 # never inside, wherever it is on its stroke
+        if all(float(np.linalg.norm(hand.position(float(t)) - b)) < keep_out for t in times):
+            return True
+    return False
+
+
+def at_start(contacts: list[Contact]) -> bool:
+    """A contact already there at t = 0."""
+    return any(c.t <= 0.0 for c in contacts)
+
+
+def solvable(task: str, params, sense: Sensing, contacts: list[Contact] = ()) -> tuple[bool, bool, bool]:
+    """(solvable, goal blocked, sensing stale beyond the slack)."""
+    blocked = task == 'feeding' and goal_blocked(params)
+    slack = params.time_limit_s - t_nominal(task, params)
+    lost = sense.total_s > max(slack, 0.0)
+    return not (blocked or lost or at_start(list(contacts))), blocked, lost
+
+
+def cause(task: str, params, *, success: bool, contacts: list[Contact], sense: Sensing,
+          blocked: bool, stale_beyond_slack: bool, planned_reached: bool,
+          arm_final_error_m: float) -> str:
+    """The failure cause ('' for a success); see the module doc for the order."""
+    if success:
+        return ''
+    beta = params.planner.beta_max
+    if at_start(contacts):
+        return 'contact_at_start'
+    if any(c.kind == 'robot' for c in contacts):
+        return 'robot_contact'
+    person = [c for c in contacts if c.kind == 'person']
+    if any(c.person_speed > beta for c in person):
+        return 'person_faster_than_retreat' if task == 'feeding' else 'arm_faster_than_ring'
+    if any(sense.at(c.t) for c in person) or stale_beyond_slack:
+        return 'sensing_lost'
+    if task == 'feeding' and blocked:
+        return 'goal_blocked'
+    if not contacts and planned_reached and not (math.isfinite(arm_final_error_m)
+                                                 and arm_final_error_m <= ARM_REACH_TOL_M):
+        return 'arm_held'
+    return 'planner'
