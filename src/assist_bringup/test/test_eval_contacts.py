@@ -150,7 +150,7 @@ def test_sensing_stale_stretches_follow_latency_losses_and_timeout():
     assert s.stale == ((0.0, 0.05),) and s.total_s == pytest.approx(0.05)     # only before the first arrival
     m = MeasurementModel(10.0, dropouts=((2.0, 3.0),))
     s = causes.sensing(m, 0.5, 10.0)
-    assert s.total_s == pytest.approx(2.5) and s.at(4.0) and not s.at(2.2)      # last sample 1.9 s, fresh to 2.4 s
+    assert s.total_s == pytest.approx(2.6) and s.at(4.0) and not s.at(2.2)      # 1.9 s fresh to 2.4 s, next at 5 s
     m = MeasurementModel(10.0, dropouts=((8.0, 5.0),))
     assert causes.sensing(m, 0.5, 10.0).stale[-1] == pytest.approx((8.4, 10.0))
 

@@ -1,10 +1,11 @@
 """Contacts of a trial and who caused them: robot-caused or person-caused.
 
-A **contact** is a maximal run of ticks over the whole trial in which one pair is touching:
+A **contact** is a maximal run of ticks over the whole trial in which
 
-- an arm segment (links 0-6, or the tool tool0 -> tcp) and a person part: their capsule
-  clearance (:mod:`assist_robot.clearance_trace`, as ik_node's whole-arm check computes
-  it, with its tool exemptions) is below 0;
+- a person part touches the arm: its capsule clearance to some arm segment (links 0-6, or
+  the tool tool0 -> tcp; :mod:`assist_robot.clearance_trace`, as ik_node's whole-arm check
+  computes it, with its tool exemptions) is below 0 — the segment reported is the one
+  deepest at onset;
 - dressing, the ring and the arm: the true axis distance d = |X - T| of the ring centre X
   (where the arm's tcp *is*) from its closest axis point T exceeds ring radius - arm radius
   (the criterion of :mod:`assist_planner.dressing_metrics`).
@@ -85,9 +86,10 @@ def capsule_contacts(t, points, part_a, part_b, trace, names) -> list[Contact]:
     out: list[Contact] = []
     if trace.distance.size == 0:
         return out
-    inside = trace.distance < 0.0
-    for i, k in zip(*np.nonzero(inside.any(axis=0))):
-        for start, end in runs(inside[:, i, k]):
+    per_part = trace.distance.min(axis=1)                 # (n, m): the part's clearance to the arm
+    for k in np.flatnonzero((per_part < 0.0).any(axis=0)):
+        for start, end in runs(per_part[:, k] < 0.0):
+            i = int(np.argmin(trace.distance[start, :, k]))   # the segment touching first
             j0, j1 = _before(start, n)
             s, u = trace.s[start, i, k], trace.t[start, i, k]
 
@@ -107,8 +109,7 @@ def capsule_contacts(t, points, part_a, part_b, trace, names) -> list[Contact]:
             else:
                 vr, vp = float(v_r @ nrm), float(-(v_p @ nrm))
             out.append(Contact(float(t[start]), SEGMENTS[i], names[k], vr, vp,
-                               float(trace.distance[start:end, i, k].min()),
-                               float(t[end - 1] - t[start])))
+                               float(per_part[start:end, k].min()), float(t[end - 1] - t[start])))
     out.sort(key=lambda c: c.t)
     return out
 
