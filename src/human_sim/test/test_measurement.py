@@ -57,3 +57,20 @@ def test_the_feed_without_latency_delivers_a_sample_at_its_own_time():
     assert [s.t for s in feed.arrived(0.0)] == [0.0]
     assert [s.t for s in feed.arrived(0.1)] == pytest.approx([1 / 30, 2 / 30, 3 / 30])
     assert feed.arrived(0.1) == []
+
+
+def test_sample_k_has_the_same_noise_and_loss_whatever_order_the_samples_are_asked_in():
+    ks = [0, 1, 255, 256, 257, 1000, 3]
+    fwd = MeasurementModel(30.0, noise_std=0.01, dropout_prob=0.3, seed=9)
+    rev = MeasurementModel(30.0, noise_std=0.01, dropout_prob=0.3, seed=9)
+    a = {k: (fwd.noise('right_hand/pose', k), fwd.dropped(k)) for k in ks}
+    b = {k: (rev.noise('right_hand/pose', k), rev.dropped(k)) for k in reversed(ks)}
+    for k in ks:
+        np.testing.assert_array_equal(a[k][0], b[k][0])
+        assert a[k][1] == b[k][1]
+    assert not np.allclose(a[255][0], a[256][0])                            # across a block boundary too
+    assert not np.allclose(fwd.noise('left_hand/pose', 5), fwd.noise('right_hand/pose', 5))   # per stream
+    z = np.array([fwd.noise('head/pose', k) for k in range(3000)]) / 0.01
+    assert abs(z.mean()) < 0.05 and abs(z.std() - 1.0) < 0.05            # unit normals, sigma applied
+    big = fwd.noise('arm_axis/path', 7, 12)
+    assert big.shape == (12,) and not np.allclose(big[:3], fwd.noise('arm_axis/path', 7))  # size has its own draws
