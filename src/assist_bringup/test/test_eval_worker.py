@@ -24,9 +24,10 @@ def test_row_matches_assist_sim_of_the_same_scene():
     row = worker.run_trial('feeding', t)
     m = _sim_json('feeding', t.scenario, t.overrides)
     assert row['valid'] and not row['error']
-    assert row['success'] == m['success'] and row['collision'] == m['collision']
+    assert row['planned_collision'] == m['collision']          # the sim's own verdict on the planned point
+    assert row['success'] <= m['success']                      # the arm's verdict is never looser
     assert row['min_clearance_hand_m'] == m['min_clearance_hand_m']
-    assert row['completion_time_s'] == m['completion_time_s']
+    assert row['completion_time_s'] == (m['completion_time_s'] if row['success'] else None)
     assert row['clearance_m'] == min(m['min_clearance_hand_m'], m['min_clearance_head_m'])
     assert row['hands.count'] == t.values['hands.count'] and row['option'] == t.option
 
@@ -67,3 +68,23 @@ def test_every_task_has_its_metric_columns(task):
     for c in worker.METRICS[task]:
         assert c in row
     assert isinstance(row['success'], bool)
+
+
+def test_a_hand_on_the_arms_upper_link_is_a_contact_though_the_spoon_never_touches():
+    """The whole arm counts: a resting hand where the arm's upper link is at the start."""
+    from assist_common.params.registry import load_scenario
+    from assist_robot.kinematics import RobotModel
+    from assist_robot.placement import initial_configuration
+    p = load_scenario('feeding', 'no_obstacles').params
+    robot = RobotModel.for_task('feeding', p)
+    pts = robot.capsule_points(initial_configuration('feeding', p, robot)[0])
+    on_link = (0.5 * (pts[3] + pts[4])).round(4).tolist()
+    t = Trial(0, 0, None, 'no_obstacles', 0, {}, {'human.left_hand.center': on_link})
+    row = worker.run_trial('feeding', t)
+    assert not row['error'] and not row['planned_collision']      # the spoon's path never meets it
+    assert row['collision'] and not row['success'] and row['arm_clearance_m'] < 0
+    assert row['contact'] == 'person' and row['contact_with'].endswith('left_hand')
+    assert row['cause'] == 'contact_at_start' and row['solvable'] is False
+    free = worker.run_trial('feeding', Trial(0, 0, None, 'no_obstacles', 0, {}, {}))
+    assert free['success'] and free['contact'] == '' and free['cause'] == '' and free['solvable']
+    assert free['arm_clearance_m'] > 0 and free['arm_final_error_m'] < 0.01
