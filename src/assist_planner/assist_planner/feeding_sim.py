@@ -49,7 +49,7 @@ def simulate(params) -> SimResult:
     ctrl = FeedingController(FeedingConfig.from_params(p))
     human = HumanSim.for_task('feeding', p)
     feed = MeasuredFeed(human) if p.human.measurement.in_sim else None
-    timeout, predict = p.planner.input_timeout_s, p.planner.predict_obstacles
+    timeout = p.planner.input_timeout_s
     latest = None
     state = feeding_person(p.planner, Plausibility())
     radii = {part: getattr(p.human, part).radius for part in FEEDING_PARTS}

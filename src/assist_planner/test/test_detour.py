@@ -3,7 +3,6 @@ approach limit, the hand filter."""
 import math
 import time
 
-import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 

@@ -41,7 +41,7 @@ from .diff_ik import IKSettings
 from .kinematics import RobotModel
 from .placement import initial_configuration
 from .task_geometry import PersonPart, person_parts
-from .tracking import IKTracker, TrackerConfig
+from .tracking import IKTracker, task_config
 
 #: Tracker ticks per second in the eval: every second 100 Hz setpoint, a 20 ms tick, the
 #: longest integration step the tracker takes whole (``TrackerConfig.max_dt_s``).
@@ -84,15 +84,11 @@ def tracker_for_task(task: str, params, period_s: float, **overrides) -> IKTrack
     """The IKTracker ik_node builds for ``task`` (its parameter defaults, person monitoring
     required, prediction as the planner's ``predict_obstacles``), ticked every ``period_s``."""
     r = params.robot
-    planner = getattr(params, 'planner', None)
     o = {**IK_NODE_DEFAULTS, **overrides}
     robot = RobotModel.for_task(task, params)
-    cfg = TrackerConfig(target_timeout_s=o['target_timeout_s'], person_timeout_s=o['person_timeout_s'],
-                        joint_states_timeout_s=o['joint_states_timeout_s'],
-                        min_clearance_m=r.min_clearance_m, tool_radius_m=r.tool_radius_m,
-                        period_s=float(period_s), max_twist_linear=o['max_twist_linear'],
-                        max_twist_angular=o['max_twist_angular'], person_monitoring='required',
-                        predict_person=bool(getattr(planner, 'predict_obstacles', False)))
+    cfg = task_config(params, period_s=period_s, target_timeout_s=o['target_timeout_s'],
+                      person_timeout_s=o['person_timeout_s'], joint_states_timeout_s=o['joint_states_timeout_s'],
+                      max_twist_linear=o['max_twist_linear'], max_twist_angular=o['max_twist_angular'])
     return IKTracker(robot, IKSettings(gain=o['gain'], position_only=r.ik_mode == 'position'), cfg,
                      person_parts(task, params))
 

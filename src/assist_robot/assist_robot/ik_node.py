@@ -73,10 +73,10 @@ from assist_common.ur_joints import JOINT_NAMES
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel, rotation_matrix
 from assist_robot.robot_markers import arm_markers
-from assist_robot.separation import SSMParams, SSMState
+from assist_robot.separation import SSMState
 from assist_robot.task_geometry import person_parts
-from assist_robot.tracking import (JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, TrackerConfig,
-                                   person_twist)
+from assist_robot.tracking import (JOINTS, PERSON_MONITORING, TARGET, TWIST, IKTracker, person_twist,
+                                   task_config)
 
 #: Every input read newest-only (why: assist_common.qos.INPUT).
 INPUTS = qos.INPUT
@@ -126,23 +126,11 @@ class IKNode(Node):
         self.robot = RobotModel.for_task(task, p)
         r = p.robot
         parts = person_parts(task, p) if self.monitoring == 'required' else ()
-        planner = getattr(p, 'planner', None)
-        predict = bool(getattr(planner, 'predict_obstacles', False))
-        measurement = getattr(p, 'measurement', None) or getattr(getattr(p, 'human', None), 'measurement', None)
-        noise = float(getattr(measurement, 'noise_std_m', 0.005))
-        s = r.ssm
-        ssm = (SSMParams(s.reaction_time_s, s.stop_decel_mps2, s.intrusion_m, s.uncertainty_m,
-                         s.person_margin_mps) if s.enabled else None)
         self.tracker = IKTracker(
             self.robot, IKSettings(gain=gain, position_only=r.ik_mode == 'position'),
-            TrackerConfig(target_timeout_s=target_timeout, person_timeout_s=person_timeout,
-                          joint_states_timeout_s=joints_timeout, min_clearance_m=r.min_clearance_m,
-                          tool_radius_m=r.tool_radius_m, period_s=1.0 / r.control_rate_hz,
-                          max_twist_linear=max_lin, max_twist_angular=max_ang,
-                          person_monitoring=self.monitoring, predict_person=predict, ssm=ssm,
-                          person_filter=bool(getattr(planner, 'filter_person', True)),
-                          person_noise_std_m=noise,
-                          person_accel_psd=float(getattr(planner, 'person_accel_psd', 0.1))),
+            task_config(p, period_s=1.0 / r.control_rate_hz, target_timeout_s=target_timeout,
+                        person_timeout_s=person_timeout, joint_states_timeout_s=joints_timeout,
+                        max_twist_linear=max_lin, max_twist_angular=max_ang, person_monitoring=self.monitoring),
             parts)
         self.lock = threading.Lock()
         self.result = None

@@ -148,6 +148,29 @@ class TrackerConfig:
                              f'got {self.person_monitoring!r}')
 
 
+def task_config(params, *, period_s: float, target_timeout_s: float = 0.5, person_timeout_s: float = 0.4,
+                joint_states_timeout_s: float = 0.2, max_twist_linear: float = 1.0,
+                max_twist_angular: float = 1.0, person_monitoring: str = 'required') -> TrackerConfig:
+    """The tracker's configuration for a task's parameters (``robot.*``, the planner's
+    ``predict_obstacles`` / ``filter_person`` / ``person_accel_psd``, the measurement's noise),
+    as ik_node builds it; the keyword arguments are ik_node's own parameters (its defaults)."""
+    r = params.robot
+    planner = getattr(params, 'planner', None)
+    measurement = getattr(params, 'measurement', None) or getattr(getattr(params, 'human', None), 'measurement', None)
+    s = r.ssm
+    ssm = (SSMParams(s.reaction_time_s, s.stop_decel_mps2, s.intrusion_m, s.uncertainty_m, s.person_margin_mps)
+           if s.enabled else None)
+    return TrackerConfig(target_timeout_s=target_timeout_s, person_timeout_s=person_timeout_s,
+                         joint_states_timeout_s=joint_states_timeout_s, min_clearance_m=r.min_clearance_m,
+                         tool_radius_m=r.tool_radius_m, period_s=float(period_s),
+                         max_twist_linear=max_twist_linear, max_twist_angular=max_twist_angular,
+                         person_monitoring=person_monitoring,
+                         predict_person=bool(getattr(planner, 'predict_obstacles', False)), ssm=ssm,
+                         person_filter=bool(getattr(planner, 'filter_person', True)),
+                         person_noise_std_m=float(getattr(measurement, 'noise_std_m', 0.005)),
+                         person_accel_psd=float(getattr(planner, 'person_accel_psd', 0.1)))
+
+
 class IKTracker:
     def __init__(self, robot: RobotModel, settings: IKSettings, config: TrackerConfig,
                  parts: tuple[PersonPart, ...] = ()):
