@@ -20,11 +20,13 @@ Beyond the thesis (each a parameter; all off is the thesis's loop exactly):
   through β, which must then grow with the arm's speed: β reaches β_max = 0.2 m/s only at
   ‖X − T‖ = x_max, where the ring touches the arm, and the tip of a forearm swung at
   a = 2 rad/s moves at 0.6 m · 15° · a ≈ 0.31 m/s.
-- ``axis_gain`` k_a [1/s] (``planner.axis_gain``): a linear pull k_a (T − X) on top of β. β₂ is
+- ``axis_gain`` k_a [1/s] (``planner.axis_gain``): a linear pull k_a (T − X)⊥ on top of β, the
+  part of T − X across the tangent (towards the axis, never along it: beyond D it leaves the
+  end's balance of γ_min and β alone). β₂ is
   quadratic in ‖X − T‖, weak near the axis; before the arm's velocity is known (the first
   samples of a swing) or when its estimate is off, the ring then lags the axis by only
   ‖V_T − V̂_T‖ / k_a (2 cm at 0.3 m/s for k_a = 15 1/s) instead of until β catches up at the gap's edge.
-  For a step of Δt the pull is capped so that one Euler step never carries X past the axis:
+  For a step of Δt the pull is capped so that one Euler step never carries X across the axis:
   (β/‖X − T‖ + k_a) Δt ≤ 1.
 - ``end_margin_sigma`` k: the task ends when X has passed the shoulder D along the upper
   arm by m = min(k σ_D, m_max), (X − D)·u₂ ≥ m, with σ_D [m] the standard deviation of the
@@ -121,12 +123,17 @@ class DressingController:
         bet = self.beta(d)
         if d > 0.0:
             k = bet / d                                     # + w β(‖X − T‖) of eq. 1.33
-            if c.axis_gain > 0.0:                           # + k_a (T − X), never past the axis
-                k += c.axis_gain if dt <= 0.0 else min(c.axis_gain, max(1.0 / dt - k, 0.0))
             T = cl.point
-            ux += (T[0] - x[0]) * k
-            uy += (T[1] - x[1]) * k
-            uz += (T[2] - x[2]) * k
+            rx, ry, rz = T[0] - x[0], T[1] - x[1], T[2] - x[2]
+            ux += rx * k
+            uy += ry * k
+            uz += rz * k
+            if c.axis_gain > 0.0:                           # + k_a (T − X)⊥, never past the axis
+                ka = c.axis_gain if dt <= 0.0 else min(c.axis_gain, max(1.0 / dt - k, 0.0))
+                along = rx * v[0] + ry * v[1] + rz * v[2]
+                ux += ka * (rx - along * v[0])
+                uy += ka * (ry - along * v[1])
+                uz += ka * (rz - along * v[2])
         if c.feed_forward and axis_velocity is not None:
             vt = velocity_at(axis, cl.arc_length, axis_velocity)
             ux, uy, uz = ux + vt[0], uy + vt[1], uz + vt[2]

@@ -100,3 +100,16 @@ def test_the_end_waits_until_the_ring_has_passed_the_shoulder_by_the_margin():
     past = vec3.add(AXIS.D, vec3.scale(AXIS.u2, 0.0025))
     _, info = ctrl.velocity(past, AXIS)
     assert ctrl.done(info, past, AXIS, sigma_d=0.001)
+
+
+def test_with_the_axis_pull_the_end_stays_reachable():
+    """The pull acts across the tangent only: beyond D the ring still settles where γ_min
+    balances β (6.7 mm), so a margin of 2 σ = 2 mm past the shoulder is reached."""
+    ctrl = _ours(axis_gain=15.0, end_margin_sigma=2.0)
+    x = AXIS.A
+    for _ in range(4000):
+        x, _, info = ctrl.step(x, AXIS, 0.01)
+        if ctrl.done(info, x, AXIS, sigma_d=0.001):
+            break
+    assert ctrl.done(info, x, AXIS, sigma_d=0.001)
+    assert vec3.dot(vec3.sub(x, AXIS.D), AXIS.u2) >= 0.002
