@@ -12,7 +12,6 @@
   <exec_depend>assist_common</exec_depend>
   <exec_depend>assist_estimator</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>python3-filterpy-pip</exec_depend>
   <exec_depend>human_sim</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -17,8 +17,10 @@ Kalman filter; SI units, world frame): state x = [p, v] (m, m/s),
 The three coordinates of a point have the same F, Q, H and R and start from the same
 P₀ = diag(σ², v₀²), so they share one 2 × 2 covariance and one gain: the filter runs as
 (n, 3) arrays of positions and velocities with one P per point, (n, 2, 2), exact and cheap
-(filterpy's ``KalmanFilter`` carries one state vector; its ``Q_continuous_white_noise``
-gives Q).
+(filterpy's ``KalmanFilter`` carries one state vector). Q is written out here rather than
+taken from filterpy's ``Q_continuous_white_noise`` (a test checks they agree): importing
+filterpy costs 1.4 s (its ``stats`` module pulls in scipy.stats), and every planner and
+ik_node imports this module, so a node started 2 s before the task would miss its start.
 
 A limb (the dressing arm axis A, B, C, D) moves as a chain hinged at a root point (the
 shoulder D): a rotation with angular acceleration ω̇ accelerates a point at distance r
@@ -53,7 +55,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from filterpy.common import Q_continuous_white_noise
 
 
 @dataclass(frozen=True)
@@ -77,6 +78,23 @@ class TrackConfig:
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0.0):
                 raise ValueError(f'{name} must be finite and > 0, got {v}')
+
+
+def white_noise_q(dt: float) -> np.ndarray:
+    """Q₁(Δt) = [[Δt³/3, Δt²/2], [Δt²/2, Δt]]: the process covariance of one coordinate over Δt
+    [s] for a unit acceleration spectral density (multiply by q [m²/s³])."""
+    return np.array([[dt ** 3 / 3.0, dt ** 2 / 2.0], [dt ** 2 / 2.0, dt]])
+
+
+def horizon(stamp: float | None, now: float, max_horizon_s: float) -> float:
+    """τ = min(max(now − stamp, 0), max_horizon_s) [s]; 0 without a stamp, and for a stamp
+    ahead of ``now`` (clock skew within the input guard's tolerance predicts nothing)."""
+    if stamp is None:
+        return 0.0
+    tau = now - stamp
+    if not tau > 0.0:
+        return 0.0
+    return tau if tau < max_horizon_s else max_horizon_s
 
 
 #: Smallest variance used for R [m², (m/s)²]: σ = 0 means "exact", the R → 0 limit.
@@ -184,7 +202,7 @@ class PointTrack:
     def _predicted(self, dt: float):
         """(P⁻, p⁻, v⁻) after dt [s]: P⁻ = F P Fᵀ + q_i Q₁(Δt) for every point i at once."""
         F = np.array([[1.0, dt], [0.0, 1.0]])
-        Q1 = Q_continuous_white_noise(dim=2, dt=dt, spectral_density=1.0)
+        Q1 = white_noise_q(dt)
         return F @ self.P @ F.T + self.q[:, None, None] * Q1, self.p + self.v * dt, self.v
 
     def _posterior(self, KH: np.ndarray, Pm: np.ndarray, stamp: float) -> None:
@@ -196,12 +214,7 @@ class PointTrack:
 
     def horizon(self, now: float) -> float:
         """τ = min(max(now − stamp, 0), max_horizon_s) [s] (0 before any sample)."""
-        if self.stamp is None:
-            return 0.0
-        tau = now - self.stamp
-        if not tau > 0.0:
-            return 0.0
-        return tau if tau < self.cfg.max_horizon_s else self.cfg.max_horizon_s
+        return horizon(self.stamp, now, self.cfg.max_horizon_s)
 
     def at(self, now: float) -> tuple[np.ndarray, np.ndarray] | None:
         """(positions (n, 3) [m], velocities (n, 3) [m/s]) predicted to ``now`` [s]; None
@@ -262,12 +275,7 @@ class RawTrack:
         self.v = None if velocity is None else np.asarray(velocity, float).reshape(-1, 3).copy()
 
     def horizon(self, now: float) -> float:
-        if self.stamp is None:
-            return 0.0
-        tau = now - self.stamp
-        if not tau > 0.0:
-            return 0.0
-        return min(tau, self.max_horizon_s)
+        return horizon(self.stamp, now, self.max_horizon_s)
 
     def at(self, now: float):
         if self.stamp is None:

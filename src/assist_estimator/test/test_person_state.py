@@ -122,3 +122,11 @@ def test_without_prediction_parts_stay_at_their_stamp():
     p, v = st.at('hand', 0.3)
     assert p[0, 0] == pytest.approx(0.1) and v[0, 0] > 0.5
     assert st.at('unknown', 0.3) is None and not st.update('unknown', 0.0, [[0, 0, 0]])
+
+
+def test_the_process_noise_is_filterpys_white_noise_model():
+    from filterpy.common import Q_continuous_white_noise
+    from assist_estimator.person_state import white_noise_q
+    for dt in (0.0, 1 / 60, 0.1, 0.5):
+        np.testing.assert_allclose(white_noise_q(dt), Q_continuous_white_noise(dim=2, dt=dt, spectral_density=1.0),
+                                   rtol=1e-12, atol=0)
