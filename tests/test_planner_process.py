@@ -34,9 +34,12 @@ def _wait_state(lis, name, states, timeout):
 
 
 def _run(task, scenario, planner, sim_mod, timeout=60):
+    # 4 s to task time 0: a node that joins after human_sim's first discovery announcements
+    # may hear the latched start only at the next periodic one (seen: 2.5 s after joining),
+    # and a planner that hears it late starts late; the comparison is of the planning.
     with isolated_domain() as did:
         with Listener(TOPICS) as lis, \
-                NodeProcess('human_sim', 'human_sim', {'scenario': scenario, 'start_delay_s': 2.0}, domain_id=did) as hs, \
+                NodeProcess('human_sim', 'human_sim', {'scenario': scenario, 'start_delay_s': 4.0}, domain_id=did) as hs, \
                 NodeProcess('assist_planner', planner, {'scenario': scenario}, domain_id=did) as pl:
             st, vals = _wait_state(lis, planner, ('done', 'failed'), timeout)
             assert st is not None, pl.log_tail() + '\n' + hs.log_tail()
