@@ -99,13 +99,14 @@ def test_record_decode_independently_and_play_back(tmp_path):
                 b = bag_msgs[(m.header.stamp.sec, m.header.stamp.nanosec)]
                 assert m.pose.position.z == b.pose.position.z and m.header.frame_id == 'world'
 
-        # play back (remapping the measured stream) into another process
+        # play back (remapping the measured stream) into another process; 4 s before the first
+        # message, so the listener has discovered the player (a late join can take 2.5 s)
         recorded = decoded_messages(bag, [MEAS, TRUTH])
         with isolated_domain() as did2:
             with Listener({'/replay/meas': PoseStamped, TRUTH: PoseStamped}) as lis2:
                 p = subprocess.run([sys.executable, '-m', 'assist_bringup.cli', 'bag', 'play', str(bag),
                                     '--topics', MEAS, TRUTH, '--remap', f'{MEAS}:=/replay/meas',
-                                    '--delay', '2'], env=ros_env(did2), capture_output=True, text=True,
+                                    '--delay', '4'], env=ros_env(did2), capture_output=True, text=True,
                                    timeout=120)
                 assert p.returncode == 0, p.stderr
                 lis2.wait_for('/replay/meas', len(recorded[MEAS]), 10)
