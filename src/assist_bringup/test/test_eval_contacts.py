@@ -183,3 +183,22 @@ def test_solvable_excludes_blocked_goal_start_contact_and_lost_sensing():
     assert not causes.solvable('feeding', p, causes.Sensing((), 0.0), [_c(0.0, 0.0, t=0.0)])[0]
     slack = p.time_limit_s - causes.t_nominal('feeding', p)
     assert causes.solvable('feeding', p, causes.Sensing(((0.0, slack + 1),), slack + 1)) == (False, False, True)
+
+
+def _dressing(**over):
+    return load_scenario('dressing', 'dynamic_a0', over).params
+
+
+def test_an_arm_that_leaves_the_ring_before_its_second_sample_arrives_is_not_solvable():
+    slow_sensor = MeasurementModel(10.0, latency_s=0.1)          # second sample at 0.1 s, arrives 0.2 s
+    fast = _dressing(**{'arm.shoulder_rate': 2.0})                # the hand moves ~0.3 m/s from t = 0
+    s = causes.sensing(slow_sensor, 0.5, fast.time_limit_s)
+    assert s.velocity_known_s == pytest.approx(0.2)
+    assert causes.moved_before_sensed(fast, s)
+    assert not causes.solvable('dressing', fast, s)[0]
+    assert _fail(fast, 'dressing', found=[_c(0.0, 0.3, t=0.1)], sense=s) == 'moved_before_sensed'
+    assert _fail(fast, 'dressing', found=[_c(0.0, 0.3, t=0.5)], sense=s) == 'arm_faster_than_ring'  # later: not that
+    quick = causes.sensing(MeasurementModel(60.0), 0.5, fast.time_limit_s)    # known after 17 ms
+    assert not causes.moved_before_sensed(fast, quick)
+    slow = _dressing(**{'arm.shoulder_rate': 0.5})
+    assert not causes.moved_before_sensed(slow, s) and causes.solvable('dressing', slow, s)[0]

@@ -30,7 +30,14 @@ root itself (it moves too, with the torso, but slowly). With one q for every poi
 root would inherit the tip's process noise, and its velocity noise times the prediction
 horizon would move the shoulder by millimetres with every sample.
 The first sample (and the first after ``lost_after_s`` without one) starts the track at the
-measurement with zero velocity and v₀ = ``max_speed_mps`` as its uncertainty.
+measurement with zero velocity and the prior std v₀ = ``initial_speed_std_mps`` (default
+``max_speed_mps``) per coordinate; in a hinged part point i starts with
+v₀ · max(r_i / r_max, √w_root), as a rotation's angular speed moves it. v₀ is the speed a
+point is expected to have when the track starts: with the plausibility bound (2 m/s) the
+second sample's velocity is nearly the difference of the two raw samples (√2 σ / Δt per
+coordinate: 0.28 m/s for σ = 4.5 mm at 44 Hz), which the prediction and a feed-forward
+then act on; a prior of the speeds the task's person has shrinks that first estimate
+towards rest until more samples agree.
 
 Prediction to a time t ≥ t_k (the newest sample's stamp): p(t) = p + v τ with
 τ = min(max(t − t_k, 0), ``max_horizon_s``) — an older track holds the consumer anyway, so no
@@ -68,12 +75,16 @@ class TrackConfig:
     lost_after_s: float = 0.5        # no sample for this long: the next one restarts [s]
     velocity_std_mps: float = 0.005  # σ_v of a measured velocity [m/s] (0: exact, floored at 1e-5)
     root_psd_fraction: float = 0.01  # w_root: the root's share of q in a hinged part
+    initial_speed_std_mps: float | None = None   # v₀ of a starting track [m/s]; None: max_speed_mps
 
     def __post_init__(self) -> None:
         for name in ('noise_std_m', 'accel_psd', 'velocity_std_mps', 'root_psd_fraction'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0):
                 raise ValueError(f'{name} must be finite and >= 0, got {v}')
+        v0 = self.initial_speed_std_mps
+        if v0 is not None and not (math.isfinite(v0) and v0 > 0.0):
+            raise ValueError(f'initial_speed_std_mps must be finite and > 0, got {v0}')
         for name in ('max_speed_mps', 'max_horizon_s', 'lost_after_s'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0.0):
@@ -134,12 +145,15 @@ class PointTrack:
     def _start(self, stamp: float, z: np.ndarray, zv: np.ndarray | None) -> None:
         self.p = z.copy()
         self.v = np.zeros_like(z) if zv is None else self._bounded(zv.copy())
-        v0 = self.cfg.max_speed_mps ** 2 if zv is None else self._rv
-        self.P = np.broadcast_to(np.diag([self._r, v0]), (self.n, 2, 2)).copy()
+        c = self.cfg
+        v0 = (c.max_speed_mps if c.initial_speed_std_mps is None else c.initial_speed_std_mps) ** 2
+        self.P = np.broadcast_to(np.diag([self._r, v0 if zv is None else self._rv]), (self.n, 2, 2)).copy()
         if self.root is not None:
             r = np.linalg.norm(z - z[self.root], axis=1)
-            w = (r / r.max()) ** 2 if r.max() > 0.0 else np.zeros(self.n)
-            self.q = self.cfg.accel_psd * np.maximum(w, self.cfg.root_psd_fraction)
+            w = np.maximum((r / r.max()) ** 2 if r.max() > 0.0 else np.zeros(self.n), c.root_psd_fraction)
+            self.q = c.accel_psd * w
+            if zv is None:
+                self.P[:, 1, 1] = v0 * w
         self.stamp, self.samples = float(stamp), 1
 
     def _bounded(self, v: np.ndarray) -> np.ndarray:

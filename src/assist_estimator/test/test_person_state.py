@@ -130,3 +130,28 @@ def test_the_process_noise_is_filterpys_white_noise_model():
     for dt in (0.0, 1 / 60, 0.1, 0.5):
         np.testing.assert_allclose(white_noise_q(dt), Q_continuous_white_noise(dim=2, dt=dt, spectral_density=1.0),
                                    rtol=1e-12, atol=0)
+
+
+def test_a_speed_prior_shrinks_the_first_velocity_of_a_noisy_pair_towards_rest():
+    rng = np.random.default_rng(3)
+    sigma, dt = 0.0045, 1.0 / 44.0
+    errs = {}
+    for v0 in (None, 0.3):
+        cfg = TrackConfig(noise_std_m=sigma, accel_psd=0.1, initial_speed_std_mps=v0)
+        e = []
+        for _ in range(400):                  # a point at rest, two noisy samples
+            tr = PointTrack(1, cfg)
+            tr.update(0.0, rng.normal(0.0, sigma, (1, 3)))
+            tr.update(dt, rng.normal(0.0, sigma, (1, 3)))
+            e.append(np.linalg.norm(tr.v))
+        errs[v0] = float(np.mean(e))
+    assert errs[0.3] < 0.6 * errs[None]         # 2 m/s prior: nearly the raw difference (~0.45 m/s)
+    with pytest.raises(ValueError, match='initial_speed_std_mps'):
+        TrackConfig(initial_speed_std_mps=0.0)
+
+
+def test_a_hinged_part_starts_with_a_speed_prior_in_proportion_to_the_distance_from_its_root():
+    pts = np.array([[0.6, 0.0, 0.0], [0.3, 0.0, 0.0], [0.0, 0.0, 0.0]])     # tip, middle, root
+    tr = PointTrack(3, TrackConfig(accel_psd=0.1, initial_speed_std_mps=0.5, root_psd_fraction=0.01), root=2)
+    tr.update(0.0, pts)
+    assert np.sqrt(tr.P[:, 1, 1]) == pytest.approx([0.5, 0.25, 0.05])

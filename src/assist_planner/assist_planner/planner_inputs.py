@@ -73,7 +73,8 @@ def person_state(parts: dict[str, int], planner, measurement, bounds: Plausibili
     most ``planner.input_timeout_s`` ahead (an older part holds the tick anyway)."""
     cfg = TrackConfig(noise_std_m=measurement.noise_std_m, accel_psd=planner.person_accel_psd,
                       max_speed_mps=bounds.max_speed_mps, max_horizon_s=planner.input_timeout_s,
-                      lost_after_s=planner.input_timeout_s)
+                      lost_after_s=planner.input_timeout_s,
+                      initial_speed_std_mps=getattr(planner, 'person_speed_prior_mps', None))
     return PersonState(parts, cfg, filtered=planner.filter_person, predict=planner.predict_obstacles)
 
 

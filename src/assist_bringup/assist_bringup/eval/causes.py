@@ -7,31 +7,36 @@ first that applies is the cause):
 
 0. ``contact_at_start`` — the scene starts touching: a person part overlaps the arm (or
    the ring) in its start configuration at t = 0, before anything moved.
-1. ``robot_contact`` — a robot-caused contact (:mod:`.contacts`: the arm's or tool's
+1. ``moved_before_sensed`` (dressing) — the arm left the ring before the planner could know
+   which way it moves: the true axis is farther than the gap (ring radius − arm radius) from
+   the ring's start X_0 at some t ≤ t_v, t_v = the arrival (stamp + latency) of the second
+   kept sample (one sample gives a position, two the first velocity), and the trial's first
+   contact began by t_v. No planner holding still or guessing can keep the arm centred.
+2. ``robot_contact`` — a robot-caused contact (:mod:`.contacts`: the arm's or tool's
    touching point moved toward the person faster than 0.01 m/s at onset).
-2. ``person_faster_than_retreat`` (feeding) / ``arm_faster_than_ring`` (dressing) — a
+3. ``person_faster_than_retreat`` (feeding) / ``arm_faster_than_ring`` (dressing) — a
    person-caused contact in which the person's point approached faster than the tool may
    retreat: v_person > β_max, the planner's largest repulsive speed (``planner.beta_max``,
    feeding 0.2 m/s: the spoon's largest retreat speed; dressing 0.2 m/s: the ring's largest
    correction speed toward the axis). No field-limited tool can get out of the way.
-3. ``sensing_lost`` — a person-caused contact begun while the planner had no fresh
+4. ``sensing_lost`` — a person-caused contact begun while the planner had no fresh
    measurement (the newest arrived sample older than ``planner.input_timeout_s``: it holds,
    blind), or the sensing was stale for longer in total than the slack of the time limit,
    time_limit_s − t_nominal (t_nominal = |A − B| / γ_max feeding, arm length / γ_max dressing:
    the time the attractive field needs at its top speed).
-4. ``goal_blocked`` (feeding) — B inside a hand's keep-out sphere, |B − C_h(t)| <
+5. ``goal_blocked`` (feeding) — B inside a hand's keep-out sphere, |B − C_h(t)| <
    r_hand + ``robot.min_clearance_m``, at every moment t of [t_arrive, time_limit_s], with
    t_arrive = |A − B| / v_max the earliest the tool could be at B (v_max = 1 m/s, the fastest
    tcp twist ik_node accepts), on the true hand trajectories.
-5. ``arm_held`` — no contact, the planner's tcp reached the goal but the arm did not
+6. ``arm_held`` — no contact, the planner's tcp reached the goal but the arm did not
    (ik_node held it, or it lagged more than :data:`ARM_REACH_TOL_M` at the end).
-6. ``planner`` — anything else: the scene allowed success (no reason above), the robot did
+7. ``planner`` — anything else: the scene allowed success (no reason above), the robot did
    not achieve it (stopped short, local minimum, timed out, or touched a person who was
    slower than the tool's retreat speed).
 
-``solvable``: the scene does not start touching, is not ``goal_blocked`` and its sensing is
-not stale beyond the slack (criteria 0, 4 and the second half of 3), for every trial, failed
-or not.
+``solvable``: the scene does not start touching, its arm does not leave the ring before it
+is sensed (dressing), it is not ``goal_blocked`` and its sensing is not stale beyond the slack
+(criteria 0, 1, 5 and the second half of 4), for every trial, failed or not.
 """
 from __future__ import annotations
 
@@ -45,7 +50,7 @@ from .contacts import Contact
 CAUSES: dict[str, tuple[str, ...]] = {
     'feeding': ('contact_at_start', 'robot_contact', 'person_faster_than_retreat', 'sensing_lost', 'goal_blocked',
                 'arm_held', 'planner'),
-    'dressing': ('contact_at_start', 'robot_contact', 'arm_faster_than_ring', 'sensing_lost', 'arm_held', 'planner'),
+    'dressing': ('contact_at_start', 'moved_before_sensed', 'robot_contact', 'arm_faster_than_ring', 'sensing_lost', 'arm_held', 'planner'),
 }
 #: [m/s] fastest tcp twist ik_node accepts (its ``max_twist_linear_mps`` default).
 V_MAX_TCP = 1.0
@@ -62,6 +67,7 @@ class Sensing:
 
     stale: tuple[tuple[float, float], ...]
     total_s: float
+    velocity_known_s: float = math.inf     # t_v: arrival of the second kept sample [s]
 
     def at(self, t: float) -> bool:
         return any(a <= t < b for a, b in self.stale)
@@ -85,7 +91,8 @@ def sensing(measurement, timeout_s: float, time_limit_s: float) -> Sensing:
         fresh_until = max(fresh_until, tk + timeout_s)
     if fresh_until < time_limit_s:
         stale.append((fresh_until, time_limit_s))
-    return Sensing(tuple(stale), float(sum(b - a for a, b in stale)))
+    t_v = kept[1] + m.latency_s if len(kept) > 1 else math.inf
+    return Sensing(tuple(stale), float(sum(b - a for a, b in stale)), float(t_v))
 
 
 def t_nominal(task: str, params) -> float:
@@ -114,6 +121,23 @@ def goal_blocked(params, step_s: float = BLOCK_STEP_S) -> bool:
     return False
 
 
+def moved_before_sensed(params, sense: Sensing, step_s: float = BLOCK_STEP_S / 4) -> bool:
+    """Dressing: the scene half of criterion 1 of the module doc, on the true arm (human_sim)."""
+    from human_sim.scene import HumanSim
+    from assist_planner.arm_axis import ArmAxis
+    if not math.isfinite(sense.velocity_known_s):
+        return False
+    t_v = min(sense.velocity_known_s, params.time_limit_s)
+    human = HumanSim.for_task('dressing', params)
+    a0 = human.truth(0.0).paths['arm_axis'][0]
+    x0 = tuple(np.asarray(a0, float) + np.asarray(params.ring.start_offset, float))
+    gap = params.ring.radius - params.arm.radius
+    for t in np.arange(0.0, t_v + 1e-12, step_s):
+        if ArmAxis.from_points(human.truth(float(t)).paths['arm_axis']).closest(x0).distance > gap:
+            return True
+    return False
+
+
 def at_start(contacts: list[Contact]) -> bool:
     """A contact already there at t = 0."""
     return any(c.t <= 0.0 for c in contacts)
@@ -124,7 +148,8 @@ def solvable(task: str, params, sense: Sensing, contacts: list[Contact] = ()) ->
     blocked = task == 'feeding' and goal_blocked(params)
     slack = params.time_limit_s - t_nominal(task, params)
     lost = sense.total_s > max(slack, 0.0)
-    return not (blocked or lost or at_start(list(contacts))), blocked, lost
+    early = task == 'dressing' and moved_before_sensed(params, sense)
+    return not (blocked or lost or early or at_start(list(contacts))), blocked, lost
 
 
 def cause(task: str, params, *, success: bool, contacts: list[Contact], sense: Sensing,
@@ -136,6 +161,9 @@ def cause(task: str, params, *, success: bool, contacts: list[Contact], sense: S
     beta = params.planner.beta_max
     if at_start(contacts):
         return 'contact_at_start'
+    if (task == 'dressing' and contacts and contacts[0].t <= sense.velocity_known_s
+            and moved_before_sensed(params, sense)):
+        return 'moved_before_sensed'
     if any(c.kind == 'robot' for c in contacts):
         return 'robot_contact'
     person = [c for c in contacts if c.kind == 'person']

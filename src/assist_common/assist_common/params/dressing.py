@@ -52,6 +52,9 @@ class DressingPlanner(Strict):
         'false: the newest sample as is, without a velocity (the thesis)'))
     person_accel_psd: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False, description=(
         'q [m^2/s^3], spectral density of the person points\' acceleration in the filter'))] = 0.1
+    person_speed_prior_mps: Annotated[float, Field(gt=0.0, le=10.0, allow_inf_nan=False, description=(
+        'v0 [m/s], the prior std of the arm\'s tip speed when the filter starts (points nearer the '
+        'shoulder in proportion)'))] = 2.0
     feed_forward_arm: bool = Field(True, description='add the arm\'s velocity at T to the ring\'s velocity')
     axis_gain: Annotated[float, Field(ge=0.0, le=100.0, allow_inf_nan=False, description=(
         'k [1/s] of a linear pull k (T - X) towards the axis on top of beta; 0: beta alone'))] = 15.0
