@@ -93,57 +93,102 @@ def tracker_for_task(task: str, params, period_s: float, **overrides) -> IKTrack
                      person_parts(task, params))
 
 
+class ArmLoop:
+    """ik_node's loop on a mock UR, one setpoint at a time: the stepping form of
+    :func:`replay` (which feeds it a whole trajectory), for a loop that needs to know where
+    the arm is as it goes (:attr:`tcp`). ``feed(t_k, x_k, R_k, u_k, person_k)`` hands over setpoint k (person_k:
+    part -> value at t_k; ``velocities``: the pose parts' twists) and ticks the tracker every
+    ``every``-th setpoint over ``period_s`` (its next tick's time); :attr:`tcp` is where the
+    arm's tcp is at the next setpoint time (the arm moving linearly between its commands);
+    :meth:`result` the :class:`ArmReplay` of every setpoint fed."""
+
+    def __init__(self, tracker: IKTracker, q0, t0: float, period_s: float, every: int = 1,
+                 start_ok: bool = True):
+        self.tracker, self.every, self.period = tracker, max(1, int(every)), float(period_s)
+        self.start_ok = bool(start_ok)
+        self.q = np.asarray(q0, float).copy()
+        for i in range(tracker.cfg.seed_after, 0, -1):          # ur_mock's first joint states
+            stamp = t0 - i * self.period
+            tracker.set_joints(self.q, stamp, stamp)
+        self._refresh = 0.25 * tracker.cfg.person_timeout_s
+        self._twist_parts = set(tracker.twist_parts)
+        self._sent: dict[str, tuple[float, np.ndarray]] = {}
+        self._zero = np.zeros(3)
+        self._k = 0
+        self._q_from = self._q_to = self.q
+        self._t: list[float] = []
+        self._qs: list[np.ndarray] = []
+        self._states: list[str] = []
+        self.reasons: Counter = Counter()
+        self._state = 'waiting'
+
+    @property
+    def tcp(self) -> np.ndarray:
+        """[m] the arm's tcp at the next setpoint time."""
+        return self.tracker.robot.tcp_position(self._next_q())
+
+    def _next_q(self) -> np.ndarray:
+        j = self._k % self.every          # 0: a tick's setpoint, the previous command reached
+        if j == 0:
+            return self._q_to
+        return self._q_from + (j / self.every) * (self._q_to - self._q_from)
+
+    def feed(self, now: float, target, rotation, twist, person: Mapping[str, np.ndarray],
+             velocities: Mapping[str, np.ndarray] | None = None) -> None:
+        """Setpoint k at ``now`` [s] (see the class doc)."""
+        tr = self.tracker
+        q_now = self._next_q()
+        if self._k % self.every == 0:
+            tr.set_joints(q_now, now, now)
+            tr.set_target(np.asarray(target, float), rotation, now, now)
+            tr.set_twist(np.asarray(twist, float), self._zero, now, now)
+            for name in tr.parts:
+                value = np.asarray(person[name], float)
+                last = self._sent.get(name)   # an unchanged part is re-sent only to stay fresh
+                if last is None or now - last[0] >= self._refresh or not np.array_equal(last[1], value):
+                    tr.set_person(name, value, now, now)
+                    self._sent[name] = (now, value)
+                if velocities and name in self._twist_parts and name in velocities:
+                    tr.set_person_twist(name, velocities[name], now, now)
+            res = tr.tick(now, self.period)
+            self._q_from = q_now
+            self._q_to = q_now if res.q_cmd is None else np.asarray(res.q_cmd, float)
+            self._state = res.state
+            if res.state == 'holding':
+                self.reasons[_reason_key(res.reason)] += self.every
+        self._t.append(float(now))
+        self._qs.append(q_now)
+        self._states.append(self._state)
+        self._k += 1
+
+    def result(self) -> ArmReplay:
+        t = np.asarray(self._t, float)
+        qs = np.asarray(self._qs, float).reshape(-1, 6)
+        points = _chain_points(self.tracker.robot, qs, self.every)
+        states = np.empty(len(t), dtype=object)
+        states[:] = self._states
+        return ArmReplay(t, qs, points, points[:, -1, :].copy(), states, self.reasons, self.start_ok)
+
+
 def replay(tracker: IKTracker, q0, t, target, rotation, twist, person: PersonTrack,
            start_ok: bool = True, every: int = 1) -> ArmReplay:
     """Replay the setpoints ``target`` (n, 3), ``rotation`` (n, 3, 3) or None, ``twist``
     (n, 3) at times ``t`` (n,) through ``tracker`` from joints ``q0``, one tick per
     ``every`` setpoints (the arm moving linearly between its commands in between); see the
-    module doc."""
+    module doc. The same loop as :class:`ArmLoop`, fed the whole trajectory."""
     t = np.asarray(t, float)
     n = len(t)
     every = max(1, int(every))
     x = np.asarray(target, float).reshape(n, 3)
     v = np.asarray(twist, float).reshape(n, 3)
     rot = None if rotation is None else np.asarray(rotation, float).reshape(n, 3, 3)
-    parts: Mapping[str, PersonPart] = tracker.parts
     period = float(np.median(np.diff(t))) * every if n > 1 else tracker.cfg.period_s
-    refresh = 0.25 * tracker.cfg.person_timeout_s
-    q = np.asarray(q0, float).copy()
-    for i in range(tracker.cfg.seed_after, 0, -1):           # ur_mock's first joint states
-        stamp = t[0] - i * period
-        tracker.set_joints(q, stamp, stamp)
-    qs = np.empty((n, 6))
-    states = np.empty(n, dtype=object)
-    reasons: Counter = Counter()
-    zero = np.zeros(3)
-    twist_parts = set(tracker.twist_parts)
-    sent: dict[str, tuple[float, np.ndarray]] = {}
-    for k in range(0, n, every):
-        now = t[k]
-        tracker.set_joints(q, now, now)
-        tracker.set_target(x[k], None if rot is None else rot[k], now, now)
-        tracker.set_twist(v[k], zero, now, now)
-        for name in parts:
-            value = person.values[name][k]
-            last = sent.get(name)         # an unchanged part is re-sent only to stay fresh
-            if last is None or now - last[0] >= refresh or not np.array_equal(last[1], value):
-                tracker.set_person(name, value, now, now)
-                sent[name] = (now, value)
-            if name in twist_parts and name in person.velocities:
-                tracker.set_person_twist(name, person.velocities[name][k], now, now)
-        k_next = min(k + every, n)
-        dt = (t[k_next] - now) if k_next < n else period
-        res = tracker.tick(now, dt)
-        q_next = q if res.q_cmd is None else np.asarray(res.q_cmd, float)
-        span = k_next - k
-        w = np.arange(span)[:, None] / span
-        qs[k:k_next] = q + w * (q_next - q)              # at t_k: the previous command
-        states[k:k_next] = res.state
-        if res.state == 'holding':
-            reasons[_reason_key(res.reason)] += span
-        q = q_next
-    points = _chain_points(tracker.robot, qs, every)
-    return ArmReplay(t, qs, points, points[:, -1, :].copy(), states, reasons, bool(start_ok))
+    loop = ArmLoop(tracker, q0, float(t[0]) if n else 0.0, period, every, start_ok)
+    for k in range(n):
+        loop.feed(t[k], x[k], None if rot is None else rot[k], v[k],
+                  {name: vals[k] for name, vals in person.values.items()},
+                  {name: vals[k] for name, vals in person.velocities.items()})
+    return loop.result()
 
 
 def _chain_points(robot: RobotModel, qs: np.ndarray, every: int) -> np.ndarray:
