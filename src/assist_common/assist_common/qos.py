@@ -18,7 +18,12 @@
 - ``DIAGNOSTICS``: ``/diagnostics`` as ``diagnostic_updater`` publishes it (reliable,
   volatile, keep last 1); a reliable aggregator hears every node.
 - ``LATCHED``: reliable, transient local, keep last 1: ``/robot_description``,
-  ``/assist/start``, so late joiners still get them.
+  ``/assist/start``, ``/assist/stop``, ``/assist/replan_from``, and the UR driver's
+  ``/io_and_status_controller/robot_program_running`` (its GPIO controller publishes it
+  transient local, keep last 1), so late joiners still get them.
+- ``SPEED_SCALING``: how the UR driver's ``speed_scaling_state_broadcaster`` publishes
+  ``/speed_scaling_state_broadcaster/speed_scaling`` (``SystemDefaultsQoS``: reliable,
+  volatile, keep last 10); it is read with ``INPUT`` (best effort hears both kinds).
 """
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
@@ -37,3 +42,4 @@ SETPOINT = _reliable(1)
 COMMAND = _reliable(10)
 DIAGNOSTICS = _reliable(1)
 LATCHED = _reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
+SPEED_SCALING = _reliable(10)

@@ -11,8 +11,9 @@ States: ``waiting`` (before the start), ``running``, ``holding`` (an input is mi
 refused: the controller stands still), ``blocked`` (the inputs are fine but the task's goal
 is not reachable now, e.g. a hand over the feeding goal: the controller holds safely and
 says why in ``reason``; it resumes by itself; a run blocked until its time limit ends
-``failed``), ``done``, ``failed``.
-Level: OK for waiting, running and done; WARN for holding and blocked; ERROR for failed.
+``failed``), ``stopped`` (an operator stopped the graph on ``/assist/stop``: the controller
+holds until its ``~/resume`` service is called), ``done``, ``failed``.
+Level: OK for waiting, running and done; WARN for holding, blocked and stopped; ERROR for failed.
 """
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ class TaskState(str, enum.Enum):
     RUNNING = 'running'
     HOLDING = 'holding'
     BLOCKED = 'blocked'
+    STOPPED = 'stopped'
     DONE = 'done'
     FAILED = 'failed'
 
@@ -40,7 +42,8 @@ class TaskState(str, enum.Enum):
 
     @property
     def level(self) -> int:
-        return {TaskState.HOLDING: WARN, TaskState.BLOCKED: WARN, TaskState.FAILED: ERROR}.get(self, OK)
+        return {TaskState.HOLDING: WARN, TaskState.BLOCKED: WARN, TaskState.STOPPED: WARN,
+                TaskState.FAILED: ERROR}.get(self, OK)
 
 
 def format_value(v: Any) -> str:

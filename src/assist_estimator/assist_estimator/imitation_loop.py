@@ -201,13 +201,29 @@ class ImitationLoop:
     def _held(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         return (None, None) if self.command is None else (self.command.copy(), np.zeros(3))
 
-    def tick(self, now: float, t: float | None) -> ImitationStep:
+    def replan_from(self, position) -> None:
+        """The arm stands at ``position`` [m] after it was moved without this loop (the UR
+        program ran again): the command starts there and ramps to the hand."""
+        p = np.asarray(position, float).reshape(3)
+        if np.all(np.isfinite(p)) and not self.state.terminal:
+            self.command = p.copy()
+            self.ramp.engage()
+
+    def tick(self, now: float, t: float | None, stop_reason: str | None = None) -> ImitationStep:
+        """``stop_reason``: the graph is stopped (:class:`~assist_common.graph_stop.StopLatch`):
+        the command is held, velocity zero, state ``stopped``; after it the command ramps back."""
         cfg = self.cfg
         age = self.guard.age(self.input_stream, now)
-        if t is None or t < 0:
-            return self._step(TaskState.WAITING, 'waiting for the task start', t, input_age_s=age)
         if self.state.terminal:
             return self._step(self.state, self.reason, t, *self._held(), input_age_s=age)
+        if stop_reason is not None:
+            self.placement.reset()
+            if self.state is TaskState.RUNNING:
+                self.direct = DirectImitation(self.offset)
+            self.ramp.engage()
+            return self._step(TaskState.STOPPED, stop_reason, t, *self._held(), input_age_s=age)
+        if t is None or t < 0:
+            return self._step(TaskState.WAITING, 'waiting for the task start', t, input_age_s=age)
         if t > cfg.time_limit_s:
             return self._step(TaskState.FAILED, f'time limit {cfg.time_limit_s:g} s reached before the box '
                               'was placed', t, *self._held(), input_age_s=age)

@@ -8,7 +8,11 @@ A task controller (thin shell over :class:`assist_estimator.imitation_loop.Imita
   pub          /assist/ee_target (PoseStamped, world, position = hand + box.offset,
                identity orientation) and /assist/ee_twist (TwistStamped, world), SETPOINT QoS,
                at imitation.rate_hz from a ControlLoop thread once the task has started
-  /diagnostics TaskStatus 'imitation_controller': state waiting / running / holding / done /
+  stop         /assist/stop (latched) and ``~/resume`` (:mod:`assist_common.stop_listener`):
+               stopped, the last target is held with zero velocity (state ``stopped``)
+  sub          /assist/replan_from (PoseStamped, latched): the arm's tcp after ik_node
+               re-seeded on it; the target ramps from there to the hand
+  /diagnostics TaskStatus 'imitation_controller': state waiting / running / holding / stopped / done /
                failed, reason, t, rejected_inputs, mode, holds (holding ticks), ramping,
                hand_moved, hand_travel_m, done_at_s, input_age_s; and
                'imitation_controller/loop' (loop timing, input age; WARN when the rate is low)
@@ -46,8 +50,10 @@ from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
+from assist_common.replan_from import ReplanFrom
 from assist_common.ros_msgs import InputError, check_pose, pose_stamped, to_seconds, twist_stamped, xyz
 from assist_common.ros_params import declare_scenario
+from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
 from assist_estimator.imitation_loop import ESTIMATE, POSE, TWIST, ImitationConfig, ImitationLoop
@@ -94,6 +100,9 @@ class ImitationNode(Node):
             self.polled.create(TwistStamped, twist_topic, self.on_twist, qos.STREAM)
         self.pub_target = self.create_publisher(PoseStamped, topics.EE_TARGET, qos.SETPOINT)
         self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
+        self.graph_stop = GraphStop(self)
+        self.replan = ReplanFrom(self.clock_.now())
+        self.create_subscription(PoseStamped, topics.REPLAN_FROM, self._on_replan, qos.LATCHED)
         self.create_timer(1.0 / diag_rate, self.publish_diagnostics)
         self.loop = ControlLoop(p.imitation.rate_hz, self.tick, name='imitation', on_error=self._loop_error)
         self.get_logger().info(f'{self.scenario.name}: mode {self.mode}, {p.imitation.rate_hz} Hz, '
@@ -136,13 +145,24 @@ class ImitationNode(Node):
         v = xyz(msg.twist.linear)
         self._input(TWIST, msg, lambda stamp, now: self.core.twist(stamp, v, now))
 
+    def _on_replan(self, msg: PoseStamped) -> None:
+        why = (f"frame_id is '{msg.header.frame_id}', expected '{self.frame}'"
+               if msg.header.frame_id != self.frame else None)
+        with self.lock:
+            why = why or self.replan.offer(to_seconds(msg.header.stamp), xyz(msg.pose.position))
+        if why is not None:
+            self.get_logger().info(f'{topics.REPLAN_FROM} ignored: {why}')
+
     # -- loop thread ----------------------------------------------------------------
     def tick(self, dt: float) -> None:
         self.polled.take_all()
         now = self.clock_.now()
         with self.lock:
             before = self.core.state
-            step = self.core.tick(now, self.clock_.t(now))
+            replan = self.replan.take()
+            if replan is not None:
+                self.core.replan_from(replan)
+            step = self.core.tick(now, self.clock_.t(now), self.graph_stop.reason)
         self.step = step
         self.loop.stats.input_age(self.core.input_stream, step.input_age_s)
         if step.position is not None:

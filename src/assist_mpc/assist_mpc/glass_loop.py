@@ -285,11 +285,14 @@ class GlassLoop:
         if self.state is not TaskState.FAILED:
             self.state, self.reason = TaskState.FAILED, reason
 
-    def tick(self, now: float, t: float | None) -> LoopOutput:
-        """One control step at ``now`` [s], task time ``t`` [s] (None before the start)."""
+    def tick(self, now: float, t: float | None, stop_reason: str | None = None) -> LoopOutput:
+        """One control step at ``now`` [s], task time ``t`` [s] (None before the start);
+        ``stop_reason``: the graph is stopped (:class:`~assist_common.graph_stop.StopLatch`):
+        the glass brakes as in a hold (stopping it dead would spill), state ``stopped``."""
         self.t = t
         if t is None or t < 0.0:
-            self.state, self.reason = TaskState.WAITING, 'waiting for task start'
+            self.state, self.reason = ((TaskState.STOPPED, stop_reason) if stop_reason is not None
+                                       else (TaskState.WAITING, 'waiting for task start'))
             return LoopOutput(None, None, self.state, self.reason)
         hold_s = self.cfg.dt if self._t_tick is None else now - self._t_tick
         self._t_tick = now
@@ -303,7 +306,7 @@ class GlassLoop:
         if self.state is TaskState.FAILED:
             F = self._brake(hold_s)
         else:
-            hold = self.guard.hold_reason(now)
+            hold = stop_reason or self.guard.hold_reason(now)
             if self.estimate is None and hold is None:
                 hold = 'no glass state yet'
             if hold is not None:
@@ -311,7 +314,7 @@ class GlassLoop:
                 self.holding_ticks += 1
                 self._held_after_running = self._ran
                 if self.state is not TaskState.DONE:
-                    self.state = TaskState.HOLDING
+                    self.state = TaskState.HOLDING if stop_reason is None else TaskState.STOPPED
                 self.reason = hold
             else:
                 z = float(self.guard.value('reference')[0])

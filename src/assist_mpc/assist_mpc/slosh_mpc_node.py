@@ -4,7 +4,9 @@ Subscribes  /assist/start                      std_msgs/Header (latched): task t
             /human/measured/right_hand/pose    PoseStamped: reference z = p.x − glass.start.x
             /human/measured/right_hand/twist   TwistStamped: hand velocity (reference_mode predicted)
             /glass/joint_states                JointState glass_x, slosh_theta
+            /assist/stop                       std_msgs/Header (latched): stop (the glass brakes, state stopped)
 Serves      ~/start                            std_srvs/Trigger: start the task now (publishes /assist/start)
+            ~/resume                           std_srvs/Trigger: go on after /assist/stop
 Publishes   /glass/force_command   WrenchStamped (force.x, N), at 1/dt (SETPOINT QoS)
             /assist/ee_target      PoseStamped world = glass.start + [x, 0, 0], identity (upright):
                                    x the glass estimate x̂ kept continuous (at most
@@ -45,6 +47,7 @@ from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_msgs import InputError, check_pose, check_twist, header, pose_stamped, to_seconds, twist_stamped
 from assist_common.ros_params import declare_scenario
+from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
 from assist_mpc.cart_pendulum import CartPendulum
@@ -89,6 +92,7 @@ class SloshMpcNode(Node):
         self.lock = threading.Lock()
         self.loop_error = ''
         self.clock_ = TaskClock(self)
+        self.graph_stop = GraphStop(self)           # read by the tick: before the loop starts
         self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
         self.inputs.create(PoseStamped, topics.measured('right_hand', 'pose'), self.on_pose, INPUTS)
         self.inputs.create(TwistStamped, topics.measured('right_hand', 'twist'), self.on_twist, INPUTS)
@@ -151,7 +155,7 @@ class SloshMpcNode(Node):
         self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step
         now = self.clock_.now()
         with self.lock:
-            out = self.core.tick(now, self.clock_.t(now))
+            out = self.core.tick(now, self.clock_.t(now), self.graph_stop.reason)
             ages = self.core.ages(now)
         if out.force is None:
             return

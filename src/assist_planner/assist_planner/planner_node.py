@@ -28,6 +28,10 @@ the subclass's :meth:`PlannerNode.advance`. This module only wires them:
   ``use_sim_time`` steps on bag time); every tick publishes /assist/ee_target (the
   current X) and /assist/ee_twist (u while running, zero otherwise: holding keeps the
   last target) with :data:`assist_common.qos.SETPOINT`;
+- the graph stop (:class:`~assist_common.stop_listener.GraphStop`: ``/assist/stop``,
+  ``~/resume``): while stopped the tick publishes the current X with u = 0 and the status
+  ``stopped``; ``/assist/replan_from`` (:mod:`assist_common.replan_from`): the arm's tcp
+  after ik_node re-seeded on it becomes X at the next tick, the plan goes on from there;
 - an executor timer at ``status_rate_hz`` publishes the task status (fixed keys plus the
   subclass's values and, once done or failed, the run's metrics) and the loop timing
   (``<node>/loop``, WARN when the rate falls below nominal) on /diagnostics, and the
@@ -49,7 +53,9 @@ from assist_common.log_throttle import LogThrottle
 from assist_common.input_guard import InputGuard
 from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
-from assist_common.ros_msgs import pose_stamped, twist_stamped
+from assist_common.replan_from import ReplanFrom
+from assist_common.ros_msgs import WORLD, pose_stamped, to_seconds, twist_stamped, xyz
+from assist_common.stop_listener import GraphStop
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
@@ -97,6 +103,9 @@ class PlannerNode(Node):
         self.clock_ = TaskClock(self)
         self.polled = PolledSubscriptions(self)   # the person's streams, taken by the loop (subclasses)
         self.status = StatusPublisher(self, hardware_id)
+        self.graph_stop = GraphStop(self)
+        self.replan = ReplanFrom(self.clock_.now())
+        self.create_subscription(PoseStamped, topics.REPLAN_FROM, self._on_replan, qos.LATCHED)
         self.x: vec3.Vec = vec3.ZERO     # the subclass sets X_0 before start_loop()
         self.u: vec3.Vec = vec3.ZERO
         self._status = TaskStatus(TaskState.WAITING, self.run.reason)
@@ -142,6 +151,14 @@ class PlannerNode(Node):
             self.guard.reject(name, reason)
         self._refusal_log.emit(self.get_logger().warning, f'refused {name}: {reason}')
 
+    def _on_replan(self, msg: PoseStamped) -> None:
+        why = (f"frame_id is '{msg.header.frame_id}', expected '{WORLD}'" if msg.header.frame_id != WORLD
+               else None)
+        with self.lock:
+            why = why or self.replan.offer(to_seconds(msg.header.stamp), xyz(msg.pose.position))
+        if why is not None:
+            self.get_logger().info(f'{topics.REPLAN_FROM} ignored: {why}')
+
     # --- loop -----------------------------------------------------------------------
     def start_loop(self) -> None:
         self.loop = ControlLoop(self.p.planner.rate_hz, self._tick, self.get_name(), on_error=self._loop_error,
@@ -159,7 +176,12 @@ class PlannerNode(Node):
             hold = self.guard.hold_reason(now)
             inputs = self.read_inputs(now) if hold is None else None
             refused = self.guard.rejected
-        tick = self.run.tick(now, self.clock_.t(now), hold, refused)
+            replan = self.replan.take()
+        if replan is not None and not self.run.ended:
+            self.get_logger().info(f're-planning from the arm at {replan.round(3).tolist()} '
+                                   f'(was at {[round(c, 3) for c in self.x]})')
+            self.x = vec3.as_vec(replan)
+        tick = self.run.tick(now, self.clock_.t(now), hold, refused, self.graph_stop.reason)
         u = vec3.ZERO
         if tick.running:
             for name in self.inputs:

@@ -13,6 +13,8 @@ fresh and valid), and returns a :class:`Tick`:
 2. the state, first match:
 
    - ``done`` / ``failed``: the run has ended (they stay, with their reason);
+   - ``stopped``: an operator's stop holds the graph (``stop_reason``,
+     :class:`~assist_common.graph_stop.StopLatch`): no step, and no time limit while stopped;
    - ``waiting``: t is None or t < 0;
    - ``failed``: t > ``time_limit_s`` (the run ends here: metrics are computed);
    - ``holding``: the guard gave a reason (it becomes the tick's reason);
@@ -31,7 +33,7 @@ While running the node :meth:`record` s the samples the metrics need (task time 
 a sample at the same t as the last recorded one replaces it, an earlier one is dropped,
 so a clock that did not advance between ticks, e.g. under ``use_sim_time``, leaves no
 repeated time in the logs, and the last X of every t is kept) and ends the run with :meth:`finish` when its controller says so; ``metrics`` (the
-``metrics_fn`` of the logs) is then computed once. ``holding``, ``blocked`` and ``running`` are
+``metrics_fn`` of the logs) is then computed once. ``holding``, ``blocked``, ``stopped`` and ``running`` are
 the only states a run can leave; ``blocked_s`` sums the task time of blocked ticks.
 """
 from __future__ import annotations
@@ -74,8 +76,10 @@ class PlannerRun:
         self._refused: int | None = None
 
     # -- ticks -----------------------------------------------------------------------
-    def tick(self, now: float, t: float | None, hold_reason: str | None, refused: int | None = None) -> Tick:
-        """``refused``: the guard's count of refused samples when the inputs were read."""
+    def tick(self, now: float, t: float | None, hold_reason: str | None, refused: int | None = None,
+             stop_reason: str | None = None) -> Tick:
+        """``refused``: the guard's count of refused samples when the inputs were read;
+        ``stop_reason``: why the graph is stopped (None: it is not)."""
         dt = 0.0 if self._last_now is None else min(max(now - self._last_now, 0.0), self.max_step_s)
         self._last_now = now
         self._refused = refused
@@ -83,6 +87,8 @@ class PlannerRun:
         self.t = t
         if self.state.terminal:
             pass
+        elif stop_reason is not None:
+            self.state, self.reason = TaskState.STOPPED, stop_reason
         elif t is None or t < 0.0:
             self.state, self.reason = TaskState.WAITING, 'waiting for /assist/start'
         elif t > self.time_limit_s:

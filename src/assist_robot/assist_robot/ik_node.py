@@ -3,12 +3,22 @@
   sub /assist/ee_target   geometry_msgs/PoseStamped (world): the pose ``tcp`` should reach
   sub /assist/ee_twist    geometry_msgs/TwistStamped (world): feed-forward (optional)
   sub /joint_states       sensor_msgs/JointState (UR joint names)
+  sub /speed_scaling_state_broadcaster/speed_scaling  std_msgs/Float64 (optional, best effort)
+  sub /io_and_status_controller/robot_program_running std_msgs/Bool (optional, latched)
+                          the UR driver's state (:mod:`assist_robot.driver_state`: slowed,
+                          paused, program stopped, re-seeded after a restart); a driver
+                          without them is said once at INFO and runs as at full speed
+  sub /assist/stop        std_msgs/Header (latched) and srv ``~/resume`` (std_srvs/Trigger):
+                          the graph stop (:mod:`assist_common.stop_listener`): hold, ``stopped``
   sub /human/measured/... the person parts of the task (whole-arm clearance); with
                           prediction also the pose parts' /twist
                           (every subscription best effort, newest sample only: INPUTS)
   pub /forward_position_controller/commands  std_msgs/Float64MultiArray, 6, UR order,
                           control rate, qos.COMMAND
   pub /robot_description  std_msgs/String (URDF), latched, once
+  pub /assist/replan_from geometry_msgs/PoseStamped (world, latched): the tcp pose the command
+                          was re-seeded at after the program ran again; the controllers plan
+                          on from it (:mod:`assist_common.replan_from`)
   pub /robot/clearance    std_msgs/Float64: whole-arm clearance to the person, m: the
                           smallest since the previous message, at most CLEARANCE_HZ (100 Hz)
   pub /robot/markers      visualization_msgs/MarkerArray, 10 Hz
@@ -40,7 +50,7 @@ status says ``holding``, reason ``backing away from <part>``, and carries ``ssm`
 ``ssm_limited_ticks``.
 
 Parameters (besides ``scenario`` and its keys): ``target_timeout_s``, ``person_timeout_s``,
-``joint_states_timeout_s``, ``gain``, ``max_twist_linear_mps``, ``max_twist_angular_radps``,
+``joint_states_timeout_s``, ``speed_scaling_timeout_s``, ``replan_tol_m``, ``gain``, ``max_twist_linear_mps``, ``max_twist_angular_radps``,
 and ``person_monitoring``: ``required`` (default: hold without fresh data of every person
 part the task lists) or ``off`` (bench test with nobody in the cell: no person streams, no
 whole-arm clearance check; said at WARN at start and in every /diagnostics message).
@@ -55,7 +65,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Float64MultiArray, String
+from std_msgs.msg import Bool, Float64, Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from assist_common import qos, topics
@@ -65,8 +75,9 @@ from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
-from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, to_seconds
+from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, pose_stamped, to_seconds
 from assist_common.ros_params import declare_task_and_scenario
+from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
@@ -84,6 +95,9 @@ INPUTS = qos.INPUT
 #: /robot/clearance is a monitoring stream: each message carries the smallest clearance of
 #: the ticks since the previous one, so no minimum is lost at a fifth of the 500 Hz loop.
 CLEARANCE_HZ = 100.0
+
+#: After this long without a driver topic, say once that the driver has none [s].
+DRIVER_TOPICS_AFTER_S = 5.0
 
 MONITORING_OFF = ('person monitoring OFF: no person data used, whole-arm clearance NOT checked '
                   '(bench test only, nobody may be in the cell)')
@@ -111,6 +125,10 @@ class IKNode(Node):
                                  'hold when a person part was not measured for longer [s]')
         joints_timeout = declare(self, 'joint_states_timeout_s', 0.2, 0.005, 5.0,
                                  'hold when the newest valid /joint_states is older [s]')
+        scaling_timeout = declare(self, 'speed_scaling_timeout_s', 0.5, 0.01, 10.0,
+                                  'hold when the driver\'s speed scaling, once heard, is older [s]')
+        replan_tol = declare(self, 'replan_tol_m', 0.02, 0.001, 0.5,
+                             'after the program ran again: hold until a target is this close to the arm [m]')
         gain = declare(self, 'gain', 20.0, 0.1, 200.0, 'IK feedback gain K [1/s]')
         max_lin = declare(self, 'max_twist_linear_mps', 1.0, 0.0, 5.0,
                           'feed-forward twists faster than this are refused (hold) [m/s]')
@@ -130,7 +148,8 @@ class IKNode(Node):
             self.robot, IKSettings(gain=gain, position_only=r.ik_mode == 'position'),
             task_config(p, period_s=1.0 / r.control_rate_hz, target_timeout_s=target_timeout,
                         person_timeout_s=person_timeout, joint_states_timeout_s=joints_timeout,
-                        max_twist_linear=max_lin, max_twist_angular=max_ang, person_monitoring=self.monitoring),
+                        max_twist_linear=max_lin, max_twist_angular=max_ang, person_monitoring=self.monitoring,
+                        speed_scaling_timeout_s=scaling_timeout, replan_tol_m=replan_tol),
             parts)
         self.lock = threading.Lock()
         self.result = None
@@ -141,6 +160,8 @@ class IKNode(Node):
         self._joint_index: tuple[list[str], list[int]] | None = None
 
         self.clock = TaskClock(self, service=False)
+        self.graph_stop = GraphStop(self)
+        self.replan_pub = self.create_publisher(PoseStamped, topics.REPLAN_FROM, qos.LATCHED)
         self.cmd_pub = self.create_publisher(Float64MultiArray, topics.JOINT_COMMANDS, qos.COMMAND)
         self.cmd_msg = Float64MultiArray()
         desc = self.create_publisher(String, topics.ROBOT_DESCRIPTION, qos.LATCHED)
@@ -156,6 +177,8 @@ class IKNode(Node):
         self.inputs.create(PoseStamped, topics.EE_TARGET, self.on_target, INPUTS)
         self.inputs.create(TwistStamped, topics.EE_TWIST, self.on_twist, INPUTS)
         self.inputs.create(JointState, topics.JOINT_STATES, self.on_joints, INPUTS)
+        self.inputs.create(Float64, topics.SPEED_SCALING, self.on_speed_scaling, INPUTS)
+        self.inputs.create(Bool, topics.PROGRAM_RUNNING, self.on_program_running, qos.LATCHED)
         for part in parts:
             if part.kind == 'pose':
                 self.inputs.create(PoseStamped, topics.measured(part.name, 'pose'),
@@ -168,6 +191,7 @@ class IKNode(Node):
                                self._on_person_twist(name), INPUTS)
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
+        self._driver_said = self.create_timer(DRIVER_TOPICS_AFTER_S, self._say_driver_topics)
         self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
                                f'{r.ik_mode} IK at {r.control_rate_hz:g} Hz, person: '
                                f'{", ".join(q.name for q in parts) or "nobody"}'
@@ -236,6 +260,35 @@ class IKNode(Node):
         if not ok:
             self._refused(JOINTS)
 
+    def on_speed_scaling(self, msg: Float64) -> None:
+        with self.lock:
+            first = not self.tracker.driver.heard_scaling
+            ok = self.tracker.driver.set_speed_scaling(msg.data, self.now_s())
+        if not ok:
+            self._refusal_log.emit(self.get_logger().warn, f'speed scaling {msg.data!r} refused: '
+                                                           f'{self.tracker.driver.guard.last_reject}')
+        elif first:
+            self.get_logger().info(f'following the driver\'s speed scaling ({topics.SPEED_SCALING})')
+
+    def on_program_running(self, msg: Bool) -> None:
+        with self.lock:
+            before = self.tracker.driver.program_running
+            self.tracker.driver.set_program_running(msg.data)
+        if before != bool(msg.data):
+            log = self.get_logger()
+            (log.info if msg.data else log.warn)(
+                f'robot program {"running" if msg.data else "not running: holding, sending nothing"}'
+                + (' (re-seeding from /joint_states)' if msg.data and before is False else ''))
+
+    def _say_driver_topics(self) -> None:
+        self._driver_said.cancel()
+        drv = self.tracker.driver
+        missing = [t for t, heard in ((topics.SPEED_SCALING, drv.heard_scaling),
+                                      (topics.PROGRAM_RUNNING, drv.heard_program)) if not heard]
+        if missing:
+            self.get_logger().info(f'no {" or ".join(missing)} heard: a driver without them, '
+                                   f'commands as at full speed with the program running')
+
     def _on_person_pose(self, part: str, oriented: bool):
         def cb(msg: PoseStamped) -> None:
             try:       # every person pose: frame, finite, unit quaternion (used or not)
@@ -279,8 +332,9 @@ class IKNode(Node):
     def tick(self, dt: float) -> None:
         self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step
         now = self.now_s()
+        stop = self.graph_stop.reason
         with self.lock:              # computed and published before any later refusal lands
-            res = self.tracker.tick(now, dt)
+            res = self.tracker.tick(now, dt, stop)
             ages = self.tracker.input_ages(now)
             if res.q_cmd is not None:
                 self.cmd_msg.data = res.q_cmd.tolist()
@@ -288,6 +342,10 @@ class IKNode(Node):
         for name, age in ages.items():
             self.loop.stats.input_age(name, age)
         self.result = res
+        if res.replan_from is not None:
+            self.replan_pub.publish(pose_stamped(now, res.replan_from))
+            self.get_logger().info(f're-seeded at the arm, tcp {np.round(res.replan_from, 3).tolist()}: '
+                                   f'{topics.REPLAN_FROM} asks the controller to plan on from there')
         if res.q_cmd is None:
             return
         if res.state == 'holding':
@@ -340,6 +398,9 @@ class IKNode(Node):
             'ssm': res.ssm.value if res else 'off', 'ssm_scale': res.ssm_scale if res else 1.0,
             'ssm_part': res.ssm_part if res else '', 'backing_away_ticks': self.backing,
             'ssm_limited_ticks': self.ssm_limited,
+            'speed_scaling': res.speed_scaling if res else 1.0,
+            'program_running': self.tracker.driver.program_running,
+            'program_restarts': self.tracker.driver.restarts,
         }
         now = self.now_s()
         stats = self.loop.stats

@@ -67,7 +67,8 @@ def check_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> None:
 class CommandLimiter:
     """Step and position limits of every command sent (see module doc).
 
-    ``limited`` counts the commands that had to be shortened."""
+    ``limited`` counts the commands that had to be shortened; ``scale`` in (0, 1] scales
+    every step limit (the driver's speed scaling)."""
 
     def __init__(self, lower, upper, v_max, period_s: float):
         self.lower = np.asarray(lower, float)
@@ -76,6 +77,7 @@ class CommandLimiter:
         if not (np.all(self.max_step > 0) and np.all(np.isfinite(self.max_step))):
             raise ValueError(f'speed limits x period must be > 0, got {self.max_step.tolist()}')
         self.limited = 0
+        self.scale = 1.0
 
     def __call__(self, q_prev, q_next) -> tuple[np.ndarray, bool]:
         """(q_out, limited): the command to send after ``q_prev``; CommandError if ``q_next``
@@ -85,7 +87,7 @@ class CommandLimiter:
         q_next = check_command(q_next, n)
         check_limits(q_prev, self.lower, self.upper)
         dq = q_next - q_prev
-        ratio = float((np.abs(dq) / self.max_step).max())
+        ratio = float((np.abs(dq) / (self.max_step * self.scale)).max())
         limited = ratio > 1.0
         if limited:
             dq = dq / ratio

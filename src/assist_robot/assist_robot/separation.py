@@ -56,7 +56,7 @@ from __future__ import annotations
 
 import enum
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import osqp
@@ -92,6 +92,14 @@ class SSMParams:
             positive = key in ('reaction_time_s', 'stop_decel_mps2')
             if not math.isfinite(v) or v < 0 or (positive and v <= 0):
                 raise ValueError(f'SSM {key} must be finite and {"> 0" if positive else ">= 0"}, got {v}')
+
+
+def scaled(p: SSMParams | None, s: float) -> SSMParams | None:
+    """The parameters of an arm slowed by the driver's speed scaling s in (0, 1]: it reaches
+    s² of its deceleration (its motion runs s times slower: accelerations scale by s²)."""
+    if p is None or s >= 1.0:
+        return p
+    return replace(p, stop_decel_mps2=p.stop_decel_mps2 * s * s)
 
 
 def protective_distance(v_r, v_h, p: SSMParams):

@@ -71,10 +71,11 @@ from assist_common.input_guard import InputGuard, StreamSpec
 
 from .clearance import ClearanceResult, Person, arm_clearance
 from .diff_ik import DiffIK, IKSettings
+from .driver_state import DriverState
 from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
 from .person_motion import PersonMotion
-from .separation import Pairs, RetreatQP, SeparationMonitor, SSMParams, SSMState, allowed_speed
+from .separation import Pairs, RetreatQP, SeparationMonitor, SSMParams, SSMState, allowed_speed, scaled
 from .task_geometry import PersonPart
 
 class PersonState(Protocol):
@@ -111,6 +112,8 @@ class TickResult:
     ssm: SSMState = SSMState.OFF
     ssm_scale: float = 1.0      # λ applied to the step (1: not limited)
     ssm_part: str = ''          # the part that limited the step or is backed away from
+    speed_scaling: float = 1.0  # the driver's s the step limits used
+    replan_from: np.ndarray | None = None   # tcp [m] the command was re-seeded at (restart)
 
 
 @dataclass
@@ -135,6 +138,8 @@ class TrackerConfig:
     joint_jump_tol_rad: float = 0.01
     seed_after: int = 3
     resume_after: int = 3
+    speed_scaling_timeout_s: float = 0.5   # the driver's speed scaling, once heard, at most this old
+    replan_tol_m: float = 0.02           # after a restart: a target this close to the arm ends the hold
     person_monitoring: str = 'required'
     predict_person: bool = False         # clearance to the person predicted to the tick time
     person_filter: bool = True           # capsule ends filtered with their velocities (person_motion)
@@ -215,6 +220,9 @@ class IKTracker:
         self._joint_run = 0
         self._best_err = math.inf
         self._best_t = 0.0
+        self.driver = DriverState(config.speed_scaling_timeout_s, config.resume_after, config.replan_tol_m)
+        self._ssm_params, self._scale = config.ssm, 1.0
+        self._reseed = False                         # the next seed follows a program restart
 
     @property
     def rejected(self) -> int:
@@ -422,13 +430,30 @@ class IKTracker:
         return self._hold(reason, person, **info)
 
     # -- loop --------------------------------------------------------------
-    def _hold(self, reason: str, person: Person | None = None, **kw) -> TickResult:
+    def _hold(self, reason: str, person: Person | None = None, state: str = 'holding', **kw) -> TickResult:
         kw.setdefault('ssm', SSMState.OFF if self.ssm is None else SSMState.FREE)
-        return TickResult(self.q_cmd.copy(), 'holding', reason, self._clearance_at_command(person), **kw)
+        return TickResult(self.q_cmd.copy(), state, reason, self._clearance_at_command(person),
+                          speed_scaling=self._scale, **kw)
 
-    def tick(self, now: float, dt: float) -> TickResult:
+    def _set_scale(self, s: float) -> None:
+        """The driver's speed scaling s: step limits s·v_max·period, SSM braking s²·a."""
+        if s != self._scale:
+            self._scale = s
+            self.limiter.scale = s
+            if self.ssm is not None:
+                self.ssm.p = scaled(self._ssm_params, s)
+
+    def tick(self, now: float, dt: float, stop_reason: str | None = None) -> TickResult:
+        """``stop_reason``: the graph is stopped (/assist/stop): hold, state ``stopped``."""
         cfg = self.cfg
         g = self.guard
+        drv = self.driver.tick(now)
+        if drv.drop_command or drv.restarted:        # re-seed from joint states after the restart
+            self.q_cmd, self._joint_run, self._reseed = None, 0, True
+            self._c_cmd = self._pts_cmd = None
+        if drv.drop_command:
+            return TickResult(None, 'holding', drv.reason, speed_scaling=0.0)
+        replan = None
         if self.q_cmd is None:
             q = g.fresh_value(JOINTS, now)
             if q is None or self._joint_run < cfg.seed_after:
@@ -437,7 +462,24 @@ class IKTracker:
                                                           f'/joint_states to start from')
             self.q_cmd = np.clip(np.asarray(q, float), self.lower, self.upper)   # box allows 1 mrad out
             self._c_cmd = self._pts_cmd = None
+            if self._reseed:
+                self._reseed = False
+                replan = np.asarray(self.robot.tcp_position(self.q_cmd), float)
+                self.driver.reseeded(replan)
+        res = self._track(now, dt, stop_reason, drv.reason, drv.scale)
+        res.replan_from = replan
+        return res
+
+    def _track(self, now: float, dt: float, stop_reason: str | None, driver_hold: str | None,
+               scale: float) -> TickResult:
+        cfg = self.cfg
+        g = self.guard
         person = self.person_at(now)
+        if stop_reason is not None:
+            return self._hold(stop_reason, person, state='stopped')
+        if driver_hold is not None:
+            return self._hold(driver_hold, person)
+        self._set_scale(scale)
         reason = g.hold_reason(now)
         if reason is not None:
             return self._hold_or_back_away(reason, person, now)
@@ -446,6 +488,9 @@ class IKTracker:
             return self._hold(f'the arm is {lag:.3f} rad from the command (> {cfg.max_lag_rad} rad): '
                               f'waiting for it', person)
         p, r = g.value(TARGET)
+        replan_wait = self.driver.replan_hold(p)
+        if replan_wait is not None:
+            return self._hold(replan_wait, person)
         v_ff = w_ff = None
         twist = g.fresh_value(TWIST, now)
         if twist is not None and g.age(TWIST, now) <= cfg.twist_timeout_s:
@@ -473,7 +518,7 @@ class IKTracker:
         if not self.monitoring:
             self.q_cmd, self._pts_cmd = q_next, None
             return TickResult(q_next.copy(), 'running', '', None, err, step.rot_error,
-                              step.manipulability, step.damping, limited)
+                              step.manipulability, step.damping, limited, speed_scaling=self._scale)
         pts_next = self.robot.capsule_points(q_next)
         c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
         ssm, lam, part = SSMState.OFF, 1.0, ''
@@ -497,4 +542,4 @@ class IKTracker:
                               f'{cfg.min_clearance_m} m', person, ssm=ssm, ssm_scale=lam, ssm_part=part, **info)
         self._commit(q_next, pts_next, person)
         return TickResult(q_next.copy(), 'running', '', c_next, err, step.rot_error,
-                          step.manipulability, step.damping, limited, ssm, lam, part)
+                          step.manipulability, step.damping, limited, ssm, lam, part, self._scale)
