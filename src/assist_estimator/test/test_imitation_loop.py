@@ -217,3 +217,29 @@ def test_direct_mode_ramps_back_after_a_stale_stream(gap):
     last = steps[-1]
     assert last.state == TaskState.RUNNING and not last.ramping
     assert np.allclose(last.position, hand_path(4.9)[0] + O)          # plain imitation again (eq. 2.3)
+
+
+def test_a_graph_stop_holds_the_target_and_the_command_ramps_back_after_it():
+    loop = ImitationLoop(config(resume_speed_mps=0.3))
+    steps = []
+    for k in range(int(round(3.0 * RATE)) + 1):
+        t = k * DT
+        p, v = hand_path(t)
+        loop.estimate(t, p, v, now=t)
+        steps.append(loop.tick(t, t, 'stopped' if 1.0 <= t < 1.5 else None))
+    stopped = [s for s in steps if s.state == TaskState.STOPPED]
+    assert stopped and all(np.array_equal(s.position, stopped[0].position) for s in stopped)
+    assert all(np.array_equal(s.velocity, np.zeros(3)) for s in stopped)
+    pos = np.array([s.position for s in steps])
+    assert np.linalg.norm(np.diff(pos, axis=0), axis=1).max() <= 0.3 * DT + 1e-12   # no jump after
+
+
+def test_replan_from_the_arm_ramps_from_there():
+    loop = ImitationLoop(config(resume_speed_mps=0.3))
+    run_kalman(loop, 1.0)
+    arm = loop.command + [0.0, 0.05, 0.0]
+    loop.replan_from(arm)
+    p, v = hand_path(1.0 + DT)
+    loop.estimate(1.0 + DT, p, v, now=1.0 + DT)
+    s = loop.tick(1.0 + DT, 1.0 + DT)
+    assert s.ramping and np.linalg.norm(s.position - arm) <= 0.3 * DT + 1e-12

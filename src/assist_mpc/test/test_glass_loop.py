@@ -390,3 +390,28 @@ def test_after_a_hold_the_mpc_starts_from_the_glass_not_from_the_far_reference()
     out = loop.tick(T0 + 0.06, 0.06)
     assert out.state is TaskState.RUNNING and loop.resume.active
     assert loop.resume.x_r < 0.01                                     # tracking from the glass
+
+
+class _Stopped:
+    """The loop with the graph stopped between task times ``a`` and ``b``."""
+
+    def __init__(self, loop, a, b):
+        self.loop, self.a, self.b = loop, a, b
+
+    def __getattr__(self, name):
+        return getattr(self.loop, name)
+
+    def tick(self, now, t):
+        stop = 'stopped by /assist/stop' if t is not None and self.a <= t < self.b else None
+        return self.loop.tick(now, t, stop)
+
+
+def test_a_graph_stop_brakes_the_glass_to_rest_without_spilling_and_it_goes_on_after():
+    rig = Rig(loop=_Stopped(make_loop(), 0.0, 0.0))
+    t_stop = run_until_moving(rig)
+    rig.loop.a, rig.loop.b = t_stop, t_stop + 4.0
+    rig.run(4.0)
+    assert set(rig.states(t_stop + 0.02, t_stop + 4.0)) == {TaskState.STOPPED}
+    assert_braked_to_rest(rig, t_stop + 0.02)
+    rig.run(8.0)
+    assert_resumed_and_arrived(rig, t_stop + 4.5)

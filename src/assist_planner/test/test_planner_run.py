@@ -139,3 +139,12 @@ def test_a_step_computed_across_a_refusal_is_not_admitted():
     assert not r.admit(5) and r.discarded_steps == 1
     assert r.tick(T0 + 0.02, 0.02, 'head: value is not finite', refused=5).state is TaskState.HOLDING
     assert r.admit(None) and r.tick(T0 + 0.03, 0.03, None).running and r.admit(7)   # untracked
+
+
+def test_a_graph_stop_holds_without_a_step_and_without_the_time_limit():
+    r = _run(time_limit_s=1.0)
+    r.tick(T0, 0.0, None)
+    a = r.tick(T0 + 0.01, 0.01, None, stop_reason='stopped by /assist/stop')
+    b = r.tick(T0 + 5.0, 5.0, None, stop_reason='stopped by /assist/stop')     # past the limit
+    assert a.state is b.state is TaskState.STOPPED and a.dt == b.dt == 0.0 and 'stop' in b.reason
+    assert r.tick(T0 + 5.01, 5.01, None).state is TaskState.FAILED            # the limit after it

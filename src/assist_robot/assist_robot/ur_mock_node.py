@@ -3,9 +3,24 @@
   sub /forward_position_controller/commands  std_msgs/Float64MultiArray (6, UR order), qos.COMMAND
   pub /joint_states                          sensor_msgs/JointState, ``rate_hz`` (500),
                                              qos.JOINT_STATES (as the joint_state_broadcaster)
+  pub /speed_scaling_state_broadcaster/speed_scaling  std_msgs/Float64 (a fraction),
+                                             ``state_rate_hz`` (100), qos.SPEED_SCALING
+  pub /io_and_status_controller/robot_program_running std_msgs/Bool, latched, on change
+                                             (both as the UR driver publishes them)
   pub /diagnostics                           TaskStatus 'ur_mock' (waiting / running / holding
-                                             after a refused command, counts) and the loop
-                                             timing 'ur_mock/loop', 2 Hz
+                                             after a refused command or while the program
+                                             does not run, counts) and the loop timing
+                                             'ur_mock/loop', 2 Hz
+
+The controller's program and safety state (:mod:`assist_robot.robot_program`): the parameter
+``speed_scaling`` (the pendant's slider, 0-1, settable at run time: ``ros2 param set /ur_mock
+speed_scaling 0.3``; 0 pauses) and the services (``std_srvs/Trigger``) ``~/stop_program``,
+``~/play_program``, ``~/protective_stop``, ``~/unlock_protective_stop`` and ``~/hand_guide``
+(while the program is stopped: an operator pushes the joints by ``hand_guide_offset_rad``
+at ``hand_guide_speed_radps``). At speed scaling s the joints move at s·v_max and s²·a_max;
+paused, commands are kept and the arm stands (``burst_rad`` reports how far the newest
+command lay from the arm when it moved again); with the program stopped commands are dropped
+(``dropped``); playing it again starts from where the arm stands.
 
 The joints start at the IK solution of the scenario's start pose (so the arm
 begins where the task begins) and track the last valid command within the arm's
@@ -22,16 +37,20 @@ from __future__ import annotations
 import threading
 import time
 
+import numpy as np
+
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from rcl_interfaces.msg import SetParametersResult
+from std_msgs.msg import Bool, Float64, Float64MultiArray
+from std_srvs.srv import Trigger
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, plain_status
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
-from assist_common.param_ranges import declare
+from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
@@ -39,8 +58,10 @@ from assist_common.ur_joints import JOINT_NAMES
 from assist_robot.joint_motion import CommandError, JointTracker
 from assist_robot.kinematics import RobotModel
 from assist_robot.placement import initial_configuration
+from assist_robot.robot_program import DROP, EXECUTE, KEEP, RobotProgram
 
 MAX_DT_S = 0.05   # longest motion step of one tick (after a stall the joints do not leap)
+HAND_GUIDE_MAX_RAD = 0.5   # largest hand-guided push of one joint
 
 
 class URMock(Node):
@@ -54,6 +75,20 @@ class URMock(Node):
         tol = declare(self, 'speed_tolerance', 0.5, 0.0, 10.0,
                       'a command may step a joint by (1 + this) x its speed limit x the time since '
                       'the last accepted command (delivery jitter)')
+        state_hz = declare(self, 'state_rate_hz', 100.0, 1.0, 1000.0,
+                           'rate of /speed_scaling_state_broadcaster/speed_scaling [Hz]')
+        self.program = RobotProgram()
+        self.program.set_slider(declare(self, 'speed_scaling', 1.0, 0.0, 1.0,
+                                        'the pendant speed slider, a fraction (0: paused); settable',
+                                        read_only=False))
+        self.hand_offset = declare(self, 'hand_guide_offset_rad', [0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
+                                   description='~/hand_guide pushes the joints by this [rad]')
+        if len(self.hand_offset) != 6 or not all(abs(x) <= HAND_GUIDE_MAX_RAD for x in self.hand_offset):
+            raise ParameterRefused(f'[{self.get_name()}] parameter hand_guide_offset_rad: '
+                                   f'{list(self.hand_offset)!r} refused; expected 6 joint offsets within '
+                                   f'+-{HAND_GUIDE_MAX_RAD} rad')
+        self.hand_speed = declare(self, 'hand_guide_speed_radps', 0.2, 0.01, 1.0,
+                                  'joint speed of a hand-guided move [rad/s]')
         task = self.scenario.task
         robot = RobotModel.for_task(task, p)
         self.hw = robot.name
@@ -63,6 +98,14 @@ class URMock(Node):
         lim = robot.limits
         self.tracker = JointTracker(q0, lim.velocity, lim.acceleration, lim.lower, lim.upper,
                                     period_s=1.0 / self.rate, speed_tolerance=tol)
+        self.v_max, self.a_max = self.tracker.v_max.copy(), self.tracker.a_max.copy()
+        self.dropped = 0
+        self.burst_rad = 0.0
+        self._was_paused = False
+        self._scale = None
+        self._hand_target = None
+        self._state_every = max(1, round(self.rate / state_hz))
+        self._ticks = 0
         self.lock = threading.Lock()
         self.rejected = 0
         self.accepted = 0
@@ -74,6 +117,15 @@ class URMock(Node):
         self.msg.name = list(JOINT_NAMES)
         self.msg.effort = []
         self.status = StatusPublisher(self, 'ur_mock')
+        self.scaling_pub = self.create_publisher(Float64, topics.SPEED_SCALING, qos.SPEED_SCALING)
+        self.scaling_msg = Float64()
+        self.program_pub = self.create_publisher(Bool, topics.PROGRAM_RUNNING, qos.LATCHED)
+        self._publish_program()
+        self.add_on_set_parameters_callback(self._on_parameters)
+        for name, action in (('stop_program', self.program.stop), ('play_program', self._play),
+                             ('protective_stop', self._protect), ('unlock_protective_stop', self.program.unlock),
+                             ('hand_guide', self._hand_guide)):
+            self.create_service(Trigger, f'~/{name}', self._service(name, action))
         self.inputs = PolledSubscriptions(self)     # read by the motion loop, not the executor
         self.inputs.create(Float64MultiArray, topics.JOINT_COMMANDS, self.on_command, qos.COMMAND)
         self.create_timer(0.5, self.publish_diagnostics)
@@ -89,8 +141,68 @@ class URMock(Node):
     def _loop_failed(self, exc: BaseException) -> None:
         self.get_logger().error(f'motion loop stopped: {exc!r}; /joint_states no longer published')
 
+    # -- the program and safety state (executor: services, parameters) ----------------
+    def _publish_program(self) -> None:
+        self.program_pub.publish(Bool(data=self.program.running))
+
+    def _service(self, name: str, action):
+        def serve(_req, res):
+            with self.lock:
+                was = self.program.running
+                res.success, res.message = action()
+                changed = was != self.program.running
+            if changed:
+                self._publish_program()
+            (self.get_logger().info if res.success else self.get_logger().warn)(f'~/{name}: {res.message}')
+            return res
+        return serve
+
+    def _play(self) -> tuple[bool, str]:
+        ok, text = self.program.play()
+        if ok:              # the controller starts again from where the arm stands
+            self.tracker.target = self.tracker.q.copy()
+            self.tracker._accepted_at = None
+            self._hand_target = None
+        return ok, text
+
+    def _protect(self) -> tuple[bool, str]:
+        ok, text = self.program.protect()
+        if ok:
+            self.tracker.target = self.tracker.q.copy()     # brakes within a_max where it is
+            self._hand_target = None
+        return ok, text
+
+    def _hand_guide(self) -> tuple[bool, str]:
+        if not self.program.hand_guiding:
+            return False, 'hand guiding needs the program stopped (and no protective stop)'
+        lim_lo, lim_hi = self.tracker.lower, self.tracker.upper
+        base = self.tracker.q if self._hand_target is None else self._hand_target
+        self._hand_target = np.clip(base + np.asarray(self.hand_offset, float), lim_lo, lim_hi)
+        return True, f'hand-guided to {np.round(self._hand_target, 3).tolist()}'
+
+    def _on_parameters(self, params) -> SetParametersResult:
+        for prm in params:
+            if prm.name == 'speed_scaling':
+                with self.lock:
+                    why = self.program.set_slider(float(prm.value))
+                if why is not None:
+                    return SetParametersResult(successful=False, reason=why)
+                self.get_logger().info(f'speed scaling {float(prm.value):g}')
+        return SetParametersResult(successful=True)
+
+    def _motion_scale(self) -> None:
+        """Joint speed and acceleration limits of the state: s·v_max, s²·a_max."""
+        s = self.program.speed_scaling if self.program.commands == EXECUTE else 1.0
+        if s != self._scale:
+            self._scale = s
+            self.tracker.v_max, self.tracker.a_max = self.v_max * s, self.a_max * s * s
+
+    # -- commands (the motion loop, from PolledSubscriptions.take_all) -----------------
     def on_command(self, msg: Float64MultiArray) -> None:
         t = time.monotonic()
+        if self.program.commands == DROP:
+            self.dropped += 1
+            return
         try:
             with self.lock:
                 self.last_command_at = t
@@ -106,9 +218,31 @@ class URMock(Node):
     def tick(self, dt: float) -> None:
         self.inputs.take_all()
         with self.lock:
-            q = self.tracker.step(min(dt, MAX_DT_S)).tolist()
+            mode = self.program.commands
+            self._motion_scale()
+            if mode == KEEP:                     # paused: the arm stands, commands wait
+                self.tracker.v[:] = 0.0
+                self._was_paused = True
+            else:
+                if self._was_paused and mode == EXECUTE:
+                    self.burst_rad = max(self.burst_rad,
+                                         float(np.abs(self.tracker.target - self.tracker.q).max()))
+                self._was_paused = False
+                if self._hand_target is not None and self.program.hand_guiding:
+                    step = self.hand_speed * min(dt, MAX_DT_S)
+                    self.tracker.q = self.tracker.q + np.clip(self._hand_target - self.tracker.q, -step, step)
+                    self.tracker.target = self.tracker.q.copy()
+                    self.tracker.v[:] = 0.0
+                else:
+                    self.tracker.step(min(dt, MAX_DT_S))
+            q = self.tracker.q.tolist()
             v = self.tracker.v.tolist()
             last = self.last_command_at
+            scaling = self.program.speed_scaling
+        self._ticks += 1
+        if self._ticks % self._state_every == 0:
+            self.scaling_msg.data = float(scaling)
+            self.scaling_pub.publish(self.scaling_msg)
         if last is not None:
             self.loop.stats.input_age('command', time.monotonic() - last)
         msg = self.msg
@@ -120,6 +254,12 @@ class URMock(Node):
     def publish_diagnostics(self) -> None:
         if self.loop.error is not None:
             state, reason = TaskState.FAILED, f'motion loop stopped: {self.loop.error!r}'
+        elif self.program.protective_stop:
+            state, reason = TaskState.HOLDING, 'protective stop'
+        elif not self.program.running:
+            state, reason = TaskState.HOLDING, 'program not running'
+        elif self.program.slider <= 0.0:
+            state, reason = TaskState.HOLDING, 'robot paused'
         elif self.accepted == 0 and not self.last_refused:
             state, reason = TaskState.WAITING, 'no command yet: holding the start configuration'
         elif self.last_refused:
@@ -131,7 +271,10 @@ class URMock(Node):
         loop = plain_status(f'{self.get_name()}/loop', self.hw, OK if rate_ok else WARN,
                             f'{stats.rate_hz():.0f} Hz (nominal {stats.nominal_hz:g})'
                             + ('' if rate_ok else ': too slow'), stats.summary())
-        values = {'accepted': self.accepted, 'rejected': self.rejected, 'last_rejected': self.last_reason}
+        values = {'accepted': self.accepted, 'rejected': self.rejected, 'last_rejected': self.last_reason,
+                  'speed_scaling': self.program.speed_scaling, 'program_running': self.program.running,
+                  'protective_stop': self.program.protective_stop, 'dropped': self.dropped,
+                  'burst_rad': self.burst_rad, 'restarts': self.program.restarts}
         self.status.publish(TaskStatus(state, reason, None, self.rejected, values), [loop])
 
 
