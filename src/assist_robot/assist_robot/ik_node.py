@@ -274,11 +274,11 @@ class IKNode(Node):
         with self.lock:
             before = self.tracker.driver.program_running
             self.tracker.driver.set_program_running(msg.data)
-        if before != bool(msg.data):
-            log = self.get_logger()
-            (log.info if msg.data else log.warn)(
-                f'robot program {"running" if msg.data else "not running: holding, sending nothing"}'
-                + (' (re-seeding from /joint_states)' if msg.data and before is False else ''))
+        if before != bool(msg.data) and msg.data:
+            self.get_logger().info('robot program running'
+                                   + (' (re-seeding from /joint_states)' if before is False else ''))
+        elif before != bool(msg.data):
+            self.get_logger().warn('robot program not running: holding, sending nothing')
 
     def _say_driver_topics(self) -> None:
         self._driver_said.cancel()

@@ -48,7 +48,8 @@ class TrackerConfig:
 
 def task_config(params, *, period_s: float, target_timeout_s: float = 0.5, person_timeout_s: float = 0.4,
                 joint_states_timeout_s: float = 0.2, max_twist_linear: float = 1.0,
-                max_twist_angular: float = 1.0, person_monitoring: str = 'required') -> TrackerConfig:
+                max_twist_angular: float = 1.0, person_monitoring: str = 'required',
+                speed_scaling_timeout_s: float = 0.5, replan_tol_m: float = 0.02) -> TrackerConfig:
     """The tracker's configuration for a task's parameters (``robot.*``, the planner's
     ``predict_obstacles`` / ``filter_person`` / ``person_accel_psd``, the measurement's noise),
     as ik_node builds it; the keyword arguments are ik_node's own parameters (its defaults)."""
@@ -62,8 +63,8 @@ def task_config(params, *, period_s: float, target_timeout_s: float = 0.5, perso
                          joint_states_timeout_s=joint_states_timeout_s, min_clearance_m=r.min_clearance_m,
                          tool_radius_m=r.tool_radius_m, period_s=float(period_s),
                          max_twist_linear=max_twist_linear, max_twist_angular=max_twist_angular,
-                         person_monitoring=person_monitoring,
-                         predict_person=bool(getattr(planner, 'predict_obstacles', False)), ssm=ssm,
+                         person_monitoring=person_monitoring, speed_scaling_timeout_s=speed_scaling_timeout_s,
+                         replan_tol_m=replan_tol_m, predict_person=bool(getattr(planner, 'predict_obstacles', False)), ssm=ssm,
                          person_filter=bool(getattr(planner, 'filter_person', True)),
                          person_noise_std_m=float(getattr(measurement, 'noise_std_m', 0.005)),
                          person_accel_psd=float(getattr(planner, 'person_accel_psd', 0.1)))

@@ -153,7 +153,10 @@ class URMock(Node):
                 changed = was != self.program.running
             if changed:
                 self._publish_program()
-            (self.get_logger().info if res.success else self.get_logger().warn)(f'~/{name}: {res.message}')
+            if res.success:
+                self.get_logger().info(f'~/{name}: {res.message}')
+            else:
+                self.get_logger().warn(f'~/{name}: {res.message}')
             return res
         return serve
 
