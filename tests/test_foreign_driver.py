@@ -75,6 +75,7 @@ DRIVER_HZ = 250.0          # /joint_states rate of the test's driver (the UR dri
 START_DELAY_S = 3.0        # from every node up to task time 0, as `assist run`
 UP_TIMEOUT_S = 90.0        # generous waits: a loaded 2-core machine (not asserted durations)
 END_MARGIN_S = 60.0
+STOP_EXTRA_S = 20.0        # task time the tests' stops take, on top of the scenario's limit
 ARRIVED_M = 0.02           # the integrated arm's tcp within this of the controller's last target
 MOVED_M = 0.05             # ... and that far from where it started
 #: The driver's command reader: reliable as the forward controller's, deep enough to lose no
@@ -273,7 +274,8 @@ def _chain(stack: ExitStack, task: str, driver_topics: bool = False):
     if driver_topics:
         world.scaling = 1.0
         world.set_program(True)
-    procs = [stack.enter_context(NodeProcess(n.package, n.executable, {'scenario': scenario, **n.params},
+    more = {'time_limit_s': scen.params.time_limit_s + STOP_EXTRA_S}     # the stops take task time
+    procs = [stack.enter_context(NodeProcess(n.package, n.executable, {'scenario': scenario, **n.params, **more},
                                              domain_id=did, nice=n.nice,
                                              rt_priority=n.realtime_priority)) for n in nodes]
     assert _wait(lambda: set(chain) <= set(lis.node_names()), UP_TIMEOUT_S, procs), _logs(procs)
@@ -285,7 +287,7 @@ def _chain(stack: ExitStack, task: str, driver_topics: bool = False):
 
 
 def _finished(lis, world, procs, graph, scen):
-    limit = START_DELAY_S + scen.params.time_limit_s + END_MARGIN_S
+    limit = START_DELAY_S + scen.params.time_limit_s + STOP_EXTRA_S + END_MARGIN_S
     assert _wait(lambda: (s := _status(lis, graph.controller)) is not None and s.state.terminal,
                  limit, procs), (f'{graph.controller} never finished: {_status(lis, graph.controller)}\n'
                                  + _logs(procs))
