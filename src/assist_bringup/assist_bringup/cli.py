@@ -128,6 +128,10 @@ def cmd_faults(args) -> int:
     return _module('assist_bringup.faults.command').main(args)
 
 
+def cmd_stop(args) -> int:
+    return _module('assist_bringup.graph_stop').main(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='assist', description='Assistive-robotics tasks of the thesis, as ROS 2 graphs.')
     sub = p.add_subparsers(dest='cmd', required=True)
@@ -214,6 +218,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument('--jobs', type=int, default=2, metavar='N', help='nodes tried at once (default 2)')
     sp.add_argument('--report', default='report/faults.md', metavar='FILE', help='results table (Markdown)')
     sp.set_defaults(func=cmd_faults)
+    sp = sub.add_parser('stop', help='every task graph on this ROS_DOMAIN_ID holds (/assist/stop)')
+    sp.add_argument('--resume', action='store_true', help="call every stopped node's ~/resume instead")
+    sp.add_argument('--timeout', type=float, default=10.0, metavar='S',
+                    help='wait this long for every node to say stopped (default 10)')
+    sp.set_defaults(func=cmd_stop)
     return p
 
 

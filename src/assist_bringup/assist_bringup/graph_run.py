@@ -16,6 +16,9 @@ scenario's time limit. Metrics are computed from the graph's own topics
 ``/joint_states``, the person from human_sim's truth topics, and per node its loop
 timing (``loops``).
 Exit: 0 success, 1 ran but failed, 2 error (a node crashed: its log tail is printed).
+The first Ctrl-C (SIGINT) stops the graph first (``/assist/stop``, :mod:`assist_bringup.graph_stop`:
+every controller and ik_node hold, up to ``CTRL_C_STOP_S`` for them to say so), then shuts it
+down (exit 130); a second one shuts it down at once.
 Node logs are kept (and their folder printed) when the run fails or
 ``ASSIST_KEEP_LOGS`` is set. ``view=PORT`` (``--view``) serves the run to the Foxglove app
 for its duration: ``assist view`` as a child process (:mod:`assist_bringup.live_view.child`),
@@ -41,6 +44,7 @@ from .processes import NodeProcess, allocate_domain_id
 START_DELAY_S = 3.0      # from every node up to task time 0 (DDS discovery of the streams can take > 1 s on a loaded machine)
 UP_TIMEOUT_S = 90.0      # every node discovered within this
 STOP_MARGIN_S = 5.0      # past the scenario's time limit
+CTRL_C_STOP_S = 3.0      # Ctrl-C: how long the graph has to say 'stopped' before it is shut down
 
 
 class GraphError(RuntimeError):
@@ -91,6 +95,21 @@ def start_publisher(listener):
     return listener.publisher(Header, topics.START, qos.LATCHED)
 
 
+def stop_publisher(listener):
+    """The latched /assist/stop publisher of the run (Ctrl-C stops the graph with it)."""
+    from std_msgs.msg import Header
+    from assist_common import qos, topics
+    return listener.publisher(Header, topics.STOP, qos.LATCHED)
+
+
+def _stop_on_interrupt(listener, pub) -> None:
+    from .graph_stop import stop_graph
+    _log('Ctrl-C: stopping the graph (/assist/stop) before shutting it down (Ctrl-C again: at once)')
+    stopped, pending = stop_graph(listener, pub, timeout_s=CTRL_C_STOP_S, discover_s=1.0)
+    _log(f'stopped: {", ".join(stopped) or "none"}'
+         + (f'; not stopped in {CTRL_C_STOP_S:g} s: {", ".join(pending)}' if pending else ''))
+
+
 def publish_start(listener, pub, delay_s: float = START_DELAY_S) -> float:
     """Publish /assist/start (frame ``world``) stamped ``delay_s`` from now (the
     listener node's clock); returns the stamp [s], task time 0."""
@@ -129,6 +148,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int
     topics = graph_metrics.topics(scen.task)
     listener = TopicListener(topics, latched=graph_metrics.LATCHED_TOPICS, name='assist_run')
     start_pub = start_publisher(listener)   # early, so every node's subscription matches it
+    stop_pub = stop_publisher(listener)
     try:
         _log(f'{scen.task}/{scen.name} on ROS_DOMAIN_ID={did} '
              f'({os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]} discovery); logs in {work}')
@@ -166,14 +186,18 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int
         t_limit = scen.params.time_limit_s + START_DELAY_S + STOP_MARGIN_S
         t0 = time.monotonic()
         status = None
-        while time.monotonic() - t0 < t_limit:
-            for p in procs + ([recorder] if recorder else []):
-                if not p.alive():
-                    raise GraphError(f'node {p.name} exited with code {p.proc.returncode}:\n{p.log_tail()}')
-            status = controller_status(listener, graph.controller)
-            if status is not None and status.state.terminal:
-                break
-            time.sleep(0.05)
+        try:
+            while time.monotonic() - t0 < t_limit:
+                for p in procs + ([recorder] if recorder else []):
+                    if not p.alive():
+                        raise GraphError(f'node {p.name} exited with code {p.proc.returncode}:\n{p.log_tail()}')
+                status = controller_status(listener, graph.controller)
+                if status is not None and status.state.terminal:
+                    break
+                time.sleep(0.05)
+        except KeyboardInterrupt:
+            _stop_on_interrupt(listener, stop_pub)
+            raise
         state = status.state.value if status is not None else None
         values = dict(status.values) if status is not None else {}
         time.sleep(0.3)  # last messages in flight
