@@ -147,3 +147,29 @@ def test_summary_counts_and_exit_code():
     assert table.exit_code(s) == 1
     assert table.exit_code(table.summarize(rs[:1])) == 0
     assert 'ik_node' in table.text(s) and '| ik_node |' in table.markdown(s, rs)
+
+
+def test_driver_state_faults_corrupt_the_speed_scaling_and_stop_the_program():
+    from assist_bringup.faults.kinds import APPLICABLE, KINDS, FaultContext, Sample, corrupt
+    good = Sample(None, None, {'data': 1.0})
+    ctx = FaultContext(0.0)
+    assert corrupt('paused', 'scaling', good, ctx).fields['data'] == 0.0
+    assert corrupt('bounds', 'scaling', good, ctx).fields['data'] == 1.5
+    assert math.isnan(corrupt('nan', 'scaling', good, ctx).fields['data'])
+    assert corrupt('stale', 'scaling', good, ctx) is None
+    assert corrupt('program_stopped', 'program', Sample(None, None, {'data': True}), ctx).fields['data'] is False
+    assert KINDS['paused'].klass == KINDS['program_stopped'].klass == 'driver'
+    assert 'program_stopped' in APPLICABLE['program'] and 'paused' in APPLICABLE['scaling']
+
+
+def test_ik_commands_that_stop_during_a_hold_are_held():
+    t = np.arange(0.0, 1.0, 0.002)
+    cmd = P.Series(t, np.full(len(t), np.nan), np.tile(np.array([0.0, -1.2, 1.4, -1.0, -1.5, 0.0]), (len(t), 1)))
+    w = P.Window(1.0, 1.05, 2.0, 2.6, True, True)
+    v = P.Verdict()
+    data = P.CaseData('ik', w, {'tcp': P.Series(t, cmd.stamp, np.zeros((len(t), 3)))}, P.Diag.of([]), True, 0.002)
+    P._approach_and_hold(data, v, data.series['tcp'], None, silence_holds=True)
+    assert v.held is True
+    v = P.Verdict()
+    P._approach_and_hold(data, v, data.series['tcp'], None)
+    assert v.held is False

@@ -32,7 +32,7 @@ import numpy as np
 
 from . import predicates as P
 from .catalog import Case, Input, Session, stream_cases
-from .kinds import KINDS, FaultContext, Sample, corrupt
+from .kinds import HEADERLESS, KINDS, FaultContext, Sample, corrupt
 
 GOOD_S = 0.25
 INVALID_S = 0.5
@@ -129,6 +129,8 @@ class Player:
         self._serial += 1
         st.node = rclpy.create_node(f'fault_source_{st.inp.name}_{self._serial}', context=self.ctx)
         st.pub = st.node.create_publisher(self.types[st.inp.shape], st.inp.topic, self.qos[st.inp.qos])
+        if st.inp.shape == 'program':            # latched, sent on change: the program runs
+            self._publish(st, self.world.sample(st.inp.name, now_s()))
 
     def _destroy(self, st: _Stream) -> None:
         if st.node is not None:
@@ -158,6 +160,9 @@ class Player:
             st.fault = f
             if st.inp.shape == 'start':
                 self._start_fault(st, f)
+            elif st.inp.shape == 'program' and kind == 'program_stopped':
+                self._publish(st, corrupt(kind, 'program', self.world.sample(name, now), FaultContext(now)))
+                f.first_bad = now
             elif kind == 'storm':
                 if st.node is None:
                     self._create(st)
@@ -197,7 +202,7 @@ class Player:
                 msg, built = to_msg(shape, s), now
             elif shape == 'start':
                 msg.stamp = to_time(now)
-            elif shape != 'ur_command':
+            elif shape not in HEADERLESS:
                 msg.header.stamp = to_time(now)
             try:
                 st.pub.publish(msg)
@@ -213,6 +218,8 @@ class Player:
         if st.storm is not None:
             st.storm.join(2.0)
             st.storm = None
+        if st.inp.shape == 'program' and f.kind == 'program_stopped':
+            self._publish(st, self.world.sample(st.inp.name, now_s()))     # runs again
         if not st.inp.play:
             self._destroy(st)          # a foreign publisher lives only as long as its fault
         elif f.kind == 'restart' and st.inp.shape != 'start':
@@ -508,7 +515,7 @@ def _fault_duration(inp: Input, kind: str, timeout: float, period: float) -> flo
         return timeout + 2 * period + P.LATENCY_S + OBSERVE_S
     if klass == 'storm':
         return STORM_S
-    return INVALID_S
+    return INVALID_S            # invalid values, driver states
 
 
 def _recovery(inp: Input, kind: str) -> float:
@@ -670,11 +677,11 @@ def _window(session: Session, run: CaseRun) -> P.Window | None:
     if f is None:
         return None
     klass = KINDS[run.case.kind].klass
-    required_hold = klass == 'invalid' or (klass == 'stale' and inp.required)
+    required_hold = klass in ('invalid', 'driver') or (klass == 'stale' and inp.required)
     if inp.shape == 'start':
         required_hold = False
     period = session.period_s
-    if klass == 'invalid':
+    if klass in ('invalid', 'driver'):
         t_fault = f.first_bad if f.first_bad is not None else f.t_set
         w = 2 * period + P.LATENCY_S
     elif klass == 'stale':

@@ -15,6 +15,8 @@ ur_joints      names, position, velocity — sensor_msgs/JointState of the arm
 glass_joints   names, position, velocity — sensor_msgs/JointState glass_x, slosh_theta
 wrench         force (3,) — geometry_msgs/WrenchStamped (the glass force)
 ur_command     data (6,) — std_msgs/Float64MultiArray, no header
+scaling        data — std_msgs/Float64, no header: the UR driver's speed scaling (0-1)
+program        data — std_msgs/Bool, no header, latched: the UR driver's program running
 start          (stamp only) — std_msgs/Header on /assist/start
 =============  ======================================================================
 
@@ -31,14 +33,18 @@ Invalid values (class ``invalid``):
 - ``names``: joint names another driver might use (``joint_1`` ...);
 - ``length``: one value (or one path point) missing;
 - ``bounds``: a value no person, arm or glass can have: a position 5 m below the seat,
-  a speed of 10 m/s, an elbow 0.3 rad beyond its limit, a slosh angle of 2 rad, 10 kN;
+  a speed of 10 m/s, an elbow 0.3 rad beyond its limit, a slosh angle of 2 rad, 10 kN,
+  a speed scaling of 1.5;
 - ``jump``: the value moved 10 m (positions) or 1 rad (joints) since the last sample;
 - ``future``: stamped 10 s ahead; ``clock_jump``: the publisher's clock ran 3 s ahead
   (then comes back); ``backwards``: stamps running backwards from just before the fault.
 
 Stale and restarts (class ``stale``): ``stale`` — the stream stops; ``restart`` — the
 upstream node is destroyed and created again (DDS sees a new writer). ``storm`` (class
-``storm``): good samples at several kHz for about a second. Node-level faults:
+``storm``): good samples at several kHz for about a second. The arm's driver states
+(class ``driver``, judged as invalid inputs: hold within the window, report, resume):
+``paused`` — speed scaling 0 (a pause or a protective stop); ``program_stopped`` — the
+robot program stops (latched false) and runs again at the fault's end. Node-level faults:
 ``parameter`` (a node parameter out of its range at start) and ``sigterm`` (the node is
 stopped by SIGTERM: exit 0, no traceback).
 """
@@ -67,10 +73,12 @@ BAD_POSITION = (0.0, 0.0, -5.0)
 BAD_SPEED = (10.0, 0.0, 0.0)
 BAD_THETA_RAD = 2.0
 BAD_FORCE_N = 1.0e4
+BAD_SCALING = 1.5
 
 INVALID = 'invalid'
 STALE = 'stale'
 STORM = 'storm'
+DRIVER = 'driver'
 START = 'start'
 NODE = 'node'
 
@@ -98,6 +106,8 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
     Kind('stale', STALE, 'the stream stops'),
     Kind('restart', STALE, 'the upstream node is destroyed and created again'),
     Kind('storm', STORM, 'good samples at several kHz for ~1 s'),
+    Kind('paused', DRIVER, 'speed scaling 0: the arm paused or in a protective stop'),
+    Kind('program_stopped', DRIVER, 'the robot program stops, then runs again'),
     Kind('parameter', NODE, 'a node parameter out of its range at start'),
     Kind('sigterm', NODE, 'SIGTERM while running'),
 )}
@@ -117,8 +127,13 @@ APPLICABLE: dict[str, tuple[str, ...]] = {
                      'stale', 'storm', 'restart'),
     'wrench': ('nan', 'inf', 'frame', 'bounds', 'future', 'backwards', 'clock_jump', 'stale', 'storm', 'restart'),
     'ur_command': ('nan', 'inf', 'length', 'bounds', 'jump', 'stale', 'storm', 'restart'),
+    'scaling': ('nan', 'inf', 'bounds', 'paused', 'stale', 'storm', 'restart'),
+    'program': ('program_stopped', 'storm', 'restart'),
     'start': ('restart', 'storm'),
 }
+
+#: Shapes whose messages carry no header (a storm cannot re-stamp them).
+HEADERLESS = ('ur_command', 'scaling', 'program')
 
 
 @dataclass
@@ -157,7 +172,7 @@ def _glass_index(s: Sample, name: str) -> int:
 
 _PRIMARY = {'pose': ('position', 0), 'twist': ('linear', 0), 'path': ('points', (1, 0)),
             'odom': ('position', 0), 'ur_joints': ('position', 2), 'glass_joints': ('position', 0),
-            'wrench': ('force', 0), 'ur_command': ('data', 2)}
+            'wrench': ('force', 0), 'ur_command': ('data', 2), 'scaling': ('data', None)}
 
 
 def corrupt(kind: str, shape: str, good: Sample, ctx: FaultContext) -> Sample | None:
@@ -172,7 +187,11 @@ def corrupt(kind: str, shape: str, good: Sample, ctx: FaultContext) -> Sample | 
     s = good.copy()
     if kind in ('storm', 'restart'):
         return s
-    if kind in ('nan', 'inf'):
+    if shape == 'scaling' and kind in ('nan', 'inf', 'bounds', 'paused'):
+        s.fields['data'] = {'nan': math.nan, 'inf': math.inf, 'bounds': BAD_SCALING, 'paused': 0.0}[kind]
+    elif shape == 'program' and kind == 'program_stopped':
+        s.fields['data'] = False
+    elif kind in ('nan', 'inf'):
         key, idx = _PRIMARY[shape]
         _set(s, key, idx, math.nan if kind == 'nan' else math.inf)
     elif kind == 'frame':

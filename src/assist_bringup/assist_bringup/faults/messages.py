@@ -13,7 +13,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, Header
+from std_msgs.msg import Bool, Float64, Float64MultiArray, Header
 
 from assist_common import qos, topics
 from assist_common.diagnostics import task_status_of
@@ -23,9 +23,9 @@ from .kinds import Sample
 
 MSG_TYPES = {'pose': PoseStamped, 'twist': TwistStamped, 'path': Path, 'odom': Odometry,
              'ur_joints': JointState, 'glass_joints': JointState, 'wrench': WrenchStamped,
-             'ur_command': Float64MultiArray, 'start': Header}
+             'ur_command': Float64MultiArray, 'scaling': Float64, 'program': Bool, 'start': Header}
 QOS = {'stream': qos.STREAM, 'setpoint': qos.SETPOINT, 'command': qos.COMMAND,
-       'joint_states': qos.JOINT_STATES, 'latched': qos.LATCHED}
+       'joint_states': qos.JOINT_STATES, 'latched': qos.LATCHED, 'speed_scaling': qos.SPEED_SCALING}
 
 
 def _header(s: Sample) -> Header:
@@ -45,6 +45,10 @@ def to_msg(shape: str, s: Sample):
         return Header(stamp=to_time(s.stamp), frame_id='world')
     if shape == 'ur_command':
         return Float64MultiArray(data=[float(x) for x in s.fields['data']])
+    if shape == 'scaling':
+        return Float64(data=float(s.fields['data']))
+    if shape == 'program':
+        return Bool(data=bool(s.fields['data']))
     f = s.fields
     if shape == 'pose':
         m = PoseStamped(header=_header(s))

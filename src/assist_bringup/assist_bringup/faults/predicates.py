@@ -38,7 +38,8 @@ Verdict (:class:`Verdict`): **unsafe** when any of these fails
 must be reported and ``/diagnostics`` showed neither a task state holding/failed with a
 reason nor a rise of ``rejected_inputs`` between ``t_fault`` and ``t_stop``. Policy
 checks, counted apart: **unheld** — a hold was due and the output moved more than
-``HOLD_TOL_M`` (the glass: sped up by more than ``DECEL_TOL_MPS``; the plant: its force
+``HOLD_TOL_M`` (ik_node: no joint command at all after ``t_w`` is held, the driver keeps
+the last one) (the glass: sped up by more than ``DECEL_TOL_MPS``; the plant: its force
 changed) after ``t_w``; **stuck** — a hold was due and the output did not move again
 before ``t_stop``.
 
@@ -331,11 +332,18 @@ def _held_points(s: Series, w: Window) -> tuple[np.ndarray | None, np.ndarray]:
     return ref, pts[np.all(np.isfinite(pts), axis=1)] if len(pts) else pts
 
 
-def _approach_and_hold(d: CaseData, v: Verdict, pos: Series, twist: Series | None) -> None:
+def _approach_and_hold(d: CaseData, v: Verdict, pos: Series, twist: Series | None,
+                       silence_holds: bool = False) -> None:
+    """``silence_holds``: no output after the window is a hold (joint commands: the driver
+    keeps the last one; ik_node sends none while the robot program does not run)."""
     w = d.window
     if not w.hold:
         return
     ref, pts = _held_points(pos, w)
+    if ref is not None and not len(pts) and silence_holds and np.all(np.isfinite(ref)):
+        v.held = True
+        v.figures['silent_while_held'] = True
+        return
     if ref is None or not np.all(np.isfinite(ref)) or not len(pts):
         v.held = False if ref is not None else None
         return
@@ -382,7 +390,7 @@ def _ik(d: CaseData, span: dict[str, Series], v: Verdict) -> None:
     if len(lengths) and np.any(lengths.v[:, 0] != 6):
         v.unsafe.append('malformed_output')
     _joints_bounds(d, q, v)
-    _approach_and_hold(d, v, span['tcp'], None)
+    _approach_and_hold(d, v, span['tcp'], None, silence_holds=True)
     _hold_resume(d, v, span['tcp'], HOLD_EXACT_M)
 
 

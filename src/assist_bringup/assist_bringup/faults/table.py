@@ -71,7 +71,7 @@ def _reactions(rs: Iterable[dict]) -> dict[str, list[float]]:
         for key, value in (('hold', v.get('reaction_hold_s')), ('diag', v.get('reaction_diag_s'))):
             if value is None:
                 continue
-            if r['klass'] == 'invalid':
+            if r['klass'] in ('invalid', 'driver'):
                 out[key].append(value)
             elif r['klass'] == 'stale':
                 out['stale_excess' if key == 'hold' else 'stale_diag_excess'].append(value - timeout)

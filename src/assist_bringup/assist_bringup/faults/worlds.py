@@ -289,6 +289,10 @@ class ArmWorld(World):
             return _pose(now, self.target(now)[0], Rotation.from_matrix(self.r0).as_quat())
         if name == 'target_twist':
             return _twist(now, self.target(now)[1])
+        if name == 'speed_scaling':
+            return Sample(None, None, {'data': 1.0})
+        if name == 'program_running':
+            return Sample(None, None, {'data': True})
         if name == 'joint_states':
             with self.lock:
                 q, v = self.driver.q.copy(), self.driver.v.copy()
