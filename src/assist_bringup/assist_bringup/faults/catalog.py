@@ -187,8 +187,9 @@ BAD_PARAMETERS: dict[str, tuple[tuple[str, Any], ...]] = {
     'imitation_controller': (('lookahead_s', 5.0), ('imitation.rate_hz', 0.0)),
     'slosh_mpc': (('state_timeout_s', 0.0), ('mpc.horizon', 0)),
     'glass_plant': (('rate_hz', 0.0), ('max_step_s', 1.0)),
-    'ik_node': (('target_timeout_s', 0.0), ('gain', -1.0)),
-    'ur_mock': (('rate_hz', 0.0), ('robot.control_rate_hz', -5.0)),
+    'ik_node': (('target_timeout_s', 0.0), ('gain', -1.0), ('speed_scaling_timeout_s', 0.0)),
+    'ur_mock': (('rate_hz', 0.0), ('robot.control_rate_hz', -5.0), ('speed_scaling', 1.5),
+                ('hand_guide_offset_rad', [1.0, 0.0, 0.0, 0.0, 0.0, 0.0])),
     'human_sim': (('truth_rate_hz', 0.0), ('start_delay_s', -1.0), ('human.measurement.rate_hz', 0.0),
                   ('scenario', 'no_such_scenario')),
 }
