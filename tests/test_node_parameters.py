@@ -31,6 +31,9 @@ CASES = {
     'ur_mock': ('assist_robot', 'ur_mock', 'rate_hz', '0.0', {}),
     'ur_mock-nan': ('assist_robot', 'ur_mock', 'rate_hz', '.nan', {}),
     'ur_mock-type': ('assist_robot', 'ur_mock', 'rate_hz', 'fast', {}),
+    'ur_mock-speed_scaling': ('assist_robot', 'ur_mock', 'speed_scaling', '1.5', {}),
+    'ur_mock-hand_guide': ('assist_robot', 'ur_mock', 'hand_guide_offset_rad', '[1.0,0.0,0.0,0.0,0.0,0.0]', {}),
+    'ik_node-driver': ('assist_robot', 'ik_node', 'speed_scaling_timeout_s', '0.0', {}),
     'recorder': ('assist_bringup', 'recorder', 'chunk_size', '1', {'bag_dir': '{tmp}/bag'}),
     'player': ('assist_bringup', 'player', 'clock_rate_hz', '0.0', {'bag_path': '{bag}'}),
 }
