@@ -15,7 +15,8 @@ wrong-size q is refused (:class:`CommandError`): the caller holds.
 
 **Mock joints** (ur_mock): :class:`JointTracker` follows its commanded position within
 speed and acceleration limits (what the driver's mock hardware plus a real arm roughly
-do). Per joint, with e = q_cmd - q [rad], |v| <= v_max [rad/s], |a| <= a_max [rad/s^2]:
+do), slowed by the controller's speed scaling s (``speed_scale``: s·v_max, s²·a_max; the
+command check keeps the arm's full limits). Per joint, with e = q_cmd - q [rad], |v| <= v_max [rad/s], |a| <= a_max [rad/s^2]:
 
     v_des = sign(e) min(v_max, sqrt(2 a_max |e|), |e| / dt)   (brake in time, no overshoot)
     v    <- v + clip(v_des - v, -a_max dt, a_max dt)
@@ -113,6 +114,7 @@ class JointTracker:
         self.max_gap_s = float(max_gap_s) if period_s is None else max(float(max_gap_s), period_s)
         self.target = self.q.copy()
         self._accepted_at: float | None = None
+        self.speed_scale = 1.0      # the controller's speed scaling s: moves at s·v_max, s²·a_max
 
     def allowed_step(self, t: float | None) -> np.ndarray | None:
         """Largest step per joint [rad] a command at time ``t`` [s] may make (None: unchecked)."""
@@ -147,9 +149,11 @@ class JointTracker:
         if not (dt > 0.0 and math.isfinite(dt)):
             return self.q
         e = self.target - self.q
-        v_des = np.sign(e) * np.minimum(np.minimum(self.v_max, np.sqrt(2.0 * self.a_max * np.abs(e))),
+        s = self.speed_scale
+        v_max, a_max = self.v_max * s, self.a_max * s * s
+        v_des = np.sign(e) * np.minimum(np.minimum(v_max, np.sqrt(2.0 * a_max * np.abs(e))),
                                         np.abs(e) / dt)
-        dv_max = self.a_max * dt
+        dv_max = a_max * dt
         dv = np.minimum(np.maximum(v_des - self.v, -dv_max), dv_max)
         self.v = self.v + dv
         self.q = self.q + self.v * dt

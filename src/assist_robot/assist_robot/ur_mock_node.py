@@ -98,11 +98,9 @@ class URMock(Node):
         lim = robot.limits
         self.tracker = JointTracker(q0, lim.velocity, lim.acceleration, lim.lower, lim.upper,
                                     period_s=1.0 / self.rate, speed_tolerance=tol)
-        self.v_max, self.a_max = self.tracker.v_max.copy(), self.tracker.a_max.copy()
         self.dropped = 0
         self.burst_rad = 0.0
         self._was_paused = False
-        self._scale = None
         self._hand_target = None
         self._state_every = max(1, round(self.rate / state_hz))
         self._ticks = 0
@@ -195,10 +193,7 @@ class URMock(Node):
 
     def _motion_scale(self) -> None:
         """Joint speed and acceleration limits of the state: s·v_max, s²·a_max."""
-        s = self.program.speed_scaling if self.program.commands == EXECUTE else 1.0
-        if s != self._scale:
-            self._scale = s
-            self.tracker.v_max, self.tracker.a_max = self.v_max * s, self.a_max * s * s
+        self.tracker.speed_scale = self.program.speed_scaling if self.program.commands == EXECUTE else 1.0
 
     # -- commands (the motion loop, from PolledSubscriptions.take_all) -----------------
     def on_command(self, msg: Float64MultiArray) -> None:

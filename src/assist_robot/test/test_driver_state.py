@@ -82,3 +82,13 @@ def test_paused_scaling_is_exactly_zero_from_the_driver():
     assert d.tick(0.0).reason == PAUSED
     d.set_speed_scaling(0.01, 0.01)
     assert np.isclose(d.tick(0.01).scale, 0.01)
+
+
+def test_the_mock_joints_move_at_s_vmax_under_speed_scaling():
+    from assist_robot.joint_motion import JointTracker
+    jt = JointTracker(np.zeros(6), np.full(6, 1.0), np.full(6, 100.0))
+    jt.speed_scale = 0.3
+    jt.command(np.full(6, 1.0))
+    for _ in range(500):
+        jt.step(0.002)
+    assert np.all(np.abs(jt.v) <= 0.3 + 1e-9) and np.allclose(jt.v, 0.3)
