@@ -237,10 +237,6 @@ class URMock(Node):
             v = self.tracker.v.tolist()
             last = self.last_command_at
             scaling = self.program.speed_scaling
-        self._ticks += 1
-        if self._ticks % self._state_every == 0:
-            self.scaling_msg.data = float(scaling)
-            self.scaling_pub.publish(self.scaling_msg)
         if last is not None:
             self.loop.stats.input_age('command', time.monotonic() - last)
         msg = self.msg
@@ -248,6 +244,10 @@ class URMock(Node):
         msg.position = q
         msg.velocity = v
         self.pub.publish(msg)
+        self._ticks += 1                     # after /joint_states: its stamp stays next to the motion
+        if self._ticks % self._state_every == 0:
+            self.scaling_msg.data = float(scaling)
+            self.scaling_pub.publish(self.scaling_msg)
 
     def publish_diagnostics(self) -> None:
         if self.loop.error is not None:
