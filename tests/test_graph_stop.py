@@ -45,7 +45,7 @@ def test_assist_stop_holds_the_graph_resume_goes_on_and_ctrl_c_stops_before_shut
         assert resume.returncode == 0, (resume.stdout, resume.stderr)
         assert 'feeding_planner: resumed' in resume.stdout and 'ik_node: resumed' in resume.stdout
         os.killpg(run.pid, signal.SIGINT)
-        out, _ = run.communicate(timeout=TIMEOUT_S)
+        run.wait(timeout=TIMEOUT_S)              # stderr is the reader thread's: no communicate()
     finally:
         if run.poll() is None:
             run.kill()
@@ -59,8 +59,8 @@ def test_assist_stop_holds_the_graph_resume_goes_on_and_ctrl_c_stops_before_shut
 
 def test_assist_stop_without_a_graph_says_so():
     env = {**os.environ, 'ROS_DOMAIN_ID': '231', 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    out = subprocess.run([sys.executable, '-c', 'import sys; from assist_bringup import graph_stop; '
-                          'graph_stop.DISCOVER_S = 1.0; from assist_bringup.cli import main; '
+    out = subprocess.run([sys.executable, '-c', 'import sys; from assist_bringup import stop_command; '
+                          'stop_command.DISCOVER_S = 1.0; from assist_bringup.cli import main; '
                           'sys.exit(main(["stop"]))'], capture_output=True, text=True, timeout=TIMEOUT_S, env=env)
     assert out.returncode == 1 and 'no task graph' in out.stderr, (out.stdout, out.stderr)
     bad = _assist('stop', '--timeout', '0', env=env)

@@ -129,7 +129,7 @@ def cmd_faults(args) -> int:
 
 
 def cmd_stop(args) -> int:
-    return _module('assist_bringup.graph_stop').main(args)
+    return _module('assist_bringup.stop_command').main(args)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -16,7 +16,7 @@ scenario's time limit. Metrics are computed from the graph's own topics
 ``/joint_states``, the person from human_sim's truth topics, and per node its loop
 timing (``loops``).
 Exit: 0 success, 1 ran but failed, 2 error (a node crashed: its log tail is printed).
-The first Ctrl-C (SIGINT) stops the graph first (``/assist/stop``, :mod:`assist_bringup.graph_stop`:
+The first Ctrl-C (SIGINT) stops the graph first (``/assist/stop``, :mod:`assist_bringup.stop_command`:
 every controller and ik_node hold, up to ``CTRL_C_STOP_S`` for them to say so), then shuts it
 down (exit 130); a second one shuts it down at once.
 Node logs are kept (and their folder printed) when the run fails or
@@ -103,9 +103,9 @@ def stop_publisher(listener):
 
 
 def _stop_on_interrupt(listener, pub) -> None:
-    from .graph_stop import stop_graph
+    from .stop_command import stop_graph
     _log('Ctrl-C: stopping the graph (/assist/stop) before shutting it down (Ctrl-C again: at once)')
-    stopped, pending = stop_graph(listener, pub, timeout_s=CTRL_C_STOP_S, discover_s=1.0)
+    stopped, pending = stop_graph(listener, pub, timeout_s=CTRL_C_STOP_S, discover_s=1.0, settle_s=0.5)
     _log(f'stopped: {", ".join(stopped) or "none"}'
          + (f'; not stopped in {CTRL_C_STOP_S:g} s: {", ".join(pending)}' if pending else ''))
 

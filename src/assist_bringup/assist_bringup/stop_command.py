@@ -23,7 +23,7 @@ from assist_common import topics
 
 DISCOVER_S = 10.0        # for the subscribers of /assist/stop to show up
 TIMEOUT_S = 10.0         # for every one of them to say 'stopped'
-SETTLE_S = 1.5           # the set of subscribers unchanged this long: the whole graph is seen
+SETTLE_S = 3.0           # the set of subscribers unchanged this long: the whole graph is seen
 SETTLED = ('stopped', 'done', 'failed')
 
 
@@ -67,19 +67,25 @@ def _wait_subscribers(listener, discover_s: float, settle_s: float = SETTLE_S) -
     return subs
 
 
-def stop_graph(listener, publisher, timeout_s: float = TIMEOUT_S, discover_s: float = DISCOVER_S
-               ) -> tuple[list[str], list[str]]:
+def stop_graph(listener, publisher, timeout_s: float = TIMEOUT_S, discover_s: float = DISCOVER_S,
+               settle_s: float = SETTLE_S) -> tuple[list[str], list[str]]:
     """Publish the stop on ``publisher`` (latched, on ``listener``'s node, which records
-    /diagnostics) and wait until every subscriber says stopped: (stopped, not stopped)."""
+    /diagnostics) and wait until every subscriber says stopped: (stopped, not stopped).
+    Subscribers discovered after the stop was sent get it too (latched) and are waited for."""
     from assist_common.ros_msgs import WORLD, header
-    subs = _wait_subscribers(listener, discover_s)
+    subs = _wait_subscribers(listener, discover_s, settle_s)
     publisher.publish(header(listener.node.get_clock().now().nanoseconds * 1e-9, WORLD))
     t_pub = time.monotonic()
-    end = t_pub + timeout_s
+    end, changed = t_pub + timeout_s, t_pub
     pending = list(subs)
-    while time.monotonic() < end and pending:
+    while time.monotonic() < end:
+        more = [n for n in _subscribers(listener) if n not in subs]
+        if more:
+            subs, changed = subs + more, time.monotonic()
         states = _states(listener, since=t_pub)
         pending = [n for n in subs if states.get(n.lstrip('/')) not in SETTLED]
+        if not pending and time.monotonic() - changed >= settle_s:
+            break
         time.sleep(0.1)
     return [n for n in subs if n not in pending], pending
 
@@ -88,7 +94,10 @@ def resume_graph(listener, discover_s: float = DISCOVER_S, timeout_s: float = TI
     """Call ``~/resume`` of every subscriber of /assist/stop: {node: resumed}."""
     from std_srvs.srv import Trigger
     out = {}
-    for name in _wait_subscribers(listener, discover_s):
+    names = _wait_subscribers(listener, discover_s)
+    names += [n for n, state in _states(listener).items() if state == 'stopped' and n not in names
+              and '/' not in n]                     # a stopped node not discovered yet
+    for name in names:
         client = listener.node.create_client(Trigger, f'/{name.lstrip("/")}/resume')
         ok = False
         if client.wait_for_service(timeout_sec=timeout_s):
