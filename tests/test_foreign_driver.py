@@ -78,8 +78,7 @@ END_MARGIN_S = 60.0
 STOP_EXTRA_S = 20.0        # task time the tests' stops take, on top of the scenario's limit
 ARRIVED_M = 0.02           # the integrated arm's tcp within this of the controller's last target
 MOVED_M = 0.05             # ... and that far from where it started
-#: The driver's command reader: reliable as the forward controller's, deep enough to lose no
-#: command on a loaded machine (the step checks compare consecutive ones).
+#: The driver's command reader: reliable, deep enough to lose none (the step checks compare them).
 LOG_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -107,8 +106,7 @@ class OutsideWorld:
         self.burst = 0.0
         self.hand: np.ndarray | None = None                 # a hand-guided move's goal
         self.paused: np.ndarray | None = None               # the command kept while paused
-        self.restarts: list[int] = []                       # log index of each program start
-        self.stopped_at = -np.inf                           # monotonic time of the last program stop
+        self.restarts, self.stopped_at = [], -np.inf        # log index of each program start; last stop
         self.bad_commands: list[str] = []
         self.t0: float | None = None
         self.next_sample = 0
