@@ -1,30 +1,21 @@
 """The IK loop of ik_node, without ROS: from the latest target, twist, joint state and
 measured person to the next joint command - or a hold, with the reason.
 
-Inputs (each through one :class:`~assist_common.input_guard.InputGuard` stream; a
-refused sample makes the next ticks hold until the stream delivers ``resume_after``
-good samples, issue 12):
-
-- ``joint_states`` (required, ``joint_states_timeout_s``): finite, inside the joint
-  limits (+1 mrad), no jump beyond ``joint_speed_margin`` · |v_max| · Δt + ``joint_jump_tol_rad``
-  (Δt between stamps); wrong names or lengths are refused by the node (:meth:`refuse`);
-- ``target`` (required, ``target_timeout_s``): finite pose inside the workspace
-  (closer to the shoulder than the arm's reach bound, farther than 0.05 m);
-- ``twist`` (optional feed-forward): finite, |v| <= ``max_twist_linear`` [m/s],
-  |w| <= ``max_twist_angular`` [rad/s], not older than ``target_timeout_s`` on arrival;
-  used only while at most ``twist_timeout_s`` old; refused: hold;
-- one stream per measured person part (:class:`~assist_robot.task_geometry.PersonPart`),
-  required with ``person_monitoring='required'`` (``person_timeout_s``), plausible
-  speed ``person_max_speed`` [m/s] + ``person_jump_tol_m``; with ``'off'`` (a bench
-  test, nobody in the cell) there are no person streams and no clearance check;
-- with ``predict_person``, one optional twist stream per 'pose' part (``<part>_twist``,
-  every component within ±``person_max_speed``; refused: hold, like any input).
+Inputs: :mod:`assist_robot.tracker_inputs` (what each stream accepts, and the
+driver's state: :mod:`assist_robot.driver_state`).
 
 Each tick (dt [s]):
 
+0. the driver's state (:mod:`assist_robot.driver_state`): program not running: nothing is
+   commanded and the command is dropped; when it runs again the command is re-seeded as in
+   1. and the tick holds until a target comes from near the arm (``replan_from`` of the
+   result: the tcp to re-plan from); paused (speed scaling 0), or a graph stop
+   (``stop_reason``, state ``stopped``): hold; speed scaling s < 1: step limits and the
+   SSM's braking scaled (s·v_max, s²·a);
 1. no command yet: the first ``seed_after`` consecutive accepted joint states seed
    q_cmd (the newest of them); until then nothing is commanded (``waiting``). The
-   command is never re-seeded afterwards: a bad joint state cannot move it;
+   command is re-seeded only after the driver's program ran again (0.): a bad joint state
+   cannot move it;
 2. hold (q_cmd unchanged) when the guard says so (a required input missing or stale,
    a refused sample not yet recovered), when the measured arm is farther than
    ``max_lag_rad`` from the command (it does not follow: wait for it), or when the target
@@ -61,7 +52,7 @@ With SSM on, the twists of the 'pose' parts are read (optional streams, as with
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -71,11 +62,14 @@ from assist_common.input_guard import InputGuard, StreamSpec
 
 from .clearance import ClearanceResult, Person, arm_clearance
 from .diff_ik import DiffIK, IKSettings
+from .driver_state import DriverState
 from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
 from .person_motion import PersonMotion
-from .separation import Pairs, RetreatQP, SeparationMonitor, SSMParams, SSMState, allowed_speed
+from .separation import Pairs, RetreatQP, SeparationMonitor, SSMState, allowed_speed, scaled
 from .task_geometry import PersonPart
+from .tracker_config import PERSON_MONITORING, TrackerConfig, task_config  # noqa: F401 (the loop's API)
+from .tracker_inputs import JOINTS, TARGET, TWIST, TrackerInputs, person_twist
 
 class PersonState(Protocol):
     """What the loop reads of the person's motion: the capsules at a time and the velocity
@@ -86,15 +80,6 @@ class PersonState(Protocol):
     def at(self, now: float) -> Person: ...
 
     def velocities(self) -> tuple[np.ndarray, np.ndarray]: ...
-
-
-PERSON_MONITORING = ('required', 'off')
-JOINTS, TARGET, TWIST = 'joint_states', 'target', 'twist'
-
-
-def person_twist(part: str) -> str:
-    """The guard stream of a person part's measured twist."""
-    return f'{part}_twist'
 
 
 @dataclass
@@ -111,67 +96,11 @@ class TickResult:
     ssm: SSMState = SSMState.OFF
     ssm_scale: float = 1.0      # λ applied to the step (1: not limited)
     ssm_part: str = ''          # the part that limited the step or is backed away from
+    speed_scaling: float = 1.0  # the driver's s the step limits used
+    replan_from: np.ndarray | None = None   # tcp [m] the command was re-seeded at (restart)
 
 
-@dataclass
-class TrackerConfig:
-    target_timeout_s: float = 0.5
-    twist_timeout_s: float = 0.1
-    person_timeout_s: float = 0.4        # a hand at 0.2 m/s moves 8 cm unseen
-    joint_states_timeout_s: float = 0.2
-    min_clearance_m: float = 0.02
-    tool_radius_m: float = 0.02
-    period_s: float = 0.002              # control period: the step limit is v_max * period_s
-    max_dt_s: float = 0.02               # longest integration step of one tick
-    target_lead_max_s: float = 0.02      # the target is carried forward with its twist at most this
-    max_lag_rad: float = 0.3
-    stall_error_m: float = 0.01
-    stall_s: float = 1.0
-    max_twist_linear: float = 1.0        # m/s
-    max_twist_angular: float = 1.0       # rad/s
-    person_max_speed: float = 3.0        # m/s, plausible speed of a measured part
-    person_jump_tol_m: float = 0.1       # on top of it: measurement noise
-    joint_speed_margin: float = 1.5      # plausible measured joint speed: margin * v_max
-    joint_jump_tol_rad: float = 0.01
-    seed_after: int = 3
-    resume_after: int = 3
-    person_monitoring: str = 'required'
-    predict_person: bool = False         # clearance to the person predicted to the tick time
-    person_filter: bool = True           # capsule ends filtered with their velocities (person_motion)
-    person_noise_std_m: float = 0.005    # σ of a measured person position [m] (the filter's R)
-    person_accel_psd: float = 0.1        # the filter's process noise [m²/s³]
-    ssm: SSMParams | None = field(default_factory=SSMParams)   # None: no speed and separation monitoring
-
-    def __post_init__(self):
-        if self.person_monitoring not in PERSON_MONITORING:
-            raise ValueError(f'person_monitoring must be one of {", ".join(PERSON_MONITORING)}, '
-                             f'got {self.person_monitoring!r}')
-
-
-def task_config(params, *, period_s: float, target_timeout_s: float = 0.5, person_timeout_s: float = 0.4,
-                joint_states_timeout_s: float = 0.2, max_twist_linear: float = 1.0,
-                max_twist_angular: float = 1.0, person_monitoring: str = 'required') -> TrackerConfig:
-    """The tracker's configuration for a task's parameters (``robot.*``, the planner's
-    ``predict_obstacles`` / ``filter_person`` / ``person_accel_psd``, the measurement's noise),
-    as ik_node builds it; the keyword arguments are ik_node's own parameters (its defaults)."""
-    r = params.robot
-    planner = getattr(params, 'planner', None)
-    measurement = getattr(params, 'measurement', None) or getattr(getattr(params, 'human', None), 'measurement', None)
-    s = r.ssm
-    ssm = (SSMParams(s.reaction_time_s, s.stop_decel_mps2, s.intrusion_m, s.uncertainty_m, s.person_margin_mps)
-           if s.enabled else None)
-    return TrackerConfig(target_timeout_s=target_timeout_s, person_timeout_s=person_timeout_s,
-                         joint_states_timeout_s=joint_states_timeout_s, min_clearance_m=r.min_clearance_m,
-                         tool_radius_m=r.tool_radius_m, period_s=float(period_s),
-                         max_twist_linear=max_twist_linear, max_twist_angular=max_twist_angular,
-                         person_monitoring=person_monitoring,
-                         predict_person=bool(getattr(planner, 'predict_obstacles', False)), ssm=ssm,
-                         person_filter=bool(getattr(planner, 'filter_person', True)),
-                         person_noise_std_m=float(getattr(measurement, 'noise_std_m', 0.005)),
-                         person_accel_psd=float(getattr(planner, 'person_accel_psd', 0.1)))
-
-
-class IKTracker:
+class IKTracker(TrackerInputs):
     def __init__(self, robot: RobotModel, settings: IKSettings, config: TrackerConfig,
                  parts: tuple[PersonPart, ...] = ()):
         self.robot, self.cfg = robot, config
@@ -215,106 +144,9 @@ class IKTracker:
         self._joint_run = 0
         self._best_err = math.inf
         self._best_t = 0.0
-
-    @property
-    def rejected(self) -> int:
-        return self.guard.rejected
-
-    @property
-    def last_reject(self) -> str:
-        return self.guard.last_reject or ''
-
-    # -- inputs (each returns whether the sample was accepted; never raises) ----------
-    def refuse(self, name: str, reason: str) -> None:
-        """A message of stream ``name`` refused before its values (frame, names, quaternion)."""
-        if name == JOINTS:
-            self._joint_run = 0
-        if name in self.guard.streams:
-            self.guard.reject(name, reason)
-
-    def set_joints(self, q, stamp: float, now: float) -> bool:
-        """Measured joint positions [rad, UR order] stamped ``stamp`` [s]."""
-        q = np.asarray(q, float).ravel()
-        if q.size != self.lower.size:
-            self.refuse(JOINTS, f'{q.size} joint positions, expected {self.lower.size}')
-            return False
-        ok = self.guard.accept(JOINTS, stamp, q, now)
-        self._joint_run = self._joint_run + 1 if ok else 0
-        return ok
-
-    def set_target(self, p, r, stamp: float, now: float) -> bool:
-        """tcp target: position [m] and rotation matrix (or None) in world."""
-        p = np.asarray(p, float).ravel()
-        r = None if r is None else np.asarray(r, float)
-        nums = p if r is None else np.concatenate([p, r.ravel()])
-        if p.size != 3 or not np.all(np.isfinite(nums)):
-            self.refuse(TARGET, f'target is not a finite position/rotation: {np.round(nums, 4).tolist()}')
-            return False
-        d = float(np.linalg.norm(p - self.robot.shoulder_world))
-        if d > self.reach or d < 0.05:
-            self.refuse(TARGET, f'target {np.round(p, 3).tolist()} out of the workspace: '
-                                f'{d:.3f} m from the shoulder (reach {self.reach:.3f} m)')
-            return False
-        prev = self.guard.value(TARGET)
-        if not self.guard.accept(TARGET, stamp, (p, r), now, numbers=nums):
-            return False
-        if prev is None or np.linalg.norm(p - prev[0]) > 1e-4:
-            self._best_err, self._best_t = math.inf, stamp
-        return True
-
-    def set_twist(self, v, w, stamp: float, now: float) -> bool:
-        """Feed-forward twist of the tcp: v [m/s], w [rad/s], world axes."""
-        v, w = np.asarray(v, float).ravel(), np.asarray(w, float).ravel()
-        nums = np.concatenate([v, w])
-        if v.size != 3 or w.size != 3 or not np.all(np.isfinite(nums)):
-            self.refuse(TWIST, f'twist is not finite: {nums.tolist()}')
-            return False
-        nv, nw = float(np.linalg.norm(v)), float(np.linalg.norm(w))
-        if nv > self.cfg.max_twist_linear or nw > self.cfg.max_twist_angular:
-            self.refuse(TWIST, f'twist |v| = {nv:.3f} m/s, |w| = {nw:.3f} rad/s beyond the plausible '
-                               f'{self.cfg.max_twist_linear} m/s, {self.cfg.max_twist_angular} rad/s')
-            return False
-        return self.guard.accept(TWIST, stamp, (v, w), now, numbers=nums)
-
-    def set_person(self, name: str, value, stamp: float, now: float, rotation=None) -> bool:
-        """A measured part: 'pose' parts a position [m] (and rotation matrix), 'path' parts
-        the polyline points (n >= 2, 3). Parts not watched (or monitoring off) are ignored."""
-        part = self.parts.get(name)
-        if part is None:
-            return False
-        pts = np.asarray(value, float)
-        if part.kind == 'path':
-            if pts.ndim != 2 or pts.shape[0] < 2 or pts.shape[1] != 3:
-                self.refuse(name, f'path of shape {pts.shape}, expected (n >= 2, 3)')
-                return False
-        elif pts.shape != (3,):
-            self.refuse(name, f'position of shape {pts.shape}, expected (3,)')
-            return False
-        if not self.guard.accept(name, stamp, pts, now):
-            return False
-        if part.kind == 'path':
-            self.motion.set_polyline(name, pts, part.radius, part.tool, stamp)
-        else:
-            a, b = part.capsule(pts, rotation)
-            self.motion.set(name, a, b, part.radius, part.tool, stamp)
-        self._c_cmd = None
-        return True
-
-    def set_person_twist(self, name: str, v, stamp: float, now: float) -> bool:
-        """A measured part's linear velocity [m/s] (used with ``predict_person`` only; other
-        parts, or prediction off: ignored)."""
-        stream = person_twist(name)
-        if stream not in self.guard.streams:
-            return False
-        v = np.asarray(v, float).ravel()
-        if v.size != 3:
-            self.refuse(stream, f'twist of {v.size} numbers, expected 3')
-            return False
-        return self.guard.accept(stream, stamp, v, now)
-
-    def input_ages(self, now: float) -> dict[str, float]:
-        """Age [s] of the newest accepted target and joint state (inf before any)."""
-        return {TARGET: self.guard.age(TARGET, now), JOINTS: self.guard.age(JOINTS, now)}
+        self.driver = DriverState(config.speed_scaling_timeout_s, config.resume_after, config.replan_tol_m)
+        self._ssm_params, self._scale = config.ssm, 1.0
+        self._reseed = False                         # the next seed follows a program restart
 
     def person_at(self, now: float) -> Person:
         """The person the clearance is checked against at ``now``: predicted from the
@@ -422,13 +254,30 @@ class IKTracker:
         return self._hold(reason, person, **info)
 
     # -- loop --------------------------------------------------------------
-    def _hold(self, reason: str, person: Person | None = None, **kw) -> TickResult:
+    def _hold(self, reason: str, person: Person | None = None, state: str = 'holding', **kw) -> TickResult:
         kw.setdefault('ssm', SSMState.OFF if self.ssm is None else SSMState.FREE)
-        return TickResult(self.q_cmd.copy(), 'holding', reason, self._clearance_at_command(person), **kw)
+        return TickResult(self.q_cmd.copy(), state, reason, self._clearance_at_command(person),
+                          speed_scaling=self._scale, **kw)
 
-    def tick(self, now: float, dt: float) -> TickResult:
+    def _set_scale(self, s: float) -> None:
+        """The driver's speed scaling s: step limits s·v_max·period, SSM braking s²·a."""
+        if s != self._scale:
+            self._scale = s
+            self.limiter.scale = s
+            if self.ssm is not None:
+                self.ssm.p = scaled(self._ssm_params, s)
+
+    def tick(self, now: float, dt: float, stop_reason: str | None = None) -> TickResult:
+        """``stop_reason``: the graph is stopped (/assist/stop): hold, state ``stopped``."""
         cfg = self.cfg
         g = self.guard
+        drv = self.driver.tick(now)
+        if drv.drop_command or drv.restarted:        # re-seed from joint states after the restart
+            self.q_cmd, self._joint_run, self._reseed = None, 0, True
+            self._c_cmd = self._pts_cmd = None
+        if drv.drop_command:
+            return TickResult(None, 'holding', drv.reason, speed_scaling=0.0)
+        replan = None
         if self.q_cmd is None:
             q = g.fresh_value(JOINTS, now)
             if q is None or self._joint_run < cfg.seed_after:
@@ -437,7 +286,24 @@ class IKTracker:
                                                           f'/joint_states to start from')
             self.q_cmd = np.clip(np.asarray(q, float), self.lower, self.upper)   # box allows 1 mrad out
             self._c_cmd = self._pts_cmd = None
+            if self._reseed:
+                self._reseed = False
+                replan = np.asarray(self.robot.tcp_position(self.q_cmd), float)
+                self.driver.reseeded(replan)
+        res = self._track(now, dt, stop_reason, drv.reason, drv.scale)
+        res.replan_from = replan
+        return res
+
+    def _track(self, now: float, dt: float, stop_reason: str | None, driver_hold: str | None,
+               scale: float) -> TickResult:
+        cfg = self.cfg
+        g = self.guard
         person = self.person_at(now)
+        if stop_reason is not None:
+            return self._hold(stop_reason, person, state='stopped')
+        if driver_hold is not None:
+            return self._hold(driver_hold, person)
+        self._set_scale(scale)
         reason = g.hold_reason(now)
         if reason is not None:
             return self._hold_or_back_away(reason, person, now)
@@ -446,6 +312,9 @@ class IKTracker:
             return self._hold(f'the arm is {lag:.3f} rad from the command (> {cfg.max_lag_rad} rad): '
                               f'waiting for it', person)
         p, r = g.value(TARGET)
+        replan_wait = self.driver.replan_hold(p)
+        if replan_wait is not None:
+            return self._hold(replan_wait, person)
         v_ff = w_ff = None
         twist = g.fresh_value(TWIST, now)
         if twist is not None and g.age(TWIST, now) <= cfg.twist_timeout_s:
@@ -473,7 +342,7 @@ class IKTracker:
         if not self.monitoring:
             self.q_cmd, self._pts_cmd = q_next, None
             return TickResult(q_next.copy(), 'running', '', None, err, step.rot_error,
-                              step.manipulability, step.damping, limited)
+                              step.manipulability, step.damping, limited, speed_scaling=self._scale)
         pts_next = self.robot.capsule_points(q_next)
         c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
         ssm, lam, part = SSMState.OFF, 1.0, ''
@@ -497,4 +366,4 @@ class IKTracker:
                               f'{cfg.min_clearance_m} m', person, ssm=ssm, ssm_scale=lam, ssm_part=part, **info)
         self._commit(q_next, pts_next, person)
         return TickResult(q_next.copy(), 'running', '', c_next, err, step.rot_error,
-                          step.manipulability, step.damping, limited, ssm, lam, part)
+                          step.manipulability, step.damping, limited, ssm, lam, part, self._scale)
