@@ -32,7 +32,14 @@ Each :meth:`ImitationLoop.tick` (``now``; task time t, None before the start):
    forgets the samples before it: after a stale stream the first sample back would
    otherwise target the last one before the gap, end the ramp within one step of the held
    command, and the next sample, centimetres on, would be a plain step;
-6. ``done`` when :class:`~assist_estimator.placement.PlacementDetector` says the box is
+6. kalman mode with ``blind_model`` ``bounded``: once no hand sample has arrived for
+   ``blind_after_s`` (:meth:`ImitationLoop.measured` tells it of every sample the sensor
+   delivered), the command follows the prediction for at most ``blind_travel_m`` of box
+   travel, then brakes at ``blind_decel_mps2`` to rest and holds (``holding``, the reason
+   says how long the hand has been unseen) until a sample arrives, then ramps back
+   (:class:`~assist_estimator.blind_motion.BlindMotion`); ``constant_velocity`` (the
+   thesis) follows the prediction for as long as the tracker publishes it;
+7. ``done`` when :class:`~assist_estimator.placement.PlacementDetector` says the box is
    placed (the hand moved more than ``min_travel_m``, was then still for ``settle_s`` and
    the command is still, within ``tolerance_final_m``) and no ramp is under way.
 
@@ -48,6 +55,7 @@ import numpy as np
 from assist_common.input_guard import InputGuard, StreamSpec
 from assist_common.task_status import TaskState, TaskStatus
 
+from .blind_motion import FOLLOWING, BlindMotion
 from .imitation import DirectImitation
 from .placement import PlacementDetector
 from .resume_ramp import ResumeRamp
@@ -55,6 +63,7 @@ from .sample_pairing import SamplePairer
 
 ESTIMATE, POSE, TWIST = 'hand_estimate', 'hand_pose', 'hand_twist'
 MODES = ('kalman', 'direct')
+BLIND_MODELS = ('constant_velocity', 'bounded')
 
 
 @dataclass(frozen=True)
@@ -73,16 +82,23 @@ class ImitationConfig:
     resume_speed_mps: float = 0.3      # ramp speed after a hold (> the hand's to catch it)
     min_travel_m: float = 0.1          # the hand must have carried the box this far
     resume_after: int = 3              # good samples after a refused one before acting again
+    blind_model: str = 'constant_velocity'   # kalman: what the box does while the hand is unseen
+    blind_after_s: float = 0.15        # no sample for this long: blind, s
+    blind_travel_m: float = 0.02       # bounded: box travel allowed blind, m
+    blind_decel_mps2: float = 1.0      # bounded: then to rest at this deceleration, m/s²
 
     def __post_init__(self):
         if self.mode not in MODES:
             raise ValueError(f'mode must be one of {MODES}, got {self.mode!r}')
+        if self.blind_model not in BLIND_MODELS:
+            raise ValueError(f'blind_model must be one of {BLIND_MODELS}, got {self.blind_model!r}')
         for name in ('period_s', 'input_timeout_s', 'settle_s', 'tolerance_final_m', 'time_limit_s',
-                     'hand_max_speed_mps', 'hand_box_half_m', 'resume_speed_mps'):
+                     'hand_max_speed_mps', 'hand_box_half_m', 'resume_speed_mps', 'blind_after_s',
+                     'blind_decel_mps2'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f'{name} must be finite and > 0, got {v}')
-        for name in ('lookahead_s', 'hand_jump_tol_m', 'min_travel_m'):
+        for name in ('lookahead_s', 'hand_jump_tol_m', 'min_travel_m', 'blind_travel_m'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f'{name} must be finite and >= 0, got {v}')
@@ -92,10 +108,13 @@ class ImitationConfig:
         """From :class:`~assist_common.params.transport.TransportParams`; ``period_s``
         defaults to 1 / imitation.rate_hz; ``node_level``: the node's own knobs."""
         im = p.imitation
+        b = im.blind
         return cls(mode=im.mode, offset=tuple(float(x) for x in p.box.offset),
                    period_s=float(period_s) if period_s is not None else 1.0 / im.rate_hz,
                    input_timeout_s=im.input_timeout_s, settle_s=im.settle_s,
-                   tolerance_final_m=im.tolerance_final_m, time_limit_s=p.time_limit_s, **node_level)
+                   tolerance_final_m=im.tolerance_final_m, time_limit_s=p.time_limit_s,
+                   blind_model=b.model, blind_after_s=b.after_s, blind_travel_m=b.travel_m,
+                   blind_decel_mps2=b.decel_mps2, **node_level)
 
 
 @dataclass(frozen=True)
@@ -130,6 +149,11 @@ class ImitationLoop:
         self.pairer = SamplePairer(need_twist=True)
         self.ramp = ResumeRamp(cfg.resume_speed_mps, cfg.period_s)
         self.placement = PlacementDetector(cfg.settle_s, cfg.tolerance_final_m, cfg.min_travel_m)
+        self.blind = (BlindMotion(cfg.blind_travel_m, cfg.blind_decel_mps2, cfg.period_s)
+                      if cfg.mode == 'kalman' and cfg.blind_model == 'bounded' else None)
+        self._seen: float | None = None                # stamp of the newest hand sample delivered
+        self._velocity = np.zeros(3)                   # last commanded velocity, m/s
+        self.blind_ticks = 0
         self._estimate: tuple[float, np.ndarray, np.ndarray] | None = None
         self.command: np.ndarray | None = None        # last commanded position, m
         self.state = TaskState.WAITING
@@ -172,6 +196,12 @@ class ImitationLoop:
         for s in self.pairer.add_twist(float(stamp), v):
             self.direct.add_sample(*s)
         return True
+
+    def measured(self, stamp: float, now: float) -> None:
+        """A hand sample taken at ``stamp`` was delivered (whatever the tracker makes of it):
+        the hand is being measured."""
+        if math.isfinite(stamp) and stamp <= now + 0.05 and (self._seen is None or stamp > self._seen):
+            self._seen = float(stamp)
 
     def refuse(self, stream: str, reason: str) -> None:
         """An input refused before it got here (wrong frame, track lost): hold as for any refusal."""
@@ -225,12 +255,22 @@ class ImitationLoop:
                 self.direct = DirectImitation(self.offset)      # before it are forgotten
             if self.command is None:
                 return self._step(TaskState.WAITING, reason, t, input_age_s=age)
+            if self.blind is not None:
+                self.blind.stop()
+            self._velocity = np.zeros(3)
             self.ramp.engage()
             self.holding_ticks += 1
             return self._step(TaskState.HOLDING, reason, t, *self._held(), input_age_s=age)
         p_hand, v_hand = hand
+        unseen = math.inf if self._seen is None else now - self._seen
+        if self.blind is not None and self.command is not None and unseen > cfg.blind_after_s:
+            return self._blind_step(t, p_hand, v_hand, unseen, age)
+        if self.blind is not None and self.blind.active:
+            self.blind.stop()
+            self.ramp.engage()                      # the hand is back: ramp to it
         position, velocity = self.ramp.step(self.command, p_hand + self.offset, v_hand)
         self.command = position.copy()
+        self._velocity = np.asarray(velocity, float).copy()
         ramping = self.ramp.active
         placed = self.placement.add(t, p_hand, position)
         if placed and not ramping:
@@ -241,10 +281,29 @@ class ImitationLoop:
         reason = f'resuming: ramping to the hand at {cfg.resume_speed_mps:g} m/s' if ramping else ''
         return self._step(TaskState.RUNNING, reason, t, position, velocity, ramping=ramping, input_age_s=age)
 
+    def _blind_step(self, t: float, p_hand, v_hand, unseen: float, age: float) -> ImitationStep:
+        """Item 6 of the module doc: the hand unseen for ``unseen`` s."""
+        b = self.blind
+        if not b.active:
+            b.start(self._velocity)
+        self.blind_ticks += 1
+        self.placement.reset()
+        position, velocity = b.step(self.command, p_hand + self.offset, v_hand)
+        self.command = position.copy()
+        self._velocity = velocity.copy()
+        if b.phase == FOLLOWING:
+            return self._step(TaskState.RUNNING, f'hand unseen for {unseen:.2f} s: following the prediction '
+                              f'({b.travel:.3f} of {b.budget:g} m)', t, position, velocity, input_age_s=age)
+        self.holding_ticks += 1
+        return self._step(TaskState.HOLDING, f'hand unseen for {unseen:.2f} s: box {b.phase} after '
+                          f'{b.travel:.3f} m blind, until the hand is measured again', t, position, velocity,
+                          input_age_s=age)
+
     # -- status ------------------------------------------------------------------
     def values(self) -> dict:
         pl = self.placement
         return {'mode': self.cfg.mode, 'holds': self.holding_ticks, 'ramping': self.ramp.active,
+                'blind': self.blind.phase if self.blind is not None and self.blind.active else '',
                 'hand_moved': pl.moved, 'hand_travel_m': round(pl.travel, 4),
                 'done_at_s': self.done_at}
 

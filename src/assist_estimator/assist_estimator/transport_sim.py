@@ -1,8 +1,13 @@
 """`assist sim transport`: box co-transport by imitation, no ROS, deterministic.
 
-The person is ``human_sim.scene.HumanSim.for_task('transport', params)``: ``truth(t)``
-is the intended hand path, ``measured(k)`` sample k (t_k = k / sample_rate_hz) with
-tremor, None in the dropout. The controller is the node's own loop,
+The person is ``human_sim.scene.HumanSim.for_task('transport', params)``'s measurement
+model (sample k at t_k = k / sample_rate_hz with tremor, none in the dropout) on the hand of
+a :class:`~human_sim.box_partner.BoxPartner` (``hand.partner``): ``scripted`` walks the
+intended path whatever the robot does (the thesis's), ``coupled`` feels the box-to-hand error
+of the previous step and slows when the box does not come along. Sample k is the partner's
+hand at t_k (the path's point for a scripted partner, linear between the two steps around it
+for a coupled one) plus the noise of ``HumanSim.measured``, so a scripted partner gives the
+very same samples. The controller is the node's own loop,
 :class:`~assist_estimator.imitation_loop.ImitationLoop`, ticking at t_j = j·dt: at each
 step it takes every sample with t_k ≤ t_j, then commands the end-effector; as in the
 thesis the manipulator's dynamics are not modelled, so ee(t_j) is the step-j command:
@@ -26,6 +31,7 @@ import numpy as np
 
 from assist_common.results import SimResult
 from assist_common.task_status import TaskState
+from human_sim.box_partner import BoxPartner
 from human_sim.scene import HumanSim
 
 from .hand_kalman import STATUSES, HandKalman
@@ -45,9 +51,11 @@ def dropout_window(p) -> tuple[float, float] | None:
 def simulate(p) -> SimResult:
     sim = HumanSim.for_task('transport', p)
     m = sim.measurement
+    partner = BoxPartner.from_params(sim.motion.path, p.hand.partner)
     offset = np.asarray(p.box.offset, float)
     dt = p.dt
-    path_end = sim.motion.path.duration   # for scoring only
+    # for scoring only: the script's end, or when a coupled partner last moved
+    path_end = None if partner.coupled else sim.motion.path.duration
     kalman = p.imitation.mode == 'kalman'
     kf = HandKalman.from_params(p.kf) if kalman else None
     loop = ImitationLoop(ImitationConfig.from_params(p, period_s=dt))
@@ -55,18 +63,27 @@ def simulate(p) -> SimResult:
     T, EE, V, HT, HM, ST = [], [], [], [], [], []
     k = 0
     done_at = None
+    prev = (0.0, partner.position(), partner.velocity())
     for j in range(n_steps):
         t = j * dt
+        partner.advance(t)
+        now_hand = (t, partner.position(), partner.velocity())
         new = None
         while m.sample_time(k) <= t + 1e-9:
-            s = sim.measured(k)
             tk = m.sample_time(k)
+            dropped = m.dropped(k)
             k += 1
-            if s is None:
+            if dropped:
                 continue
-            pos, _ = s.poses['right_hand']
-            vel = s.twists['right_hand']
+            if partner.coupled:
+                w = 0.0 if t <= prev[0] else min(max((tk - prev[0]) / (t - prev[0]), 0.0), 1.0)
+                pos, vel = (1 - w) * prev[1] + w * now_hand[1], (1 - w) * prev[2] + w * now_hand[2]
+            else:
+                pos, vel = partner.path.position(tk), partner.path.velocity(tk)
+            pos = pos + m.noise('right_hand/pose', k - 1)
+            vel = vel + m.noise('right_hand/twist', k - 1)
             new = pos
+            loop.measured(tk, now=t)
             if kalman:
                 kf.update(tk, pos, vel)
             else:
@@ -80,15 +97,17 @@ def simulate(p) -> SimResult:
                 loop.estimate(t, est.position, est.velocity, now=t)
             else:
                 loop.refuse(ESTIMATE, f'track {est.status}')
+        prev = now_hand
         step = loop.tick(t, t)
         if step.position is None:
             continue                       # nothing to imitate yet: the arm has not moved
+        partner.feel(t, float(np.linalg.norm(step.position - (now_hand[1] + offset))))
         if not kalman:
             status = 2 if step.state == TaskState.HOLDING else 1
         T.append(t)
         EE.append(step.position)
         V.append(step.velocity)
-        HT.append(sim.truth(t).poses['right_hand'][0])
+        HT.append(now_hand[1])
         HM.append(new if new is not None else np.full(3, np.nan))
         ST.append(status)
         if step.state.terminal:
@@ -104,6 +123,9 @@ def simulate(p) -> SimResult:
     metrics['kf_q'], metrics['kf_r'] = p.kf.q, p.kf.r
     metrics['noise_std_m'] = p.hand.noise_std_m
     metrics['task_done_s'] = done_at
+    metrics['partner'] = p.hand.partner.model
+    metrics['partner_stops'] = partner.stops
+    metrics['blind_ticks'] = loop.blind_ticks
     if kalman:
         c = kf.counters
         metrics['samples_accepted'] = c.accepted

@@ -4,7 +4,10 @@ Loop, every MPC step k (t_k = k Δt, Δt = ``dt``):
 1. take the latest measurement of the user's hand (human_sim's measured samples at
    ``reference.rate_hz``, x relative to ``glass.start``) — held between samples;
 2. build the reference over the horizon (``mpc.reference_mode``: ``hold`` or ``predicted``
-   from the measured hand velocity);
+   from the measured hand velocity); with ``mpc.limits: fill_level`` it is slowed to what
+   the glass may follow (:mod:`assist_mpc.spill_limits`, :mod:`assist_mpc.reference_governor`)
+   and the run says at its start whether the move fits the time limit that way
+   (``infeasible``, ``infeasible_reason``);
 3. solve the MPC from the plant state, apply F for Δt (zero-order hold);
 4. integrate the nonlinear plant (eqs. 2.44–2.45) with ``plant_substeps`` RK4 steps,
    recording every sub-step so the spill and speed limits are checked on the real dynamics.
@@ -23,7 +26,20 @@ from human_sim.scene import HumanSim
 
 from .cart_pendulum import CartPendulum
 from .metrics import glass_metrics
+from .reference_governor import ReferenceGovernor
 from .slosh_mpc import MpcSettings, SloshMpc, reference_horizon
+from .spill_limits import spill_limits
+
+
+def limits_for(p, model: CartPendulum):
+    """The run's :class:`~assist_mpc.spill_limits.SpillLimits` (``mpc.limits: fill_level``)
+    or None; the move's length is the reference's goal |x_final| (the destination the task
+    was asked for)."""
+    if p.mpc.limits != 'fill_level':
+        return None
+    return spill_limits(model, p.dt, p.mpc.v_max, p.mpc.horizon, margin=p.mpc.spill_margin,
+                        overshoot_m=p.mpc.overshoot_m,
+                        travel_m=p.reference.x_final_m, time_limit_s=p.time_limit_s)
 
 
 def simulate(params, *, osqp_settings: dict | None = None) -> SimResult:
@@ -31,8 +47,10 @@ def simulate(params, *, osqp_settings: dict | None = None) -> SimResult:
     time the discretisation cannot use."""
     p = params
     model = CartPendulum.from_params(p)
-    cfg = MpcSettings.from_params(p, model)
+    lim = limits_for(p, model)
+    cfg = MpcSettings.from_params(p, model, **({'horizon': lim.horizon} if lim else {}))
     mpc = SloshMpc(model, cfg, dict(osqp_settings or {}))
+    gov = ReferenceGovernor(lim.speed_mps, lim.accel_mps2, p.dt, lim.smooth_s) if lim else None
     truth = GlassReference.from_params(p)
     human = HumanSim.for_task('glass', p)
     meas = human.measurement
@@ -54,6 +72,8 @@ def simulate(params, *, osqp_settings: dict | None = None) -> SimResult:
                          if snap is not None else (np.nan, np.nan))
         z, vz = cache[ks]
         ref = reference_horizon(p.mpc.reference_mode, z, vz, t - meas.sample_time(ks), dt, N)
+        if gov is not None and np.isfinite(ref[0]):
+            ref = gov.horizon(float(ref[0]), N)
         out = mpc.step(s, ref)
         for key, val in (('t', t), ('x', s[0]), ('xdot', s[1]), ('theta', s[2]), ('thetadot', s[3]),
                          ('F', out.u), ('reference', truth.x(t)), ('reference_measured', z),
@@ -81,5 +101,9 @@ def simulate(params, *, osqp_settings: dict | None = None) -> SimResult:
     m['success'] = bool(m['completion_time_s'] is not None and not m['spilled'])
     m.update(fallbacks=mpc.fallbacks, mpc_steps=mpc.steps, theta_limit_rad=model.theta_max,
              damping_c=model.c, reference_mode=p.mpc.reference_mode,
-             horizon=cfg.horizon, control_horizon=cfg.control_horizon)
+             horizon=cfg.horizon, control_horizon=cfg.control_horizon,
+             limits=p.mpc.limits, infeasible=bool(lim is not None and not lim.feasible),
+             infeasible_reason=lim.reason if lim else '',
+             accel_limit_mps2=lim.accel_mps2 if lim else None,
+             reference_limited_steps=gov.limited if gov else 0)
     return SimResult(metrics=m, trace=trace)

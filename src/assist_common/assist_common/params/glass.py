@@ -40,7 +40,13 @@ class Reference(Strict):
 
 
 class Mpc(Strict):
-    """Tracking MPC (eqs. 2.55-2.62). ``theta_max: null`` = atan((h - l)/(D/2))."""
+    """Tracking MPC (eqs. 2.55-2.62). ``theta_max: null`` = atan((h - l)/(D/2)).
+
+    ``limits``: ``thesis`` tracks the hand's reference as it comes (the soft |ẋ|, |θ| limits
+    only); ``fill_level`` slows it to what the glass may follow (acceleration
+    min(``spill_margin``·g·tan θ_max, ``overshoot_m``/(T_s/2)²), speed 0.9 v_max;
+    :mod:`assist_mpc.spill_limits`) and says at the start when the move cannot fit the time
+    limit that way (``infeasible``)."""
 
     horizon: Annotated[int, Field(ge=1, le=500)]
     control_horizon: Annotated[int, Field(ge=1, le=500)]
@@ -55,6 +61,9 @@ class Mpc(Strict):
     slack_weight: PositiveFloat
     reference_mode: Literal['hold', 'predicted']
     input_timeout_s: PositiveFloat
+    limits: Literal['thesis', 'fill_level']
+    spill_margin: Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False)]
+    overshoot_m: PositiveFloat
 
     @model_validator(mode='after')
     def _horizons(self) -> 'Mpc':

@@ -8,6 +8,22 @@ from pydantic import Field, model_validator
 from .base import NonNegFloat, PositiveFloat, RobotPlacement, Strict, TaskCommon, Vec3
 
 
+class Partner(Strict):
+    """Who carries the other end of the box (:mod:`human_sim.box_partner`).
+
+    ``scripted``: the hand follows its path whatever the robot does (the thesis's person).
+    ``coupled``: the box couples the two hands; the partner feels the box pull when the
+    robot's end is more than ``feel_m`` from where their hand expects it (end-effector vs
+    hand + o), and ``reaction_s`` later slows at ``decel_mps2`` to rest, walking on (at the
+    same rate back to ``speed``) once the pull is below ``feel_m`` again.
+    """
+
+    model: Literal['scripted', 'coupled']
+    feel_m: PositiveFloat
+    reaction_s: NonNegFloat
+    decel_mps2: PositiveFloat
+
+
 class HandPath(Strict):
     """Hand path of §2.1.1: straight legs at constant speed, from ``start``.
 
@@ -25,6 +41,7 @@ class HandPath(Strict):
     dropout_start_s: NonNegFloat
     dropout_samples: Annotated[int, Field(ge=0)]
     size: PositiveFloat
+    partner: Partner
 
 
 class Box(Strict):
@@ -52,6 +69,20 @@ class KalmanParams(Strict):
     max_consecutive_rejections: Annotated[int, Field(ge=1, le=1000)]
 
 
+class Blind(Strict):
+    """What the robot does while the hand is not measured (kalman mode;
+    :mod:`assist_estimator.blind_motion`). ``constant_velocity`` (the thesis, eq. 2.16):
+    the prediction is followed for as long as the track lasts. ``bounded``: once no sample has
+    arrived for ``after_s``, the prediction is followed for at most ``travel_m`` of box travel,
+    then the box decelerates at ``decel_mps2`` to rest and holds until the hand is measured
+    again (then the resume ramp)."""
+
+    model: Literal['constant_velocity', 'bounded']
+    after_s: PositiveFloat
+    travel_m: NonNegFloat
+    decel_mps2: PositiveFloat
+
+
 class Imitation(Strict):
     """End-effector = hand (+ offset) by direct imitation (eqs. 2.1-2.4) or the filter
     (eqs. 2.15-2.16), at ``rate_hz``; holds when its input is older than
@@ -65,6 +96,7 @@ class Imitation(Strict):
     settle_s: PositiveFloat
     tolerance_final_m: PositiveFloat
     tolerance_max_m: PositiveFloat
+    blind: Blind
 
 
 class TransportParams(TaskCommon):

@@ -33,6 +33,11 @@ mpc:
   reference_mode: predicted  # hold: r_m held over the horizon (thesis); predicted: z + v·τ from the
                              # measured hand velocity (bridges the 10 Hz samples; report compares both)
   input_timeout_s: 0.5
+  limits: thesis             # thesis: the reference as it comes; fill_level: slowed to
+                             # a <= min(margin g tan(theta_max), overshoot/(T_s/2)^2), v <= 0.9 v_max
+                             # (assist_mpc/spill_limits.py)
+  spill_margin: 0.5          # share of the spill acceleration g*tan(theta_max) the glass may use
+  overshoot_m: 0.01          # overshoot the acceleration limit aims at (the MPC brakes ~T_s/2 late)
 plant_substeps: 2            # RK4 steps of the nonlinear plant per MPC step (5 ms at dt = 0.01)
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur10

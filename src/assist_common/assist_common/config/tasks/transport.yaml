@@ -11,6 +11,12 @@ hand:
   dropout_start_s: 9.0                     # on the horizontal leg (7 s .. 12 s)
   dropout_samples: 0
   size: 0.1                                # l_h
+  partner:                                 # who holds the other end (human_sim/box_partner.py)
+    model: scripted                        # scripted: walks the path whatever the robot does (thesis);
+                                           # coupled: feels the box pull and stops
+    feel_m: 0.03                           # box pull felt beyond this end-effector error, m
+    reaction_s: 0.25                       # haptic reaction time, s
+    decel_mps2: 0.5                        # how hard the partner stops and starts again, m/s^2
 box:
   size: 0.2                                # l_b
   offset: [0.0, 0.25, 0.0]                 # o = l_b + 0.5 l_h across the box (thesis-notes)
@@ -30,6 +36,11 @@ imitation:
   settle_s: 0.5                            # window for "placed" (mean end-effector position)
   tolerance_final_m: 0.02
   tolerance_max_m: 0.1                     # half the box side
+  blind:                                   # while the hand is not measured (kalman mode; estimator/blind_motion.py)
+    model: constant_velocity               # the thesis: the prediction, as long as the track lasts
+    after_s: 0.15                          # bounded: no sample for this long is blind
+    travel_m: 0.02                         # bounded: box travel allowed blind, m
+    decel_mps2: 1.0                        # bounded: then to rest at this deceleration, m/s^2
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur10
   base_xyz: [0.25, 0.55, 0.0]
