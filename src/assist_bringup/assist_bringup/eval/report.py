@@ -39,7 +39,9 @@ def _headline(task: str, dist, s: dict) -> str:
                         for k, v in p.items() if k.startswith('mean_delta_') and v is not None)
         lines += ['', f"Paired on the same {p['scenes']} scenes ({name.replace('_vs_', ' vs ')}): both succeed "
                   f"in {p['both_succeed']}, {only}{delta}."]
-    if 'failure_causes' in s:
+    if 'failure_causes' in s and 'robot_contact_rate' not in s:
+        lines += ['', table.causes_markdown(task, s)]
+    elif 'failure_causes' in s:
         opts = s.get('by_option', {})
         lines += ['', f"Robot-caused contacts: {f(s['robot_contact_rate'])}"
                   + ''.join(f"; `{o}` {f(r['robot_contact_rate'])}" for o, r in opts.items())

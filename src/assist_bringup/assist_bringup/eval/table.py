@@ -25,6 +25,7 @@ from typing import Any, Iterable, Optional, Sequence
 
 from assist_common.params.distributions import Choice, Distribution, Integers
 
+from . import carry_causes
 from .causes import CAUSES
 from .stats import bin_edges, bin_index, quantiles, rate
 from .trials import column_names
@@ -43,8 +44,10 @@ DISTRIBUTIONS: dict[str, tuple[tuple[str, str, str], ...]] = {
                  ('arm_clearance_m', 'm', "the robot's links' clearance to the person's arm, where the arm is"),
                  ('completion_time_s', 's', 'completion time of the successful runs')),
     'transport': (('max_error_m', 'm', 'largest end-effector error against the hand + offset'),
+                  ('max_error_dropout_m', 'm', 'largest error inside the dropout'),
                   ('completion_time_s', 's', 'completion time of the successful runs')),
     'glass': (('theta_max_rad', 'rad', 'largest slosh angle'),
+              ('overshoot_m', 'm', 'overshoot beyond the final reference'),
               ('completion_time_s', 's', 'completion time of the successful runs')),
 }
 MAX_VALUES_PER_BIN = 10     # integer factors with at most this many values are counted per value
@@ -126,6 +129,30 @@ def _rates(task: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
         out['solvable_n'] = sol.n
         out['solvable_success_rate'] = sol.rate
         out['solvable_success_ci95'] = list(sol.ci95)
+    if task in carry_causes.CAUSES:
+        out.update(_carry_rates(task, rows))
+    return out
+
+
+def _carry_rates(task: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Transport and glass: failure causes (:mod:`.carry_causes`) and the solvable scenes' success."""
+    causes = {c: 0 for c in carry_causes.CAUSES[task]}
+    for r in rows:
+        if not r['success'] and r.get('cause'):
+            causes[r['cause']] = causes.get(r['cause'], 0) + 1
+    sol = rate(r['success'] for r in rows if r.get('solvable'))
+    out = {'failure_causes': causes, 'solvable_n': sol.n, 'solvable_success_rate': sol.rate,
+           'solvable_success_ci95': list(sol.ci95)}
+    for col, _, _ in DISTRIBUTIONS[task]:
+        if col != 'completion_time_s':
+            out[col] = quantiles(r.get(col) for r in rows)
+    if task == 'glass':
+        out['overshoot_within_2cm_rate'] = rate(r.get('overshoot_m') is not None and r['overshoot_m'] <= 0.02
+                                                for r in rows).rate
+    else:
+        tol = carry_causes.TRANSPORT_HALF_SIDE_M
+        out['error_within_half_side_rate'] = rate(r.get('max_error_m') is not None and r['max_error_m'] <= tol
+                                                  for r in rows).rate
     return out
 
 
@@ -238,7 +265,7 @@ def causes_markdown(task: str, summary: dict[str, Any]) -> str:
     lines = ['Failure causes (one per failed trial; criteria in docs/evaluation.md):', '',
              '| cause |' + ''.join(f' {c} |' for c, _ in cols), '|---|' + '---|' * len(cols)]
     total = {c: sum(r.get('failure_causes', {}).values()) for c, r in cols}
-    for cause in CAUSES[task]:
+    for cause in {**CAUSES, **carry_causes.CAUSES}[task]:
         lines.append(f'| `{cause}` |' + ''.join(f" {r.get('failure_causes', {}).get(cause, 0)} |" for _, r in cols))
     lines.append('| failed |' + ''.join(f" {total[c]} of {r.get('n', r.get('ran'))} |" for c, r in cols))
     return '\n'.join(lines) + '\n'
@@ -272,7 +299,7 @@ def markdown(task: str, dist: Distribution, summary: dict[str, Any]) -> str:
                                                      if k.startswith('only_'))
                   + ''.join(f"; mean Δ`{k.removeprefix('mean_delta_')}` {v:+.4g}" for k, v in d.items() if v is not None)
                   + '.']
-    if arm:
+    if arm or task in carry_causes.CAUSES:
         lines += ['', causes_markdown(task, summary)]
     lines += ['', '| distribution | unit | n | p5 | p25 | median | p75 | p95 |', '|---|---|---|---|---|---|---|---|']
     for col, unit, what in DISTRIBUTIONS[task]:

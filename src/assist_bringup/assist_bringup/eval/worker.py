@@ -6,7 +6,8 @@ validated by the task's schema, then run by the same core as ``assist sim``
 :func:`assist_common.results.finalize`. Feeding and dressing trials then put the arm in
 (:mod:`.arm_check`: the tcp trace through ik_node's tracker on a mock UR, whole-arm contacts
 and who caused them, the failure cause): their ``success`` and ``collision`` are judged
-where the arm is, the sim's own planned-point verdict stays as ``planned_collision``. One table row per trial (:data:`METRICS` columns);
+where the arm is, the sim's own planned-point verdict stays as ``planned_collision``. Transport and glass
+trials get their failure cause and solvability from :mod:`.carry_causes`. One table row per trial (:data:`METRICS` columns);
 a scene the schema refuses (a cross-key design rule) is a row with ``valid`` false, a
 simulator exception a row with ``error`` set — neither counts in the rates. ``cpu_s`` is
 the trial's CPU time (the only column that differs between two runs of the same trials).
@@ -24,7 +25,7 @@ from typing import Any, Iterable
 from assist_common.params.registry import ParamError, _set_dotted, _validate, scenario_tree
 from assist_common.results import finalize
 
-from . import arm_check
+from . import arm_check, carry_causes
 from .trials import Trial
 
 #: The task's metric columns, in table order: (column, metrics key or callable).
@@ -33,8 +34,10 @@ METRICS: dict[str, tuple[str, ...]] = {
                 'final_distance_m', 'path_length_m', 'escape_activations') + arm_check.COLUMNS,
     'dressing': ('collision', 'clearance_m', 'max_axis_distance_m', 'final_distance_DT_m',
                  'path_length_m') + arm_check.COLUMNS,
-    'transport': ('max_error_m', 'rms_error_m', 'max_error_dropout_m', 'jerk_rms'),
-    'glass': ('spilled', 'theta_max_rad', 'ei_max_m', 'overshoot_m', 'max_speed_mps', 'fallbacks'),
+    'transport': ('max_error_m', 'rms_error_m', 'max_error_dropout_m', 'jerk_rms', 'max_error_outside_dropout_m',
+                  'partner_stops', 'blind_ticks') + carry_causes.COLUMNS,
+    'glass': ('spilled', 'theta_max_rad', 'ei_max_m', 'overshoot_m', 'max_speed_mps', 'fallbacks', 'infeasible',
+              'accel_limit_mps2', 'reference_limited_steps') + carry_causes.COLUMNS,
 }
 #: Columns every row has, before the factors.
 HEAD = ('trial', 'scene', 'option', 'seed', 'valid', 'error', 'success', 'completion_time_s')
@@ -97,6 +100,8 @@ def run_trial(task: str, trial: Trial) -> dict[str, Any]:
             if not arm['success']:
                 m['completion_time_s'] = None
             m.update(arm)
+        if task in carry_causes.TASKS:
+            m.update(carry_causes.cause(task, params, m))
     except Exception as exc:  # a simulator bug is a finding: recorded, not fatal to the sweep
         row['error'] = f'{type(exc).__name__}: {exc}'
         row['cpu_s'] = time.process_time() - t0

@@ -3,8 +3,10 @@ description: >-
   Smooth (quintic) moves to a final position of 0.5-2 m peaking at 0.3-1.5 m/s, the hand sampled
   at 10-60 Hz, the glass filled to 10-14.5 cm of its 15 cm (the MPC's tilt limit follows the fill
   level). Compared: the thesis's tuning, the reference held at the last sample over the horizon
-  (`hold`), against ours, the reference predicted from the measured hand velocity (`predicted`,
-  docs/assist_mpc.md); the MPC weights and horizons are the thesis's in both.
+  (`hold`) and tracked as it comes, against ours, the reference predicted from the measured hand
+  velocity (`predicted`, docs/assist_mpc.md) and slowed to the limits the fill level allows
+  (`mpc.limits: fill_level`, assist_mpc/spill_limits.py); the MPC weights and horizons are the
+  thesis's in both.
 scenario: slow
 set:
   time_limit_s: 25.0                             # the slowest move lasts 12.5 s, then settles
@@ -17,7 +19,7 @@ compare:
   name: tuning
   options:
     thesis: {mpc.reference_mode: hold}
-    ours: {mpc.reference_mode: predicted}
+    ours: {mpc.reference_mode: predicted, mpc.limits: fill_level}
 bins: 4
 curves: [reference_peak_speed_mps, glass.pendulum_length, reference.rate_hz]
 report_trials: 100
