@@ -11,8 +11,12 @@ States: ``waiting`` (before the start), ``running``, ``holding`` (an input is mi
 refused: the controller stands still), ``blocked`` (the inputs are fine but the task's goal
 is not reachable now, e.g. a hand over the feeding goal: the controller holds safely and
 says why in ``reason``; it resumes by itself; a run blocked until its time limit ends
-``failed``), ``done``, ``failed``.
-Level: OK for waiting, running and done; WARN for holding and blocked; ERROR for failed.
+``failed``), ``infeasible`` (known at the start: the task cannot be done as asked within the
+controller's own limits, e.g. a glass so full that its move cannot fit the time limit
+without risking a spill; the controller goes on within its limits, slower than asked, and
+says why in ``reason``), ``done``, ``failed``.
+Level: OK for waiting, running and done; WARN for holding, blocked and infeasible; ERROR for
+failed.
 """
 from __future__ import annotations
 
@@ -31,6 +35,7 @@ class TaskState(str, enum.Enum):
     RUNNING = 'running'
     HOLDING = 'holding'
     BLOCKED = 'blocked'
+    INFEASIBLE = 'infeasible'
     DONE = 'done'
     FAILED = 'failed'
 
@@ -40,7 +45,8 @@ class TaskState(str, enum.Enum):
 
     @property
     def level(self) -> int:
-        return {TaskState.HOLDING: WARN, TaskState.BLOCKED: WARN, TaskState.FAILED: ERROR}.get(self, OK)
+        return {TaskState.HOLDING: WARN, TaskState.BLOCKED: WARN, TaskState.INFEASIBLE: WARN,
+                TaskState.FAILED: ERROR}.get(self, OK)
 
 
 def format_value(v: Any) -> str:

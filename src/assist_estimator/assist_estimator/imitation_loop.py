@@ -84,7 +84,7 @@ class ImitationConfig:
     resume_after: int = 3              # good samples after a refused one before acting again
     blind_model: str = 'constant_velocity'   # kalman: what the box does while the hand is unseen
     blind_after_s: float = 0.15        # no sample for this long: blind, s
-    blind_travel_m: float = 0.02       # bounded: box travel allowed blind, m
+    blind_travel_m: float = 0.01       # bounded: box travel allowed blind, m
     blind_decel_mps2: float = 1.0      # bounded: then to rest at this deceleration, m/s²
 
     def __post_init__(self):

@@ -32,44 +32,58 @@ _EPS = 1e-9
 
 
 class RestDetector:
-    """Stillness of one position signal by comparing two adjacent window means (module doc)."""
+    """Stillness of one position signal by comparing two adjacent window means (module doc).
+
+    The samples of the two windows are kept in two queues with their running sums, so a
+    tick costs O(1) (samples move from the recent window to the older one as time passes)."""
 
     def __init__(self, window_s: float, tolerance_m: float) -> None:
         if not (window_s > 0 and tolerance_m > 0):
             raise ValueError('window_s and tolerance_m must be > 0')
         self.window, self.tol = float(window_s), float(tolerance_m)
-        self._buf: deque[tuple[float, np.ndarray]] = deque()
-        self._t_first: float | None = None
+        self.reset()
 
     def reset(self) -> None:
-        self._buf.clear()
-        self._t_first = None
+        self._recent: deque[tuple[float, np.ndarray]] = deque()     # s > t − w
+        self._older: deque[tuple[float, np.ndarray]] = deque()      # t − 2w ≤ s ≤ t − w
+        self._sum_recent = np.zeros(3)
+        self._sum_older = np.zeros(3)
+        self._t_first: float | None = None
+
+    def _shift(self, t: float) -> None:
+        cut = t - self.window + _EPS
+        while self._recent and self._recent[0][0] <= cut:
+            item = self._recent.popleft()
+            self._sum_recent -= item[1]
+            self._older.append(item)
+            self._sum_older += item[1]
+        while self._older and self._older[0][0] < t - 2 * self.window - _EPS:
+            self._sum_older -= self._older.popleft()[1]
 
     def add(self, t: float, position) -> None:
         t = float(t)
         if self._t_first is None:
             self._t_first = t
-        self._buf.append((t, np.asarray(position, float).reshape(3).copy()))
-        while self._buf and self._buf[0][0] < t - 2 * self.window - _EPS:
-            self._buf.popleft()
+        p = np.asarray(position, float).reshape(3).copy()
+        self._recent.append((t, p))
+        self._sum_recent += p
+        self._shift(t)
 
     def covered(self, t: float) -> bool:
         return self._t_first is not None and t - self._t_first >= 2 * self.window - _EPS
 
     def recent_mean(self, t: float) -> np.ndarray | None:
-        recent = [p for s, p in self._buf if s > t - self.window + _EPS]
-        return np.mean(recent, axis=0) if recent else None
+        self._shift(t)
+        return self._sum_recent / len(self._recent) if self._recent else None
 
     def difference(self, t: float) -> float | None:
         """‖mean of the last window − mean of the window before‖ [m]; None until covered."""
         if not self.covered(t):
             return None
-        cut = t - self.window + _EPS
-        recent = [p for s, p in self._buf if s > cut]
-        older = [p for s, p in self._buf if s <= cut]
-        if not recent or not older:
+        self._shift(t)
+        if not self._recent or not self._older:
             return None
-        return float(np.linalg.norm(np.mean(recent, axis=0) - np.mean(older, axis=0)))
+        return float(np.linalg.norm(self._sum_recent / len(self._recent) - self._sum_older / len(self._older)))
 
     def still(self, t: float) -> bool:
         d = self.difference(t)

@@ -33,7 +33,12 @@ Each tick (:meth:`GlassLoop.tick`, at task time t):
    else one MPC step on ŝ and the reference horizon, and :class:`GlassSettle` says
    ``running`` or ``done`` (``done`` is sticky); the first MPC steps after a hold track a
    reference that starts at the glass and joins the live one at ≤ v_max/2
-   (:class:`~assist_mpc.resume_reference.ResumeReference`);
+   (:class:`~assist_mpc.resume_reference.ResumeReference`); with ``spill``
+   (:class:`~assist_mpc.spill_limits.SpillLimits`, ``mpc.limits: fill_level``) the reference
+   is slowed to what the glass may follow (:class:`~assist_mpc.reference_governor.ReferenceGovernor`,
+   restarted at the glass after a hold), and a move that cannot fit the time limit within
+   those limits is ``infeasible`` from the first tick, with the reason, while the glass
+   goes on at its limits;
 5. the force is clamped to ±``force_abs_n`` (a non-finite one becomes 0);
 6. the end-effector target to publish: the glass position x̂ kept continuous at
    ≤ ``target_speed_mps`` (:class:`~assist_mpc.continuous_target.ContinuousTarget`: the
@@ -59,8 +64,10 @@ from .cart_pendulum import CartPendulum
 from .continuous_target import ContinuousTarget
 from .glass_brake import SloshBrake
 from .glass_settle import GlassSettle
+from .reference_governor import ReferenceGovernor
 from .resume_reference import ResumeReference
 from .slosh_mpc import MpcStep, SloshMpc, reference_horizon
+from .spill_limits import SpillLimits
 
 JOINTS = ('glass_x', 'slosh_theta')
 PROPAGATION_STEP_S = 0.002     # RK4 step of the delay compensation (the plant's step)
@@ -149,8 +156,11 @@ class LoopOutput:
 
 class GlassLoop:
     def __init__(self, model: CartPendulum, mpc: SloshMpc, cfg: LoopConfig, limits: GlassLimits,
-                 settle: GlassSettle | None = None):
+                 settle: GlassSettle | None = None, spill: SpillLimits | None = None):
         self.model, self.mpc, self.cfg, self.lim = model, mpc, cfg, limits
+        self.spill = spill
+        self.governor = (ReferenceGovernor(spill.speed_mps, spill.accel_mps2, cfg.dt, spill.smooth_s)
+                         if spill is not None else None)
         self.settle = settle or GlassSettle()
         self.brake = SloshBrake(model, cfg.dt, limits.force_abs_n)
         self.target = ContinuousTarget(limits.target_speed_mps)
@@ -322,7 +332,13 @@ class GlassLoop:
                 if self._held_after_running:           # a resume: start from the glass
                     self.resume.engage(float(self.estimate[0]))
                     self._held_after_running = False
+                    if self.governor is not None:
+                        self.governor.reset(float(self.estimate[0]), float(self.estimate[1]))
                 ref = self.resume.horizon(ref)
+                if self.governor is not None:
+                    if not self._ran:
+                        self.governor.reset(float(self.estimate[0]), float(self.estimate[1]))
+                    ref = self.governor.horizon(float(ref[0]), self.cfg.horizon)
                 self._ran = True
                 step = self.mpc.step(self.estimate, ref)
                 self.last_step = step
@@ -332,9 +348,11 @@ class GlassLoop:
                 s = self.estimate
                 if self.settle.update(t, z, s[0], s[1], s[2]) or self.state is TaskState.DONE:
                     self.state = TaskState.DONE
+                    self.reason = ''
+                elif self.spill is not None and not self.spill.feasible:
+                    self.state, self.reason = TaskState.INFEASIBLE, self.spill.reason
                 else:
-                    self.state = TaskState.RUNNING
-                self.reason = ''
+                    self.state, self.reason = TaskState.RUNNING, ''
         F = self._clamp(F)
         self.f_sent = F
         self.mpc.u_prev = F
@@ -359,6 +377,10 @@ class GlassLoop:
             'clamped_forces': self.clamped, 'holding_ticks': self.holding_ticks,
             'target_limited': self.target.limited,
         }
+        if self.spill is not None:
+            values.update(accel_limit_mps2=round(self.spill.accel_mps2, 5),
+                          speed_limit_mps=round(self.spill.speed_mps, 5),
+                          reference_limited=self.governor.limited)
         if self.measured is not None:
             values.update(x=round(float(self.measured[0][0]), 4), theta=round(float(self.measured[0][2]), 4))
         return TaskStatus(self.state, self.reason, self.t, self.guard.rejected, values)

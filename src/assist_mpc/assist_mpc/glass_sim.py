@@ -28,18 +28,7 @@ from .cart_pendulum import CartPendulum
 from .metrics import glass_metrics
 from .reference_governor import ReferenceGovernor
 from .slosh_mpc import MpcSettings, SloshMpc, reference_horizon
-from .spill_limits import spill_limits
-
-
-def limits_for(p, model: CartPendulum):
-    """The run's :class:`~assist_mpc.spill_limits.SpillLimits` (``mpc.limits: fill_level``)
-    or None; the move's length is the reference's goal |x_final| (the destination the task
-    was asked for)."""
-    if p.mpc.limits != 'fill_level':
-        return None
-    return spill_limits(model, p.dt, p.mpc.v_max, p.mpc.horizon, margin=p.mpc.spill_margin,
-                        overshoot_m=p.mpc.overshoot_m,
-                        travel_m=p.reference.x_final_m, time_limit_s=p.time_limit_s)
+from . import spill_limits
 
 
 def simulate(params, *, osqp_settings: dict | None = None) -> SimResult:
@@ -47,7 +36,7 @@ def simulate(params, *, osqp_settings: dict | None = None) -> SimResult:
     time the discretisation cannot use."""
     p = params
     model = CartPendulum.from_params(p)
-    lim = limits_for(p, model)
+    lim = spill_limits.from_params(p, model)
     cfg = MpcSettings.from_params(p, model, **({'horizon': lim.horizon} if lim else {}))
     mpc = SloshMpc(model, cfg, dict(osqp_settings or {}))
     gov = ReferenceGovernor(lim.speed_mps, lim.accel_mps2, p.dt, lim.smooth_s) if lim else None

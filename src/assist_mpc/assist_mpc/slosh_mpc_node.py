@@ -51,6 +51,7 @@ from assist_mpc.cart_pendulum import CartPendulum
 from assist_mpc.glass_loop import GlassLimits, GlassLoop, LoopConfig, default_force_limit
 from assist_mpc.glass_settle import GlassSettle
 from assist_mpc.slosh_mpc import MpcSettings, SloshMpc
+from assist_mpc.spill_limits import from_params as spill_limits_from_params
 
 HARDWARE_ID = 'glass'
 #: Every input read newest-only (why: assist_common.qos.INPUT).
@@ -84,7 +85,14 @@ class SloshMpcNode(Node):
         self.core = GlassLoop(self.model, mpc, LoopConfig.from_params(p, state_timeout),
                               GlassLimits.from_model(self.model, p.mpc.v_max, force_abs_n=force_limit,
                                                      x_abs_m=x_limit, workspace_half_m=workspace,
-                                                     target_speed_mps=target_speed), settle)
+                                                     target_speed_mps=target_speed), settle,
+                              spill=spill_limits_from_params(p, self.model))
+        spill = self.core.spill
+        if spill is not None:
+            self.get_logger().info(f'fill-level limits: a <= {spill.accel_mps2:.3f} m/s^2, v <= {spill.speed_mps:.3f} '
+                                   f'm/s (spill angle {spill.theta_spill_rad:.3f} rad)')
+            if not spill.feasible:
+                self.get_logger().warning(f'infeasible: {spill.reason}')
         self.start_x = np.array(p.glass.start, float)
         self.lock = threading.Lock()
         self.loop_error = ''

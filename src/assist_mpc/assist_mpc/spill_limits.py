@@ -113,6 +113,17 @@ def spill_limits(model: CartPendulum, dt: float, mpc_v_max: float, mpc_horizon: 
     return SpillLimits(th, accel, speed, horizon, period, accel_spill, t_move, reason == '', reason)
 
 
+def from_params(p, model: CartPendulum) -> SpillLimits | None:
+    """The run's limits for :class:`~assist_common.params.glass.GlassParams` with
+    ``mpc.limits: fill_level`` (None with ``thesis``). The move's length is the reference's
+    goal |x_final| (the destination the task was asked for)."""
+    if p.mpc.limits != 'fill_level':
+        return None
+    return spill_limits(model, p.dt, p.mpc.v_max, p.mpc.horizon, margin=p.mpc.spill_margin,
+                        overshoot_m=p.mpc.overshoot_m, travel_m=p.reference.x_final_m,
+                        time_limit_s=p.time_limit_s)
+
+
 def unavoidable_spill_time(model: CartPendulum, travel_m: float) -> float:
     """[s] the shortest rest-to-rest time any controller needs for ``travel_m`` without the
     steady tilt reaching θ_s: accelerating and braking at g·tan θ_s, speed unbounded

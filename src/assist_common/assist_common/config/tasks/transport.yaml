@@ -39,7 +39,7 @@ imitation:
   blind:                                   # while the hand is not measured (kalman mode; estimator/blind_motion.py)
     model: constant_velocity               # the thesis: the prediction, as long as the track lasts
     after_s: 0.15                          # bounded: no sample for this long is blind
-    travel_m: 0.02                         # bounded: box travel allowed blind, m
+    travel_m: 0.01                         # bounded: box travel allowed blind, m
     decel_mps2: 1.0                        # bounded: then to rest at this deceleration, m/s^2
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur10
