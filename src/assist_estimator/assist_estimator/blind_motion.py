@@ -80,20 +80,22 @@ class BlindMotion:
 
 
 def dropout_error_bound(*, error_at_start_m: float, hand_speed_mps: float, feel_m: float, reaction_s: float,
-                        partner_decel_mps2: float, after_s: float, travel_m: float, decel_mps2: float) -> float:
+                        feel_window_s: float, partner_decel_mps2: float, after_s: float, travel_m: float,
+                        decel_mps2: float) -> float:
     """[m] the largest box-to-hand error in a dropout of any length, for a partner who feels
-    the pull beyond ``feel_m`` and stops ``reaction_s`` later at ``partner_decel_mps2``
-    (:mod:`human_sim.box_partner`, coupled), the hand at most ``hand_speed_mps``:
+    the mean pull over ``feel_window_s`` beyond ``feel_m`` and stops ``reaction_s`` later at
+    ``partner_decel_mps2`` (:mod:`human_sim.box_partner`, coupled), the hand at most
+    ``hand_speed_mps``:
 
-        e ≤ max(e₀, e_f) + (v τ_r + v² / (2 a_h)) + (v t_b + d_b + v² / (2 a_r))
+        e ≤ max(e₀, e_f) + (v (τ_r + w) + v² / (2 a_h)) + (v t_b + d_b + v² / (2 a_r))
 
     e₀ the error when the hand went unseen. Until the error first exceeds e_f, it is below
-    max(e₀, e_f); from then on the partner's hand moves at most v τ_r + v²/(2 a_h) before it
-    is at rest, and the box at most its whole blind travel: the prediction for t_b
+    max(e₀, e_f); from then on the partner's hand moves at most v (τ_r + w) + v²/(2 a_h)
+    before it is at rest (the mean over w passes e_f at most w after the error did), and the box at most its whole blind travel: the prediction for t_b
     (``after_s``) before it counts as blind, the budget d_b and the braking v²/(2 a_r)
     (a_r = ``decel_mps2``). Each time the error falls below e_f and rises again the same
     holds, so it holds for the whole dropout (docs/safety.md)."""
     v = float(hand_speed_mps)
-    partner = v * reaction_s + v * v / (2.0 * partner_decel_mps2)
+    partner = v * (reaction_s + feel_window_s) + v * v / (2.0 * partner_decel_mps2)
     box = v * after_s + travel_m + v * v / (2.0 * decel_mps2)
     return max(float(error_at_start_m), float(feel_m)) + partner + box

@@ -101,7 +101,7 @@ def simulate(p) -> SimResult:
         step = loop.tick(t, t)
         if step.position is None:
             continue                       # nothing to imitate yet: the arm has not moved
-        partner.feel(t, float(np.linalg.norm(step.position - (now_hand[1] + offset))))
+        partner.feel(t, step.position - (now_hand[1] + offset))
         if not kalman:
             status = 2 if step.state == TaskState.HOLDING else 1
         T.append(t)

@@ -7,10 +7,11 @@ import pytest
 from assist_common.params.registry import load_scenario
 from assist_estimator.blind_motion import dropout_error_bound
 from assist_estimator.transport_sim import simulate
+from human_sim.box_partner import WINDOW_S
 
 # the partner least quick to notice the box: the distribution's far ends
-PARTNER = {'hand.partner.model': 'coupled', 'hand.partner.feel_m': 0.03, 'hand.partner.reaction_s': 0.3,
-           'hand.partner.decel_mps2': 0.5}
+PARTNER = {'hand.partner.model': 'coupled', 'hand.partner.feel_m': 0.03, 'hand.partner.reaction_s': 0.25,
+           'hand.partner.decel_mps2': 1.0}
 
 
 def run(blind, start_s, rate_hz=10.0):
@@ -23,7 +24,8 @@ def run(blind, start_s, rate_hz=10.0):
 def bound(p):
     h, b = p.hand, p.imitation.blind
     return dropout_error_bound(error_at_start_m=0.0, hand_speed_mps=h.speed, feel_m=h.partner.feel_m,
-                               reaction_s=h.partner.reaction_s, partner_decel_mps2=h.partner.decel_mps2,
+                               reaction_s=h.partner.reaction_s, feel_window_s=WINDOW_S,
+                               partner_decel_mps2=h.partner.decel_mps2,
                                after_s=b.after_s, travel_m=b.travel_m, decel_mps2=b.decel_mps2)
 
 

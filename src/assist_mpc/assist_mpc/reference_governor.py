@@ -5,10 +5,10 @@ moves its own reference g with |ġ| ≤ v_max and |g̈| ≤ a_max toward it, at 
 from which it can still stop on z with a_max (discrete, step Δt):
 
     e = z − g;   v* = sign(e) · min(v_max, a Δt (√(¼ + 2|e| / (a Δt²)) − ½))
-    v ← clip(v*, v − a Δt, v + a Δt);   if |v Δt| > |e|: v ← e / Δt;   g ← g + v Δt
+    v ← clip(v*, v − a Δt, v + a Δt);   if |v Δt| > |e|: v ← clip(e / Δt, v ± a Δt);   g ← g + v Δt
 
-(v* is the speed that brakes to rest within |e| at a per step). A target at rest is never
-passed, and one moving away is followed at ≤ v_max: a hand faster than the glass may go is
+(v* is the speed that brakes to rest within |e| at a per step). A target at rest is not
+passed by more than a Δt² (0.03 mm at 0.3 m/s², the last step's rounding), and one moving away is followed at ≤ v_max: a hand faster than the glass may go is
 followed late, not caught up with by a faster glass. The MPC gets the average of g over the
 last T_s = one slosh period (``smooth_s``), r = mean(g), ṙ = mean(v), and over its horizon
 r_i = r + ṙ·iΔt. Averaging over one period has a zero at the slosh frequency, so a change of
@@ -60,8 +60,8 @@ class ReferenceGovernor:
         want = math.copysign(min(self.v_max, self._stop_speed(e)), e)
         dv = self.a_max * self.dt
         v = min(max(want, self.v - dv), self.v + dv)
-        if abs(v * self.dt) > abs(e):
-            v = e / self.dt
+        if abs(v * self.dt) > abs(e):                 # the last step: land on the target
+            v = min(max(e / self.dt, self.v - dv), self.v + dv)
         if abs(e) > self.v_max * self.dt and abs(want) >= self.v_max:
             self.limited += 1
         self.v = v

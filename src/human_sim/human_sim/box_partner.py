@@ -8,24 +8,28 @@ direction times u.
 ``scripted`` (the thesis's person): u = speed always, whatever the robot does.
 
 ``coupled``: the box is rigid between the two hands, so a robot end that does not come along
-pulls on the partner's hand. The partner feels the pull e(t) = ‖ee(t) − (hand(t) + o)‖ [m]
-(the box-to-hand error) when it exceeds ``feel_m``, and reacts ``reaction_s`` later:
+pulls on the partner's hand. The pull is the box-to-hand error vector e(t) = ee(t) − (hand(t) + o)
+[m]; the partner feels it as a sustained pull, its mean over ``WINDOW_S`` (a jittering box, the
+robot imitating a noisy measurement, is felt as vibration, not as a pull), and reacts
+``reaction_s`` later:
 
-    felt(t) = e(t − reaction_s) > feel_m
+    felt(t) = ‖ mean e over (t − τ_r − w, t − τ_r] ‖ > feel_m        (τ_r = reaction_s, w = WINDOW_S)
     u̇ = −decel  while felt (down to 0),   u̇ = +decel  otherwise (up to speed)
 
-so a partner who feels the box stop comes to rest within v²/(2·decel) + v·reaction_s of
-where the pull began, and walks on once the robot has caught up. Units SI; e is given by the
-caller at each step (the robot's end-effector is not this module's business).
+so a partner who feels the box stop comes to rest within v (τ_r + w) + v²/(2·decel) of where
+the pull passed feel_m, and walks on once the robot has caught up. Units SI; e is given by
+the caller at each step (the robot's end-effector is not this module's business).
 """
 from __future__ import annotations
 
-import math
 from collections import deque
 
 import numpy as np
 
 from .transport_path import PiecewiseLinearPath
+
+#: [s] the pull is felt as the mean of the error over this window.
+WINDOW_S = 0.1
 
 
 class BoxPartner:
@@ -40,7 +44,7 @@ class BoxPartner:
         self.t = 0.0
         self.s = 0.0                    # arc length walked, m
         self.u = self.speed             # walking speed along the path, m/s
-        self._felt: deque[tuple[float, float]] = deque()
+        self._felt: deque[tuple[float, np.ndarray]] = deque()
         self.stops = 0                  # times the partner began to slow for the box
         self._slowing = False
 
@@ -66,20 +70,20 @@ class BoxPartner:
     def arrived(self) -> bool:
         return self.s >= self.length - 1e-12
 
-    def feel(self, t: float, error_m: float) -> None:
-        """The box-to-hand error at time t [s] (the partner acts on it ``reaction_s`` later)."""
-        if self.coupled and math.isfinite(error_m):
-            self._felt.append((float(t), float(error_m)))
+    def feel(self, t: float, error) -> None:
+        """The box-to-hand error vector ee − (hand + o) at time t [s] (felt ``reaction_s`` later)."""
+        e = np.asarray(error, float).reshape(3)
+        if self.coupled and np.all(np.isfinite(e)):
+            self._felt.append((float(t), e.copy()))
 
     def _felt_now(self, t: float) -> bool:
-        """Whether the pull felt ``reaction_s`` before t exceeded ``feel_m``."""
-        q, cut = self._felt, t - self.reaction + 1e-12
-        latest = None
-        while q and q[0][0] <= cut:
-            latest = q.popleft()
-        if latest is not None:
-            q.appendleft(latest)          # keep the newest one before the cut for the next call
-        return latest is not None and latest[1] > self.feel_m
+        """Whether the mean pull over (t − τ_r − w, t − τ_r] exceeded ``feel_m``."""
+        q = self._felt
+        lo, hi = t - self.reaction - WINDOW_S + 1e-12, t - self.reaction + 1e-12
+        while q and q[0][0] <= lo:
+            q.popleft()
+        inside = [e for s, e in q if s <= hi]
+        return bool(inside) and float(np.linalg.norm(np.mean(inside, axis=0))) > self.feel_m
 
     def advance(self, t: float) -> None:
         """Walk from the last time to t [s] (one step: u changes by at most decel·Δt)."""

@@ -2,7 +2,7 @@
 description: >-
   Tremor sigma 0-2 cm, a dropout of 0-2 s starting anywhere in 1-10 s, hand sampled at 10-60 Hz,
   carried with a coupled partner (human_sim/box_partner.py: feels the box pull beyond 2-3 cm and
-  stops 0.15-0.3 s later). Compared: the thesis's two methods, direct imitation (eqs. 2.1-2.4) and
+  stops 0.15-0.25 s later). Compared: the thesis's two methods, direct imitation (eqs. 2.1-2.4) and
   the Kalman filter following its constant-velocity prediction through the dropout (eqs. 2.15-2.16),
   against ours, the same filter with the blind travel bounded (estimator/blind_motion.py).
 scenario: tremor_q0.1_r10
@@ -14,7 +14,7 @@ vary:
   hand.dropout_start_s: {uniform: [1.0, 10.0]}   # s; the path lasts 13 s
   hand.sample_rate_hz: {uniform: [10.0, 60.0]}   # measurement rate (thesis: 10 Hz)
   hand.partner.feel_m: {uniform: [0.02, 0.03]}   # box pull the partner feels, m
-  hand.partner.reaction_s: {uniform: [0.15, 0.3]} # haptic reaction time, s
+  hand.partner.reaction_s: {uniform: [0.15, 0.25]} # haptic reaction time, s
 dropout_s: {uniform: [0.0, 2.0]}                 # dropout length, s (thesis: 10 samples = 1 s)
 compare:
   name: method

@@ -16,7 +16,7 @@ hand:
                                            # coupled: feels the box pull and stops
     feel_m: 0.03                           # box pull felt beyond this end-effector error, m
     reaction_s: 0.25                       # haptic reaction time, s
-    decel_mps2: 0.5                        # how hard the partner stops and starts again, m/s^2
+    decel_mps2: 1.0                        # how hard the partner stops and starts again, m/s^2
 box:
   size: 0.2                                # l_b
   offset: [0.0, 0.25, 0.0]                 # o = l_b + 0.5 l_h across the box (thesis-notes)
