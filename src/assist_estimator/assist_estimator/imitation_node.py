@@ -3,7 +3,8 @@
 A task controller (thin shell over :class:`assist_estimator.imitation_loop.ImitationLoop`):
 
   task start   /assist/start (latched) or this node's ``~/start`` service (TaskClock)
-  sub          mode kalman: /assist/hand_estimate (nav_msgs/Odometry of hand_tracker);
+  sub          mode kalman: /assist/hand_estimate (nav_msgs/Odometry of hand_tracker), and the
+               measured pose for its stamps only (is the hand measured at all: imitation.blind);
                mode direct: the measured hand, /human/measured/right_hand/pose + /twist
   pub          /assist/ee_target (PoseStamped, world, position = hand + box.offset,
                identity orientation) and /assist/ee_twist (TwistStamped, world), SETPOINT QoS,
@@ -89,6 +90,8 @@ class ImitationNode(Node):
         self.polled = PolledSubscriptions(self)     # taken by the loop at the start of its tick
         if self.mode == 'kalman':
             self.polled.create(Odometry, estimate_topic, self.on_estimate, qos.STREAM)
+            # whether the hand is being measured at all (imitation.blind: the box's travel while it is not)
+            self.polled.create(PoseStamped, pose_topic, self.on_measured, qos.STREAM)
         else:
             self.polled.create(PoseStamped, pose_topic, self.on_pose, qos.STREAM)
             self.polled.create(TwistStamped, twist_topic, self.on_twist, qos.STREAM)
@@ -121,6 +124,12 @@ class ImitationNode(Node):
     def on_estimate(self, msg: Odometry) -> None:
         p, v = xyz(msg.pose.pose.position), xyz(msg.twist.twist.linear)
         self._input(ESTIMATE, msg, lambda stamp, now: self.core.estimate(stamp, p, v, now))
+
+    def on_measured(self, msg: PoseStamped) -> None:
+        """Kalman mode: a hand sample was delivered (the tracker fuses it; here only its stamp)."""
+        now = self.clock_.now()
+        with self.lock:
+            self.core.measured(to_seconds(msg.header.stamp), now)
 
     def on_pose(self, msg: PoseStamped) -> None:
         try:

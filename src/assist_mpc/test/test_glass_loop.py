@@ -390,3 +390,36 @@ def test_after_a_hold_the_mpc_starts_from_the_glass_not_from_the_far_reference()
     out = loop.tick(T0 + 0.06, 0.06)
     assert out.state is TaskState.RUNNING and loop.resume.active
     assert loop.resume.x_r < 0.01                                     # tracking from the glass
+
+
+def make_spill_loop(params):
+    from assist_mpc.spill_limits import from_params
+    model = CartPendulum.from_params(params)
+    mpc = SloshMpc(model, MpcSettings.from_params(params, model))
+    return GlassLoop(model, mpc, LoopConfig.from_params(params, 0.2),
+                     GlassLimits.from_model(model, params.mpc.v_max), GlassSettle(), spill=from_params(params, model))
+
+
+def test_fill_level_limits_slow_the_step_to_what_the_glass_may_follow():
+    """The 1 m step for a glass filled near the rim: the loop's reference moves within the
+    fill level's acceleration and speed, so the glass stays far below the spill angle."""
+    p = load_scenario('glass', 'step', {'glass.pendulum_length': 0.145, 'mpc.limits': 'fill_level'}).params
+    rig = Rig(loop=make_spill_loop(p)).run(10.0)
+    xs = rig.plant_log()
+    m = CartPendulum.from_params(p)
+    assert np.max(np.abs(xs[:, 2])) < 0.5 * m.theta_max
+    assert np.max(xs[:, 0]) <= 1.0 + 0.02
+    assert rig.states()[-1] is TaskState.DONE
+    assert rig.loop.status().values['reference_limited'] > 0
+
+
+def test_a_move_that_cannot_fit_the_time_limit_is_infeasible_from_the_start_and_goes_on_slower():
+    p = load_scenario('glass', 'step', {'glass.pendulum_length': 0.145, 'mpc.limits': 'fill_level',
+                                        'time_limit_s': 3.0}).params
+    rig = Rig(loop=make_spill_loop(p)).run(2.0)
+    running = [r for r in rig.log if r[0] >= 0.05]
+    assert running and all(r[1] is TaskState.INFEASIBLE for r in running)
+    assert 'time limit' in running[0][2]
+    xs = rig.plant_log(0.0)
+    assert np.max(np.abs(xs[:, 2])) < 0.5 * CartPendulum.from_params(p).theta_max
+    assert xs[-1, 0] > 0.1                          # it moves, at its limits
