@@ -12,8 +12,12 @@ refused: the controller stands still), ``blocked`` (the inputs are fine but the 
 is not reachable now, e.g. a hand over the feeding goal: the controller holds safely and
 says why in ``reason``; it resumes by itself; a run blocked until its time limit ends
 ``failed``), ``stopped`` (an operator stopped the graph on ``/assist/stop``: the controller
-holds until its ``~/resume`` service is called), ``done``, ``failed``.
-Level: OK for waiting, running and done; WARN for holding, blocked and stopped; ERROR for failed.
+holds until its ``~/resume`` service is called), ``infeasible`` (known at the start: the task
+cannot be done as asked within the controller's own limits, e.g. a glass so full that its
+move cannot fit the time limit without risking a spill; the controller goes on within its
+limits, slower than asked, and says why in ``reason``), ``done``, ``failed``.
+Level: OK for waiting, running and done; WARN for holding, blocked, stopped and infeasible;
+ERROR for failed.
 """
 from __future__ import annotations
 
@@ -33,6 +37,7 @@ class TaskState(str, enum.Enum):
     HOLDING = 'holding'
     BLOCKED = 'blocked'
     STOPPED = 'stopped'
+    INFEASIBLE = 'infeasible'
     DONE = 'done'
     FAILED = 'failed'
 
@@ -43,6 +48,7 @@ class TaskState(str, enum.Enum):
     @property
     def level(self) -> int:
         return {TaskState.HOLDING: WARN, TaskState.BLOCKED: WARN, TaskState.STOPPED: WARN,
+                TaskState.INFEASIBLE: WARN,
                 TaskState.FAILED: ERROR}.get(self, OK)
 
 
