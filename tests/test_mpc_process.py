@@ -28,7 +28,7 @@ def test_glass_graph_arrives_without_spilling():
     with isolated_domain() as did, Listener(topics, latched=('/assist/start',)) as lis:
         nodes = [NodeProcess('assist_mpc', 'glass_plant', {'scenario': 'step'}, domain_id=did),
                  NodeProcess('assist_mpc', 'slosh_mpc', {'scenario': 'step'}, domain_id=did),
-                 NodeProcess('human_sim', 'human_sim', {'scenario': 'step', 'start_delay_s': 3.0},
+                 NodeProcess('human_sim', 'human_sim', {'scenario': 'step', 'start_delay_s': 5.0},
                              domain_id=did)]
         try:
             logs = lambda: '\n'.join(f'--- {n.name}\n{n.log_tail()}' for n in nodes)
