@@ -68,13 +68,14 @@ def dressing_streams(params, bounds: Plausibility) -> dict[str, StreamSpec]:
 def person_state(parts: dict[str, int], planner, measurement, bounds: Plausibility) -> PersonState:
     """The planner's view of the person (:mod:`assist_estimator.person_state`): each part's
     points filtered with their velocities (``planner.filter_person``; the filter's σ is the
-    sensor's ``measurement.noise_std_m``, its process noise ``planner.person_accel_psd``) or
+    sensor's ``measurement.noise_std_m``, its process noise ``planner.person_accel_psd``, a
+    starting track's speed prior ``planner.person_speed_prior_mps``) or
     kept as measured, and predicted to the tick time with ``planner.predict_obstacles``, at
     most ``planner.input_timeout_s`` ahead (an older part holds the tick anyway)."""
     cfg = TrackConfig(noise_std_m=measurement.noise_std_m, accel_psd=planner.person_accel_psd,
                       max_speed_mps=bounds.max_speed_mps, max_horizon_s=planner.input_timeout_s,
                       lost_after_s=planner.input_timeout_s,
-                      initial_speed_std_mps=getattr(planner, 'person_speed_prior_mps', None))
+                      initial_speed_std_mps=planner.person_speed_prior_mps)
     return PersonState(parts, cfg, filtered=planner.filter_person, predict=planner.predict_obstacles)
 
 

@@ -1,7 +1,8 @@
 """The UR driver's state as ik_node follows it (no ROS): speed scaling and program running.
 
 The real arm does not always execute what it is sent. The UR driver says so on two topics,
-both optional (a driver without them: full speed, program running, as the mock used to be):
+both optional (a driver without them, such as a plain ros2_control arm: full speed, program
+running):
 
 - speed scaling s (``/speed_scaling_state_broadcaster/speed_scaling``, ``std_msgs/Float64``,
   a fraction: the pendant's speed slider times the controller's own slow-down; 0 while the
