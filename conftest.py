@@ -62,7 +62,7 @@ def _session_domain_id() -> int:
 
 @pytest.fixture
 def ros_domain(_session_domain_id):
-    from assist_bringup.processes import use_domain
+    from assist_bringup.graph.processes import use_domain
     with use_domain(_session_domain_id) as did:
         yield did
 

@@ -50,7 +50,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64, Float64MultiArray, Header
 from std_srvs.srv import Trigger
 
-from assist_bringup.graph import load_graph
+from assist_bringup.graph.description import load_graph
 from assist_bringup.testing import Listener, NodeProcess, isolated_domain
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop

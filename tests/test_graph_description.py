@@ -5,8 +5,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from assist_bringup.graph import load_graph
-from assist_bringup.graph_run import _overrides, _params_file
+from assist_bringup.graph.description import load_graph
+from assist_bringup.graph.run import _overrides, _params_file
 from assist_common.params.registry import SCENARIOS, load_scenario, parse_set
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,7 +63,7 @@ def test_launch_nodes_carry_priority_and_start(task):
     """What `ros2 launch` starts (launch_ros Node arguments): the graph's nodes in order,
     the graph's `nice` as ASSIST_NICE and `realtime_priority` as ASSIST_RT_PRIORITY in the
     node's environment (node_main and the control loop apply them), and human_sim publishing /assist/start, since nothing else does under ros2 launch."""
-    from assist_bringup.launch_description import node_specs
+    from assist_bringup.graph.launch_description import node_specs
     scenario = SCENARIOS[task][-1]
     specs = node_specs(task, scenario)
     graph = load_graph(task).active_nodes(load_scenario(task, scenario).params)
@@ -122,7 +122,7 @@ def test_launch_description_builds_nodes_from_the_specs(monkeypatch):
         for k, v in attrs.items():
             setattr(mod, k, v)
         monkeypatch.setitem(sys.modules, name, mod)
-    from assist_bringup.launch_description import node_specs, task_launch_description
+    from assist_bringup.graph.launch_description import node_specs, task_launch_description
     desc = task_launch_description('glass')
     opaque = [a for a in desc.args[0] if 'function' in a.kwargs]
     assert len(opaque) == 1

@@ -78,7 +78,7 @@ def cmd_sim(args) -> int:
 
 def cmd_run(args) -> int:
     scen = _scenario(args)
-    return _module('assist_bringup.graph_run').run(scen, bag=args.bag, as_json=args.json, view=args.view)
+    return _module('assist_bringup.graph.run').run(scen, bag=args.bag, as_json=args.json, view=args.view)
 
 
 def cmd_view(args) -> int:
@@ -87,7 +87,7 @@ def cmd_view(args) -> int:
 
 
 def cmd_node(args) -> int:
-    from .executables import resolve
+    from .graph.executables import resolve
     try:
         main = resolve(args.package, args.executable)
     except LookupError as exc:
@@ -121,7 +121,7 @@ def cmd_eval(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    return _module('assist_bringup.graph_sweep').main(args)
+    return _module('assist_bringup.graph.sweep').main(args)
 
 
 def cmd_faults(args) -> int:

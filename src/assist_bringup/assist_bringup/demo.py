@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from .graph_sweep import very_late_loops
+from .graph.sweep import very_late_loops
 
 DEMO = [('feeding', 'moving_hand_f2'), ('dressing', 'dynamic_a1'),
         ('transport', 'tremor_q0.1_r10'), ('glass', 'fast')]

@@ -115,7 +115,7 @@ def main(args) -> int:
     from std_msgs.msg import Header
 
     from assist_common import qos
-    from .topic_listener import TopicListener
+    from .graph.topic_listener import TopicListener
     did = os.environ.get('ROS_DOMAIN_ID', '0')
     if not args.timeout > 0:
         print(f'assist: --timeout must be > 0, got {args.timeout}', file=sys.stderr)

@@ -3,7 +3,7 @@
 Starts the glass task graph described in config/graphs/glass.yaml (the same
 description `assist run glass` reads).
 """
-from assist_bringup.launch_description import task_launch_description
+from assist_bringup.graph.launch_description import task_launch_description
 
 
 def generate_launch_description():

@@ -3,7 +3,7 @@
 Starts the transport task graph described in config/graphs/transport.yaml (the same
 description `assist run transport` reads).
 """
-from assist_bringup.launch_description import task_launch_description
+from assist_bringup.graph.launch_description import task_launch_description
 
 
 def generate_launch_description():

@@ -5,7 +5,7 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
-from assist_bringup.graph_metrics import arm_clearance_truth
+from assist_bringup.graph.metrics import arm_clearance_truth
 from assist_common.params.registry import load_scenario
 from assist_common.ros_msgs import to_time
 from assist_common.ur_joints import JOINT_NAMES

@@ -2,8 +2,8 @@
 graph: the arrays a listener would have recorded)."""
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-from assist_bringup.graph_metrics import hold_reasons, holding_time, loop_timing
-from assist_bringup.graph_run import controller_status
+from assist_bringup.graph.metrics import hold_reasons, holding_time, loop_timing
+from assist_bringup.graph.run import controller_status
 from assist_common.diagnostics import diagnostic_status, plain_status
 from assist_common.loop_stats import LoopStats
 from assist_common.ros_msgs import to_time

@@ -1,5 +1,5 @@
 """The sweep's comparison of a graph run with the simulation (no processes)."""
-from assist_bringup.graph_sweep import Row, differences, loop_figures, markdown, outcome, very_late_loops
+from assist_bringup.graph.sweep import Row, differences, loop_figures, markdown, outcome, very_late_loops
 
 
 def test_outcome_compares_success_and_the_tasks_flag():

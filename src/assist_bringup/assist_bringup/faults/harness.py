@@ -1,7 +1,7 @@
 """The harness: one node alone in its own process, every input played by foreign publishers.
 
-:func:`run_session` starts the node (:class:`assist_bringup.processes.NodeProcess`, in the
-ROS domain of the caller, see :func:`assist_bringup.processes.isolated_domain`), starts the
+:func:`run_session` starts the node (:class:`assist_bringup.graph.processes.NodeProcess`, in the
+ROS domain of the caller, see :func:`assist_bringup.graph.processes.isolated_domain`), starts the
 task with a latched ``/assist/start`` where the node has one, and plays every input of
 the session from the test process (:class:`Player`: one rclpy node per input, so an
 upstream can be destroyed and created again; the session's :mod:`world <.worlds>` gives
@@ -467,7 +467,7 @@ class NodeUnderTest:
         self.started_at = -math.inf
 
     def start(self) -> None:
-        from ..processes import NodeProcess
+        from ..graph.processes import NodeProcess
         self.runs += 1
         log_dir = self.log_dir / f'run{self.runs}'
         log_dir.mkdir(parents=True, exist_ok=True)
@@ -494,14 +494,8 @@ class NodeUnderTest:
         p = self.proc
         if p is None or not p.alive():
             return (None if p is None else p.proc.returncode), (p.log_tail(40) if p else '')
-        try:
-            os.killpg(p.proc.pid, signal.SIGTERM)
-            p.proc.wait(EXIT_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            pass
-        except ProcessLookupError:
-            pass
-        rc = p.proc.poll()
+        from ..graph import process_group
+        rc = process_group.interrupt(p.proc, signal.SIGTERM, EXIT_TIMEOUT_S)
         tail = p.log_tail(40)
         p.stop(timeout=2.0)
         return rc, tail
@@ -754,7 +748,7 @@ def _tcp_series(cmd: P.Series, world) -> P.Series:
 def run_parameter_case(session: Session, case: Case, log_dir: Path) -> dict:
     """Start the node with one parameter out of range: it must exit 2 with one line on
     stderr naming the key, no traceback."""
-    from ..processes import NodeProcess
+    from ..graph.processes import NodeProcess
     key, value = case.param
     d = log_dir / f'param-{key}'
     d.mkdir(parents=True, exist_ok=True)

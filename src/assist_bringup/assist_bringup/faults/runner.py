@@ -2,7 +2,7 @@
 
 :func:`run` starts ``python -m assist_bringup.faults.runner NODE --out FILE`` per node
 (at most ``jobs`` at once, the longest first); each worker takes a ROS domain of its own
-(:func:`assist_bringup.processes.isolated_domain`), plays the node's sessions
+(:func:`assist_bringup.graph.processes.isolated_domain`), plays the node's sessions
 (:func:`assist_bringup.faults.harness.run_session`) and its bad-parameter cases, and
 writes its results as JSON. A worker that fails leaves one ``harness_error`` result per
 case of its node (the harness failed, not the node).
@@ -97,7 +97,7 @@ def main(argv=None) -> int:
     ap.add_argument('--out', required=True)
     ap.add_argument('--log-dir', default=None)
     args = ap.parse_args(argv)
-    from ..processes import isolated_domain
+    from ..graph.processes import isolated_domain
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))   # run the finally blocks: stop the node
     log_dir = Path(args.log_dir or tempfile.mkdtemp(prefix=f'assist-faults-{args.node}-'))
     with isolated_domain():

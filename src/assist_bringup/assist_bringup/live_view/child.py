@@ -3,20 +3,19 @@
 A child, not a thread of the run: the run's own listener (which measures the graph from
 its 500 Hz topics) keeps its interpreter to itself, and the viewer runs at ``nice`` 10
 (``ASSIST_NICE``), below every node of the graph, when a client pulls data. It joins the
-run's domain (:func:`assist_bringup.processes.ros_env`), in a process group of its own;
+run's domain (:func:`assist_bringup.graph.processes.ros_env`), in a process group of its own;
 its output goes to the caller's stderr, one ``[assist view]`` line at a time (stdout stays
 the run's: ``--json`` keeps its last line). :meth:`ViewProcess.wait_serving` waits for the
 banner's URL; :meth:`ViewProcess.stop` sends SIGINT (SIGKILL after ``timeout``).
 """
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import sys
 import threading
 
-from ..processes import ros_env
+from ..graph import process_group
+from ..graph.processes import ros_env
 from .recipe import served_url
 
 VIEW_NICE = 10
@@ -32,8 +31,8 @@ class ViewProcess:
         self._out = out or sys.stderr
         self.url: str | None = None
         self._serving = threading.Event()
-        self.proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                     text=True, start_new_session=True)
+        self.proc = process_group.start(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                        text=True)
         self._reader = threading.Thread(target=self._forward, name='assist_view_output', daemon=True)
         self._reader.start()
 
@@ -56,15 +55,6 @@ class ViewProcess:
         return self.proc.poll() is None
 
     def stop(self, timeout: float = 5.0) -> int:
-        if self.proc.poll() is None:
-            try:
-                os.killpg(self.proc.pid, signal.SIGINT)
-                self.proc.wait(timeout)
-            except (subprocess.TimeoutExpired, ProcessLookupError):
-                try:
-                    os.killpg(self.proc.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-                self.proc.wait()
+        rc = process_group.stop(self.proc, timeout)
         self._reader.join(2.0)
-        return self.proc.returncode
+        return rc

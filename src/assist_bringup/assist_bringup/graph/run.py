@@ -12,7 +12,7 @@ included, follows it. Each node's ``nice`` goes to it as ``ASSIST_NICE``, its ``
 The run ends when the controller's task status on ``/diagnostics`` (read with
 :func:`assist_common.diagnostics.task_status_of`) is ``done`` or ``failed``, or at the
 scenario's time limit. Metrics are computed from the graph's own topics
-(:mod:`assist_bringup.graph_metrics`): the end-effector by forward kinematics of
+(:mod:`assist_bringup.graph.metrics`): the end-effector by forward kinematics of
 ``/joint_states``, the person from human_sim's truth topics, and per node its loop
 timing (``loops``).
 Exit: 0 success, 1 ran but failed, 2 error (a node crashed: its log tail is printed).
@@ -36,7 +36,7 @@ from pathlib import Path
 
 import yaml
 
-from .graph import load_graph
+from .description import load_graph
 from assist_common.params.registry import Scenario, flatten, scenario_tree, _walk
 from assist_common.results import finalize
 from .processes import NodeProcess, allocate_domain_id
@@ -103,7 +103,7 @@ def stop_publisher(listener):
 
 
 def _stop_on_interrupt(listener, pub) -> None:
-    from .stop_command import stop_graph
+    from ..stop_command import stop_graph
     _log('Ctrl-C: stopping the graph (/assist/stop) before shutting it down (Ctrl-C again: at once)')
     stopped, pending = stop_graph(listener, pub, timeout_s=CTRL_C_STOP_S, discover_s=1.0, settle_s=0.5)
     _log(f'stopped: {", ".join(stopped) or "none"}'
@@ -120,7 +120,7 @@ def publish_start(listener, pub, delay_s: float = START_DELAY_S) -> float:
 
 
 def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int | None = None) -> int:
-    from . import graph_metrics
+    from . import metrics as graph_metrics
     from .topic_listener import TopicListener
 
     graph = load_graph(scen.task)
@@ -153,7 +153,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int
         _log(f'{scen.task}/{scen.name} on ROS_DOMAIN_ID={did} '
              f'({os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]} discovery); logs in {work}')
         if view is not None:   # `assist view` as a child process for the run (live_view.child)
-            from .live_view.child import ViewProcess
+            from ..live_view.child import ViewProcess
             viewer = ViewProcess(view, did)
             if not viewer.wait_serving():
                 raise GraphError('--view: assist view did not start (its output is above)')

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .graph import graph_env, load_graph
+from .description import graph_env, load_graph
 from assist_common.params.registry import SCENARIOS, load_scenario
 
 START_PUBLISHER = 'human_sim'   # the package whose node publishes /assist/start under ros2 launch

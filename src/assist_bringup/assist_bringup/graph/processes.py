@@ -26,6 +26,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
+from . import process_group
+
 _LOCKS: list = []
 _PR_SET_PDEATHSIG = 1
 
@@ -127,9 +129,8 @@ class NodeProcess:
         log_dir = Path(log_dir or tempfile.mkdtemp(prefix='assist-node-'))
         self.log_path = log_dir / f'{package}.{executable}.log'
         self._log = open(self.log_path, 'w')
-        self.proc = subprocess.Popen(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
-                                     start_new_session=True,
-                                     preexec_fn=_die_with_parent if _PRCTL is not None else None)
+        self.proc = process_group.start(args, env=env, stdout=self._log, stderr=subprocess.STDOUT,
+                                        preexec_fn=_die_with_parent if _PRCTL is not None else None)
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -141,18 +142,10 @@ class NodeProcess:
         return '\n'.join(lines[-n:])
 
     def stop(self, timeout: float = 5.0) -> int:
-        if self.proc.poll() is None:
-            try:
-                os.killpg(self.proc.pid, signal.SIGINT)
-                self.proc.wait(timeout)
-            except (subprocess.TimeoutExpired, ProcessLookupError):
-                try:
-                    os.killpg(self.proc.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-                self.proc.wait()
+        """SIGINT to the node's process group, SIGKILL after ``timeout`` s."""
+        rc = process_group.stop(self.proc, timeout)
         self._log.close()
-        return self.proc.returncode
+        return rc
 
     def __enter__(self) -> 'NodeProcess':
         return self
