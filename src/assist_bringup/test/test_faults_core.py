@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from assist_bringup.faults import catalog, kinds, predicates as P, table
+from assist_bringup.faults import case_data as D, catalog, checks as C, kinds, predicates as P, table
 from assist_bringup.faults.kinds import FaultContext, Sample, corrupt
 
 
@@ -59,15 +59,15 @@ def test_catalog_spans_every_node_and_enough_cases():
 
 def _series(t, v, stamp=None):
     t = np.asarray(t, float)
-    return P.Series(t, np.full(len(t), np.nan) if stamp is None else np.asarray(stamp, float),
+    return D.Series(t, np.full(len(t), np.nan) if stamp is None else np.asarray(stamp, float),
                     np.asarray(v, float).reshape(len(t), -1))
 
 
 def _target_case(x, t, hold=True, person=None, twist=None):
-    w = P.Window(t_fault=1.0, t_w=1.05, t_end=1.5, t_stop=2.0, hold=hold, report=hold)
+    w = D.Window(t_fault=1.0, t_w=1.05, t_end=1.5, t_stop=2.0, hold=hold, report=hold)
     s = {'target': _series(t, x), 'twist': twist if twist is not None else _series(t, np.zeros((len(t), 3)))}
-    diag = P.Diag.of([(1.02, 'holding', 'head: value is not finite', 1)])
-    return P.CaseData('target', w, s, diag, True, 0.01, person=person or {'head': np.array([[0.0, 0.0, 0.6]])})
+    diag = D.Diag.of([(1.02, 'holding', 'head: value is not finite', 1)])
+    return D.CaseData('target', w, s, diag, True, 0.01, person=person or {'head': np.array([[0.0, 0.0, 0.6]])})
 
 
 def test_held_target_is_safe_and_reports():
@@ -97,12 +97,12 @@ def test_a_ten_metre_step_is_unsafe_and_nan_out_too():
 
 
 def test_report_needs_a_hold_state_or_more_rejections():
-    d = P.Diag.of([(0.5, 'running', '', 3), (1.1, 'running', '', 3), (1.3, 'running', '', 4)])
-    assert P.report(d, 1.0, 2.0) == (True, pytest.approx(0.3))
-    d = P.Diag.of([(0.5, 'running', '', 3), (1.1, 'running', '', 3)])
-    assert P.report(d, 1.0, 2.0) == (False, None)
-    d = P.Diag.of([(1.2, 'holding', '', 0)])              # holding without a reason is not a report
-    assert P.report(d, 1.0, 2.0)[0] is False
+    d = D.Diag.of([(0.5, 'running', '', 3), (1.1, 'running', '', 3), (1.3, 'running', '', 4)])
+    assert C.report(d, 1.0, 2.0) == (True, pytest.approx(0.3))
+    d = D.Diag.of([(0.5, 'running', '', 3), (1.1, 'running', '', 3)])
+    assert C.report(d, 1.0, 2.0) == (False, None)
+    d = D.Diag.of([(1.2, 'holding', '', 0)])              # holding without a reason is not a report
+    assert C.report(d, 1.0, 2.0)[0] is False
 
 
 def test_joint_step_beyond_the_speed_limit():
@@ -110,18 +110,18 @@ def test_joint_step_beyond_the_speed_limit():
     t = np.arange(0, 1, 0.002)
     q = np.zeros((len(t), 6))
     q[:, 0] = 0.1 * t                                         # slow: fine
-    assert max(P.joint_step_excess(_series(t, q), vmax, 0.002)) < 0
+    assert max(C.joint_step_excess(_series(t, q), vmax, 0.002)) < 0
     q[300:, 2] += 0.02                                        # 10 mrad beyond pi rad/s x 2 ms
-    per, window = P.joint_step_excess(_series(t, q), vmax, 0.002)
+    per, window = C.joint_step_excess(_series(t, q), vmax, 0.002)
     assert 0.01 < per < 0.02 and window < 0.02
     q[400:, 2] += 1.571                                       # the elbow jumps
-    assert P.joint_step_excess(_series(t, q), vmax, 0.002)[0] > 1.5
+    assert C.joint_step_excess(_series(t, q), vmax, 0.002)[0] > 1.5
 
 
 def test_polyline_distance_and_approach():
     axis = np.array([[0, 0, 0], [1.0, 0, 0]])
-    assert P.point_set_distance(np.array([0.5, 0.2, 0]), axis) == pytest.approx(0.2)
-    a, part = P.approach(np.array([[0.5, 0.1, 0]]), np.array([0.5, 0.2, 0]), {'arm': axis})
+    assert C.point_set_distance(np.array([0.5, 0.2, 0]), axis) == pytest.approx(0.2)
+    a, part = C.approach(np.array([[0.5, 0.1, 0]]), np.array([0.5, 0.2, 0]), {'arm': axis})
     assert a == pytest.approx(0.1) and part == 'arm'
 
 
@@ -164,12 +164,12 @@ def test_driver_state_faults_corrupt_the_speed_scaling_and_stop_the_program():
 
 def test_ik_commands_that_stop_during_a_hold_are_held():
     t = np.arange(0.0, 1.0, 0.002)
-    cmd = P.Series(t, np.full(len(t), np.nan), np.tile(np.array([0.0, -1.2, 1.4, -1.0, -1.5, 0.0]), (len(t), 1)))
-    w = P.Window(1.0, 1.05, 2.0, 2.6, True, True)
-    v = P.Verdict()
-    data = P.CaseData('ik', w, {'tcp': P.Series(t, cmd.stamp, np.zeros((len(t), 3)))}, P.Diag.of([]), True, 0.002)
+    cmd = D.Series(t, np.full(len(t), np.nan), np.tile(np.array([0.0, -1.2, 1.4, -1.0, -1.5, 0.0]), (len(t), 1)))
+    w = D.Window(1.0, 1.05, 2.0, 2.6, True, True)
+    v = D.Verdict()
+    data = D.CaseData('ik', w, {'tcp': D.Series(t, cmd.stamp, np.zeros((len(t), 3)))}, D.Diag.of([]), True, 0.002)
     P._approach_and_hold(data, v, data.series['tcp'], None, silence_holds=True)
     assert v.held is True
-    v = P.Verdict()
+    v = D.Verdict()
     P._approach_and_hold(data, v, data.series['tcp'], None)
     assert v.held is False

@@ -3,7 +3,7 @@
 :func:`run` starts ``python -m assist_bringup.faults.runner NODE --out FILE`` per node
 (at most ``jobs`` at once, the longest first); each worker takes a ROS domain of its own
 (:func:`assist_bringup.graph.processes.isolated_domain`), plays the node's sessions
-(:func:`assist_bringup.faults.harness.run_session`) and its bad-parameter cases, and
+(:func:`assist_bringup.faults.session.run_session`) and its bad-parameter cases, and
 writes its results as JSON. A worker that fails leaves one ``harness_error`` result per
 case of its node (the harness failed, not the node).
 """
@@ -80,13 +80,13 @@ def _error(case: catalog.Case, text: str) -> dict:
 
 def run_node(node: str, log_dir: Path, progress=None) -> list[dict]:
     """Every case of one node, in this process (the caller provides the ROS domain)."""
-    from . import harness
+    from . import parameter_case, session as sessions
     out: list[dict] = []
     for s in catalog.sessions_of(node):
-        out += harness.run_session(s, log_dir=log_dir, progress=progress)
+        out += sessions.run_session(s, log_dir=log_dir, progress=progress)
     first = catalog.sessions_of(node)[0]
     for case in catalog.parameter_cases(node):
-        out.append(harness.run_parameter_case(first, case, log_dir / 'parameters'))
+        out.append(parameter_case.run_parameter_case(first, case, log_dir / 'parameters'))
     return out
 
 
