@@ -1,6 +1,6 @@
 """The glass MPC's QP at N = 5, 20, 50 in the closed loop of the 1 m step (the speed and tilt
-limits bind for most of the motion): the condensed QP SloshMpc solves beside the sparse QP it
-replaced, from one run, as ratios. Never asserts.
+limits bind for most of the motion): the condensed QP SloshMpc solves beside the sparse
+baseline (``sparse_qp.py``, states as variables), from one run, as ratios. Never asserts.
 
 For each horizon and form, over the same 600 steps of its own closed loop:
 
@@ -29,6 +29,7 @@ from assist_mpc.cart_pendulum import CartPendulum
 from assist_mpc.glass_sim import simulate
 from assist_mpc.slosh_mpc import MpcSettings, SloshMpc
 from assist_mpc.tracking_qp import CondensedQp
+from sparse_qp import sparse_mpc
 
 STEPS = 600
 FORMS = ('sparse', 'condensed_previous', 'condensed')
@@ -37,8 +38,8 @@ FORMS = ('sparse', 'condensed_previous', 'condensed')
 def _mpc(N: int, form: str) -> tuple[SloshMpc, CartPendulum, float]:
     p = load_scenario('glass', 'step', {'mpc.horizon': N}).params
     model = CartPendulum.from_params(p)
-    cfg = MpcSettings.from_params(p, model, formulation='sparse' if form == 'sparse' else 'condensed')
-    mpc = SloshMpc(model, cfg)
+    cfg = MpcSettings.from_params(p, model)
+    mpc = sparse_mpc(model, cfg) if form == 'sparse' else SloshMpc(model, cfg)
     if form == 'condensed_previous':
         mpc.qp = CondensedQp(mpc.Ad, mpc.Bd, cfg, exact_start=False)
     return mpc, model, p.dt

@@ -7,11 +7,10 @@ eq. 2.57 over the N predicted states, M free inputs held after M, soft |ẋ| ≤
 the first input. Units: x in m, θ in rad, u = F in N; u_{−1} (``u_prev``) is the input applied
 at the last step.
 
-The QP is condensed over the inputs (states eliminated, ``MpcSettings.formulation =
-'condensed'``), set up once; each step changes only its vectors, and OSQP is warm-started (with
-M = 1 from the exact minimiser over the one input, which OSQP accepts at its first iteration;
-see :mod:`assist_mpc.tracking_qp`). The previous sparse formulation (states as variables) stays
-available as ``formulation='sparse'`` for the benchmark and the test that the two agree.
+The QP is condensed over the inputs (states eliminated), set up once; each step changes only
+its vectors, and OSQP is warm-started (with M = 1 from the exact minimiser over the one input,
+which OSQP accepts at its first iteration; see :mod:`assist_mpc.tracking_qp` and
+:mod:`assist_mpc.m1_warm_start`).
 
 If OSQP returns anything but ``solved``, the step falls back to a safe decelerating input
 (counted in ``fallbacks``): F = −sign(ẋ)·min(M |ẋ|/Δt, (M + m) a_safe),
@@ -26,9 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cart_pendulum import CartPendulum, check_sample_time
-from .tracking_qp import CondensedQp, SparseQp
-
-FORMULATIONS = {'condensed': CondensedQp, 'sparse': SparseQp}
+from .tracking_qp import CondensedQp
 
 
 @dataclass(frozen=True)
@@ -47,11 +44,8 @@ class MpcSettings:
     u_max: float | None = None        # eq. 2.61 (None: no input bound, as in the thesis)
     du_max: float | None = None       # eq. 2.62 (None: no bound)
     slack_weight: float = 1e6
-    formulation: str = 'condensed'    # the QP's form: 'condensed' or 'sparse' (benchmark baseline)
 
     def __post_init__(self) -> None:
-        if self.formulation not in FORMULATIONS:
-            raise ValueError(f"formulation must be one of {sorted(FORMULATIONS)}, got {self.formulation!r}")
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f'dt must be > 0, got {self.dt}')
         if self.horizon < 1 or self.control_horizon < 1:
@@ -111,8 +105,7 @@ class SloshMpc:
         self.u_prev = 0.0
         settings = dict(self.osqp_settings)
         self.slack_quadratic = float(settings.pop('slack_quadratic', 1.0))
-        self.qp = FORMULATIONS[self.cfg.formulation](self.Ad, self.Bd, self.cfg, settings,
-                                                     slack_quadratic=self.slack_quadratic)
+        self.qp = CondensedQp(self.Ad, self.Bd, self.cfg, settings, slack_quadratic=self.slack_quadratic)
 
     @property
     def u_scale(self) -> float:

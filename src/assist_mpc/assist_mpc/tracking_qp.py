@@ -1,4 +1,4 @@
-"""The tracking QP of the glass MPC (thesis eqs. 2.55–2.62) in two forms, both solved by OSQP.
+"""The tracking QP of the glass MPC (thesis eqs. 2.55–2.62), condensed over the inputs, on OSQP.
 
 At every step, with the measured state s₀ = [x, ẋ, θ, θ̇] (m, m/s, rad, rad/s), the position
 reference r₁..r_N [m] and the input applied at the last step u_{−1} [N]:
@@ -13,13 +13,13 @@ reference r₁..r_N [m] and the input applied at the last step u_{−1} [N]:
 u = F in N; c = ``slack_quadratic`` (1). The cost sums over the predicted states s_1..s_N (s_0
 is fixed by the measurement; the thesis writes i = 0..N−1, which differs only by that constant
 term). The slack penalty is exact: while no multiplier of a state limit exceeds w, the
-soft limits hold exactly whenever they can. Both forms scale the input so that one unit of
+soft limits hold exactly whenever they can. The input is scaled so that one unit of
 ũ = u / u_scale moves the predicted x_N by about 1 m (held input), so OSQP's absolute
 tolerance means the same at every sample time; eps_rel = 0 because the slack multipliers
-(up to w) would otherwise loosen the dual tolerance to w·eps_rel.
+(up to w) would otherwise loosen the dual tolerance to w·eps_rel. The slacks stay in the
+limits' units (m/s, rad).
 
-Condensed form (:class:`CondensedQp`, what :class:`~assist_mpc.slosh_mpc.SloshMpc` solves)
---------------------------------------------------------------------------------------
+Condensed form (:class:`CondensedQp`, what :class:`~assist_mpc.slosh_mpc.SloshMpc` solves).
 The model is solved forward, so the states are not variables:
 
     s_i = Φ_i s₀ + Γ_i ũ,   Φ_i = A_dⁱ,   Γ_i = u_scale Σ_{k<i} A_d^{i−1−k} B_d e_{min(k, M−1)}ᵀ
@@ -35,42 +35,12 @@ rows, Γ_vi ũ − σᵛ_i ≤ v_max − Φ_vi s₀ and Γ_vi ũ + σᵛ_i ≥ �
 σ ≥ 0. H, the constraint matrix and the slack terms are fixed; each step changes f and the
 bounds only.
 
-Warm start. OSQP (first-order ADMM) needs hundreds to thousands of iterations on this problem
-whenever a limit binds, in either form (measured: p99 ≈ 1100 iterations at N = 5 and 10⁴, the
-cap, at N = 50 in the condensed form; 3100 and 10⁴ in the sparse one). Most likely because
-every limit row touches the one input: ρ AᵀA of the 4N rows dominates the input's update and
-the binding row's multiplier builds up slowly. Fixed or adaptive ρ, looser tolerances with
-polishing, or scaled slacks left it in the hundreds to thousands. With M = 1 the QP has
-structure OSQP does not use: minimising the slacks out,
-
-    J(ũ) = ½ h ũ² + f ũ + Σ_k φ(|free_k + a_k ũ| − lim_k),   φ(e) = w (e + c e²) for e > 0,
-
-over the 2N stage limits k (ẋ_i and θ_i; free_k their free response Φ s₀, a_k = Γ_k), a
-convex, piecewise-quadratic function of one variable whose derivative is piecewise linear,
-nondecreasing and jumps by w|a_k| where limit k starts to be violated. Its minimiser is found
-exactly: in the common case every limit can be met and ũ* = −f/h clipped to the intersection
-of the stages' intervals (:meth:`CondensedQp._within_limits`); otherwise by sorting the 4N
-breakpoints (:meth:`CondensedQp._breakpoint_search`); the hard input rows then clip it. With
-ũ*, the slacks are the violations and every row's multiplier follows from the KKT conditions
-(w (1 + 2cσ) on a violated limit, −(h ũ* + f + …)/a on the binding one, −(w − |y|) or −w on
-the σ ≥ 0 rows). That primal–dual pair is OSQP's warm start: OSQP checks the full QP's
-residuals (every row, to eps_abs) at its first iteration (``check_termination`` 1 then) and
-stops, so each step costs one ADMM iteration. The warm start is only a starting point: OSQP's
-status decides whether the step is solved and OSQP's solution is the one applied; if the guess
-were not optimal, OSQP would iterate from it to the QP's solution (a test feeds it a wrong
-one). Where no exact start is built (a hard input bound contradicting another, a tie of
-breakpoints, all weights 0, or M > 1), OSQP warm-starts from its previous solution, as the
-sparse form always does, and checks every ``check_termination`` (10) iterations.
-
-Scaling the slacks (σ = σ̃/w, unit penalty per unit of σ̃) halved ADMM's iterations with
-M > 1 but kept OSQP from converging on starts beyond the limits, so the slacks stay in the
-limits' units (m/s, rad) with the linear-plus-quadratic exact penalty of the sparse form.
-
-Sparse form (:class:`SparseQp`, the formulation this replaced)
-----------------------------------------------------------------
-Variables z = [s_1..s_N, u_0..u_{M−1}, σᵛ, σᶿ]: the dynamics are 4N equality rows. Kept only
-for the benchmark ratio (``tests/bench/bench_mpc.py``) and the test that both forms give the
-same input (``MpcSettings(formulation='sparse')``).
+Warm start. With M = 1 OSQP starts from the exact solution (:mod:`assist_mpc.m1_warm_start`)
+and checks it at its first iteration (``check_termination`` 1 then), so each step costs one
+ADMM iteration; OSQP's status decides whether the step is solved and OSQP's solution is the
+one applied. Where no exact start is built (M > 1, or the cases that module names), OSQP
+warm-starts from its previous solution and checks every ``check_termination`` (10)
+iterations. Why (what else was tried, what was measured): docs/assist_mpc.md.
 """
 from __future__ import annotations
 
@@ -82,12 +52,15 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
+from .m1_warm_start import m1_warm_start
+
 INF = np.inf
+
 
 OSQP_SETTINGS = dict(verbose=False, warm_starting=True, polishing=False, eps_abs=1e-4,
                      eps_rel=0.0, max_iter=10000, check_termination=10, adaptive_rho=True,
                      adaptive_rho_interval=100)
-"""Shared by both forms. ``adaptive_rho_interval`` is fixed: the default (0) derives it from
+"""``adaptive_rho_interval`` is fixed: the default (0) derives it from
 the measured setup time, so iterations (and fallbacks) varied with machine load."""
 
 
@@ -128,12 +101,14 @@ def prediction(Ad: np.ndarray, Bd: np.ndarray, N: int, M: int) -> tuple[np.ndarr
     return Phi, Gam
 
 
-def _osqp_setup(P, q, A, lo, hi, osqp_settings: dict) -> osqp.OSQP:
+def osqp_setup(P, q, A, lo, hi, osqp_settings: dict) -> osqp.OSQP:
     settings = dict(OSQP_SETTINGS)
     settings.update(osqp_settings)
     solver = osqp.OSQP()
     solver.setup(P, q, A, lo, hi, **settings)
     return solver
+
+
 
 
 class CondensedQp:
@@ -208,30 +183,20 @@ class CondensedQp:
         up = np.concatenate([idx, 2 * N + idx])               # the upper-side row of stage limit k
         dn = np.concatenate([N + idx, 3 * N + idx])           # its lower-side row
         self._up, self._dn = up, dn
-        # -- warm start of M = 1 (see the module doc) --------------------------------------------
+        # -- warm start of M = 1 (see assist_mpc.m1_warm_start) ---------------------------------
         self.slack_quadratic = slack_quadratic
-        a = np.concatenate([Gv[:, 0], Gt[:, 0]])             # ũ-coefficient of stage limit k
-        tiny = 1e-12 * max(float(np.max(np.abs(a))), 1e-300)
-        still = np.abs(a) <= tiny                             # a limit that ũ cannot move
-        mov = np.flatnonzero(~still)
-        self.exact = M == 1 and exact_start and mov.size > 0  # builds the exact warm start
-        if self.exact:
-            self._a = a
-            self._mov = mov
-            self._still_none = not still.any()
-            self._inv_a = 1.0 / a[mov]
-            self._half = self._lim[mov] / np.abs(a[mov])      # half width of stage k's interval in ũ
-            self._alpha = 2 * w * slack_quadratic * a[mov] ** 2   # slope of its penalty's derivative
-            self._wa = w * np.abs(a[mov])                     # jump of the derivative at a breakpoint
-            self._slack_row = np.concatenate([4 * N + idx, 5 * N + idx])   # σ ≥ 0 row of stage limit k
-            self._x_ws = np.zeros(nz)
-            self._y_ws = np.zeros(len(self._lo0))
+        self.warm = None
+        if M == 1 and exact_start:
+            a = np.concatenate([Gv[:, 0], Gt[:, 0]])         # ũ-coefficient of stage limit k
+            self.warm = m1_warm_start(a, self._lim, up, dn, float(H[0, 0]), self.u_scale, w,
+                                      slack_quadratic, self._row_umax, self._row_du0, nz, len(self._lo0))
+        self.exact = self.warm is not None                   # builds the exact warm start
         self._osqp_settings = dict(osqp_settings or {})
         self._check_default = int(self._osqp_settings.get('check_termination',
                                                           OSQP_SETTINGS['check_termination']))
         self._check_now = self._check_default
-        self.solver = _osqp_setup(sp.triu(sp.csc_matrix(P)).tocsc(), self._q.copy(), sp.csc_matrix(self.A),
-                                  self._lo0.copy(), self._hi0.copy(), self._osqp_settings)
+        self.solver = osqp_setup(sp.triu(sp.csc_matrix(P)).tocsc(), self._q.copy(), sp.csc_matrix(self.A),
+                                 self._lo0.copy(), self._hi0.copy(), self._osqp_settings)
 
     # ---- per step ------------------------------------------------------------------------
     def vectors(self, s0: np.ndarray, ref: np.ndarray, u_prev: float
@@ -251,118 +216,11 @@ class CondensedQp:
             hi[self._row_du0] = u_prev + c.du_max
         return q, lo, hi, free
 
-    def _within_limits(self, h: float, f: float, lb: np.ndarray, ub: np.ndarray
-                       ) -> tuple[float | None, int | None]:
-        """The common case: every limit can be met (max lb ≤ min ub) and the penalty holds
-        the binding one (its multiplier ≤ w). Then J' = h ũ + f between the bounds and ũ* is
-        −f/h clipped to them. Returns (ũ*, the breakpoint it sits on) or (None, None)."""
-        k_lo, k_hi = int(lb.argmax()), int(ub.argmin())
-        if not lb[k_lo] <= ub[k_hi]:
-            return None, None
-        u = -f / h
-        if u > ub[k_hi]:                     # J'(ub⁻) < 0; ub binds if J'(ub⁺) = J'(ub⁻) + w|a| ≥ 0
-            t = float(ub[k_hi])
-            return (t, len(lb) + k_hi) if h * t + f + self._wa[k_hi] >= 0.0 else (None, None)
-        if u < lb[k_lo]:
-            t = float(lb[k_lo])
-            return (t, k_lo) if h * t + f - self._wa[k_lo] <= 0.0 else (None, None)
-        return u, None
-
-    def _breakpoint_search(self, h: float, f: float, lb: np.ndarray, ub: np.ndarray
-                           ) -> tuple[float, int | None]:
-        """ũ* where the piecewise-linear, nondecreasing J' crosses zero, by sorting the
-        breakpoints (see :meth:`exact_start`); (ũ*, the breakpoint it sits on, if any)."""
-        alpha, wa = self._alpha, self._wa
-        beta_lo = -wa - alpha * lb                            # J' term below lb: alpha ũ + beta_lo
-        beta_up = wa - alpha * ub                             # above ub: alpha ũ + beta_up
-        t = np.concatenate([lb, ub])
-        order = np.argsort(t, kind='stable')
-        t = t[order]
-        d_slope = np.concatenate([-alpha, alpha])[order]      # crossing lb_k leaves its lower term,
-        d_icpt = np.concatenate([-beta_lo, beta_up])[order]   # crossing ub_k enters its upper term
-        slope0, icpt0 = h + alpha.sum(), f + beta_lo.sum()   # left of every breakpoint
-        slope = slope0 + np.cumsum(d_slope)                   # J' = slope_j ũ + icpt_j right of t_j
-        icpt = icpt0 + np.cumsum(d_icpt)
-        right = slope * t + icpt                              # J'(t_j⁺)
-        left = right - np.concatenate([wa, wa])[order]        # J'(t_j⁻): less the jump w|a_k|
-        j = int(np.searchsorted(right, 0.0))                  # first breakpoint with J'(t_j⁺) ≥ 0
-        if j < len(t) and left[j] <= 0.0:
-            return float(t[j]), int(order[j])
-        if j == 0:
-            return -icpt0 / slope0, None
-        return -float(icpt[j - 1]) / float(slope[j - 1]), None
-
     def exact_start(self, q: np.ndarray, lo: np.ndarray, hi: np.ndarray, free: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray] | None:
-        """The M = 1 solution (x, y) of the QP: primal z = [ũ, σ] and the rows' multipliers, or
-        None where it cannot be had this way (see the module doc). Arguments from :meth:`vectors`.
-
-        With the slacks minimised out, J(ũ) = ½ h ũ² + f ũ + Σ_k φ(|free_k + a_k ũ| − lim_k),
-        φ(e) = w (e + c e²) for e > 0: stage limit k holds on ũ ∈ [lb_k, ub_k] and its penalty's
-        derivative is −w|a_k| (1 + 2c |a_k| (lb_k − ũ)) below, w|a_k| (1 + 2c |a_k| (ũ − ub_k))
-        above. J' is piecewise linear and nondecreasing (it jumps by w|a_k| at each of the 4N
-        breakpoints), so sorting them finds where it crosses zero; the hard input rows then
-        clip ũ (one variable, convex)."""
-        w, c = self.cfg.slack_weight, self.slack_quadratic
-        h = float(self.H[0, 0])
-        if not h > 0.0:
-            return None                                       # no curvature (all weights 0)
-        f = float(q[0])
-        mid = -(free if self._still_none else free[self._mov]) * self._inv_a
-        lb, ub = mid - self._half, mid + self._half
-        u, at = self._within_limits(h, f, lb, ub)
-        if u is None:
-            u, at = self._breakpoint_search(h, f, lb, ub)
-        u_lo, u_hi, row_lo, row_hi = -INF, INF, None, None
-        for r in (self._row_umax, self._row_du0):            # hard input rows: u_scale ũ ∈ [l, u]
-            if r is not None:
-                if hi[r] / self.u_scale < u_hi:
-                    u_hi, row_hi = hi[r] / self.u_scale, r
-                if lo[r] / self.u_scale > u_lo:
-                    u_lo, row_lo = lo[r] / self.u_scale, r
-        if not u_lo <= u_hi:
-            return None                                       # infeasible: OSQP says so
-        clip_row = None
-        if u > u_hi:
-            u, clip_row, at = u_hi, row_hi, None
-        elif u < u_lo:
-            u, clip_row, at = u_lo, row_lo, None
-        # primal: the slacks are the violations; multipliers of the rows that hold them
-        N = self.N
-        vals = free + self._a * u
-        e = np.abs(vals) - self._lim
-        k_at = None if at is None else int(self._mov[at % len(self._mov)])
-        viol = e > 1e-12 * self._lim
-        if k_at is not None:
-            viol[k_at] = False
-        x, y = self._x_ws, self._y_ws
-        y[:] = 0.0
-        y[4 * N:6 * N] = -w                                   # σ ≥ 0 rows: active where σ = 0
-        g = h * u + f                                         # what the binding row must balance
-        if viol.any():
-            kv = np.flatnonzero(viol)
-            sigma = e[kv]
-            side = np.sign(vals[kv])
-            rows = np.where(side > 0, self._up[kv], self._dn[kv])
-            y[rows] = side * w * (1 + 2 * c * sigma)          # w (1 + 2cσ): the slack's price
-            y[self._slack_row[kv]] = 0.0
-            g += float(self._a[kv] @ y[rows])
-            x[1:] = 0.0
-            x[1 + kv] = sigma
-        else:
-            x[1:] = 0.0
-        if clip_row is not None:
-            y[clip_row] = -g / self.u_scale
-        elif k_at is not None:
-            yk = -g / self._a[k_at]
-            row = self._up[k_at] if vals[k_at] > 0 else self._dn[k_at]
-            upper_side = row == self._up[k_at]
-            if abs(yk) > w or (yk != 0.0 and (yk > 0) != upper_side):
-                return None                                   # a tie of breakpoints: let OSQP split it
-            y[row] = yk
-            y[self._slack_row[k_at]] = -(w - abs(yk))
-        x[0] = u
-        return x, y
+        """The M = 1 solution (x, y) of the QP for the vectors of :meth:`vectors`, or None
+        (:meth:`assist_mpc.m1_warm_start.M1WarmStart.start`)."""
+        return self.warm.start(q, lo, hi, free)
 
     def _check_every(self, n: int) -> None:
         if n != self._check_now:
@@ -391,137 +249,3 @@ class CondensedQp:
         pred = self.Phi @ s0 + self.Gam @ ut
         slack = float(max(z[self.M:].max(), 0.0))
         return QpSolution(ut * self.u_scale, pred, str(info.status), True, solve_time, int(info.iter), slack)
-
-
-class SparseQp:
-    """The sparse tracking QP, states as variables (see the module doc), set up once."""
-
-    def __init__(self, Ad: np.ndarray, Bd: np.ndarray, cfg, osqp_settings: dict | None = None,
-                 slack_quadratic: float = 1.0):
-        self.cfg, self.Ad, self.Bd = cfg, Ad, Bd
-        self.slack_quadratic = slack_quadratic
-        self.N, self.M = cfg.horizon, cfg.control_horizon
-        self._build(dict(osqp_settings or {}))
-
-    # ---- layout --------------------------------------------------------------------------
-    @property
-    def n_var(self) -> int:
-        N, M = self.N, self.M
-        return 4 * N + M + 2 * N
-
-    def _ix(self, i: int, j: int) -> int:      # state j of predicted s_{i+1}
-        return 4 * i + j
-
-    def _iu(self, j: int) -> int:
-        return 4 * self.N + j
-
-    def _isv(self, i: int) -> int:
-        return 4 * self.N + self.M + i
-
-    def _ist(self, i: int) -> int:
-        return 5 * self.N + self.M + i
-
-    def _build(self, osqp_settings: dict) -> None:
-        c = self.cfg
-        N, M = self.N, self.M
-        nz = self.n_var
-        w = c.slack_weight
-        # -- cost ---------------------------------------------------------------------------
-        P = sp.lil_matrix((nz, nz))
-        q = np.zeros(nz)
-        for i in range(N):
-            P[self._ix(i, 0), self._ix(i, 0)] = 2 * c.q_x         # J of eq. 2.57: Q_x (x_i − r_i)²
-            P[self._ix(i, 2), self._ix(i, 2)] = 2 * c.q_theta     # Q_θ θ_i²: θ_ref = 0, eq. 2.71
-            P[self._isv(i), self._isv(i)] = 2 * w * self.slack_quadratic
-            P[self._ist(i), self._ist(i)] = 2 * w * self.slack_quadratic
-            q[self._isv(i)] = w
-            q[self._ist(i)] = w
-        counts = [1] * M
-        counts[-1] += N - M
-        for j in range(M):                                   # R u² and S Δu² terms of eq. 2.57
-            P[self._iu(j), self._iu(j)] += 2 * c.r * counts[j] + 2 * c.s * (2 if j < M - 1 else 1)
-            if j >= 1:
-                P[self._iu(j), self._iu(j - 1)] += -2 * c.s
-                P[self._iu(j - 1), self._iu(j)] += -2 * c.s
-        self._q0 = q
-        # -- constraints ----------------------------------------------------------------------
-        rows: list[tuple[dict[int, float], float, float]] = []
-        for i in range(N):                                   # dynamics, 4 rows per stage (eq. 2.59)
-            for r in range(4):
-                coef = {self._ix(i, r): 1.0}
-                if i >= 1:
-                    for k in range(4):
-                        if self.Ad[r, k] != 0.0:
-                            coef[self._ix(i - 1, k)] = coef.get(self._ix(i - 1, k), 0.0) - self.Ad[r, k]
-                if self.Bd[r, 0] != 0.0:
-                    coef[self._iu(min(i, M - 1))] = -self.Bd[r, 0]   # u held after M (eq. 2.58)
-                rows.append((coef, 0.0, 0.0))
-        for i in range(N):                                   # soft |ẋ| and |θ|: eq. 2.60 (eq. 2.74, eq. 2.72)
-            rows.append(({self._ix(i, 1): 1.0, self._isv(i): -1.0}, -INF, c.v_max))
-            rows.append(({self._ix(i, 1): 1.0, self._isv(i): 1.0}, -c.v_max, INF))
-            rows.append(({self._ix(i, 2): 1.0, self._ist(i): -1.0}, -INF, c.theta_max))
-            rows.append(({self._ix(i, 2): 1.0, self._ist(i): 1.0}, -c.theta_max, INF))
-        for i in range(N):                                   # slacks >= 0
-            rows.append(({self._isv(i): 1.0}, 0.0, INF))
-            rows.append(({self._ist(i): 1.0}, 0.0, INF))
-        if c.u_max is not None:                              # eq. 2.61
-            for j in range(M):
-                rows.append(({self._iu(j): 1.0}, -c.u_max, c.u_max))
-        self._row_du0 = None
-        if c.du_max is not None:                             # eq. 2.62
-            self._row_du0 = len(rows)
-            rows.append(({self._iu(0): 1.0}, -c.du_max, c.du_max))    # updated with u_prev
-            for j in range(1, M):
-                rows.append(({self._iu(j): 1.0, self._iu(j - 1): -1.0}, -c.du_max, c.du_max))
-        Acon = sp.lil_matrix((len(rows), nz))
-        lo = np.empty(len(rows))
-        hi = np.empty(len(rows))
-        for k, (coef, a, b) in enumerate(rows):
-            for j, v in coef.items():
-                Acon[k, j] = v
-            lo[k], hi[k] = a, b
-        self._l0, self._u0 = lo, hi
-        # Input scaling z = D z~ (see the module doc).
-        self.u_scale = 1.0 / max(held_input_gain(self.Ad, self.Bd, N), 1e-12)
-        d = np.ones(nz)
-        d[self._iu(0):self._iu(0) + M] = self.u_scale
-        self._D = d
-        Dm = sp.diags(d)
-        self._q0 = self._q0 * d
-        self.P = sp.triu((Dm @ P.tocsc() @ Dm).tocsc()).tocsc()
-        self.A = (Acon.tocsc() @ Dm).tocsc()
-        self.solver = _osqp_setup(self.P, self._q0.copy(), self.A, lo.copy(), hi.copy(), osqp_settings)
-
-    # ---- per step ------------------------------------------------------------------------
-    def vectors(self, s0: np.ndarray, ref: np.ndarray, u_prev: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, l, u) of the QP for state ``s0``, position reference ``ref`` (N,) and last input."""
-        c = self.cfg
-        q = self._q0.copy()
-        for i in range(self.N):
-            q[self._ix(i, 0)] = -2 * c.q_x * ref[i]                # r_m(k+i) of eq. 2.57
-        q[self._iu(0)] += -2 * c.s * u_prev * self.u_scale
-        lo, hi = self._l0.copy(), self._u0.copy()
-        b0 = self.Ad @ s0
-        lo[0:4] = b0
-        hi[0:4] = b0
-        if self._row_du0 is not None:
-            lo[self._row_du0] = u_prev - c.du_max
-            hi[self._row_du0] = u_prev + c.du_max
-        return q, lo, hi
-
-    def solve(self, s0: np.ndarray, ref: np.ndarray, u_prev: float) -> QpSolution:
-        N, M = self.N, self.M
-        q, lo, hi = self.vectors(s0, ref, u_prev)
-        self.solver.update(q=q, l=lo, u=hi)
-        t0 = time.perf_counter()
-        res = self.solver.solve(raise_error=False)      # eq. 2.58: min J over u_0..u_{M−1}
-        wall = time.perf_counter() - t0
-        info = res.info
-        solve_time = float(getattr(info, 'solve_time', wall) or wall)
-        if info.status_val != osqp.SolverStatus.OSQP_SOLVED:
-            return QpSolution(None, None, str(info.status), False, solve_time, int(info.iter), math.nan)
-        z = res.x
-        u = z[self._iu(0):self._iu(0) + M] * self.u_scale
-        pred = z[:4 * N].reshape(N, 4)
-        slack = float(max(z[self._isv(0):self._isv(0) + 2 * N].max(), 0.0))
-        return QpSolution(u, pred, str(info.status), True, solve_time, int(info.iter), slack)

@@ -30,9 +30,8 @@ def run_closed_loop(mpc, ref_fn, T, dt, sub=2):
     return np.array(fine)
 
 
-@pytest.mark.parametrize('formulation', ['condensed', 'sparse'])
-def test_prediction_follows_the_model_and_inputs_are_held_after_M(formulation):
-    mpc = SloshMpc(MODEL, cfg(horizon=6, control_horizon=2, formulation=formulation))
+def test_prediction_follows_the_model_and_inputs_are_held_after_M():
+    mpc = SloshMpc(MODEL, cfg(horizon=6, control_horizon=2))
     s0 = np.array([0.0, 0.1, 0.02, 0.0])
     out = mpc.step(s0, np.full(6, 0.3))
     assert out.solved
@@ -44,9 +43,8 @@ def test_prediction_follows_the_model_and_inputs_are_held_after_M(formulation):
         assert np.allclose(out.predicted[i], s, rtol=5e-3, atol=2e-3)
 
 
-@pytest.mark.parametrize('formulation', ['condensed', 'sparse'])
-def test_input_and_rate_bounds_are_hard(formulation):
-    mpc = SloshMpc(MODEL, cfg(u_max=0.5, du_max=0.1, formulation=formulation))
+def test_input_and_rate_bounds_are_hard():
+    mpc = SloshMpc(MODEL, cfg(u_max=0.5, du_max=0.1))
     us = [mpc.step(np.zeros(4), np.full(5, 1.0)).u for _ in range(10)]
     assert max(abs(u) for u in us) <= 0.5 + 1e-3
     assert max(abs(np.diff([0.0] + us))) <= 0.1 + 1e-3
@@ -75,12 +73,11 @@ def test_random_smooth_references_never_spill(x_f, T, a, f):
     assert np.max(np.abs(fine[:, 1])) <= 0.5 * 1.05
 
 
-@pytest.mark.parametrize('formulation, kw, settings, u_prev', [
-    ('sparse', {}, {'max_iter': 1}, 0.0),                    # OSQP stops before it converges
-    ('sparse', {'u_max': 0.5, 'du_max': 0.1}, {}, 2.0),       # |u| ≤ 0.5 and |u − 2| ≤ 0.1: infeasible
-    ('condensed', {'u_max': 0.5, 'du_max': 0.1}, {}, 2.0)])
-def test_fallback_decelerates_and_is_counted(formulation, kw, settings, u_prev):
-    mpc = SloshMpc(MODEL, cfg(formulation=formulation, **kw), settings)
+@pytest.mark.parametrize('kw, settings, u_prev', [
+    ({'control_horizon': 2}, {'max_iter': 1}, 0.0),          # no exact start: OSQP stops before it converges
+    ({'u_max': 0.5, 'du_max': 0.1}, {}, 2.0)])                # |u| ≤ 0.5 and |u − 2| ≤ 0.1: infeasible
+def test_fallback_decelerates_and_is_counted(kw, settings, u_prev):
+    mpc = SloshMpc(MODEL, cfg(**kw), settings)
     mpc.u_prev = u_prev
     s0 = np.array([0.0, 0.4, 0.0, 0.0])
     out = mpc.step(s0, np.full(5, 1.0))
@@ -104,16 +101,16 @@ def test_hold_brings_the_glass_to_rest_without_reversing_or_spilling():
     assert stop_reference(np.array([0.3, 0.5, 0, 0]), mpc.a_safe) > 0.3
 
 
-@pytest.mark.parametrize('formulation', ['condensed', 'sparse'])
-def test_soft_constraints_keep_an_infeasible_start_solvable(formulation):
-    mpc = SloshMpc(MODEL, cfg(formulation=formulation))
+@pytest.mark.parametrize('control_horizon', [1, 2])
+def test_soft_constraints_keep_an_infeasible_start_solvable(control_horizon):
+    mpc = SloshMpc(MODEL, cfg(control_horizon=control_horizon))
     out = mpc.step(np.array([0.0, 0.8, 0.6, 0.0]), np.zeros(5))   # beyond both limits
     assert out.solved and out.slack_max > 0
 
 
 def test_bad_settings_are_refused():
     for kw in ({'theta_max': 0.0}, {'horizon': 2, 'control_horizon': 3}, {'q_x': -1.0},
-               {'dt': 0.3}, {'formulation': 'dense'}):
+               {'dt': 0.3}):
         with pytest.raises(ValueError):
             SloshMpc(MODEL, cfg(**kw))
 
