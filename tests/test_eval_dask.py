@@ -93,7 +93,7 @@ def test_scheduler_run_gives_the_rows_of_a_local_run(cluster, tmp_path):
 
 def test_report_section_has_curves_for_all_four_tasks(tmp_path, monkeypatch):
     from assist_bringup.eval import report
-    from assist_common.params.distributions import load_distribution
+    from assist_bringup.eval.distributions import load_distribution
     from assist_common.params.registry import SCENARIOS
 
     def small(task, path=None):

@@ -5,7 +5,7 @@ import time
 
 from assist_bringup.eval import runner
 from assist_bringup.eval.trials import make_trials
-from assist_common.params.distributions import load_distribution
+from assist_bringup.eval.distributions import load_distribution
 
 N_FEEDING = 300
 COST_TRIALS = {'feeding': 40, 'dressing': 10, 'transport': 6, 'glass': 2}

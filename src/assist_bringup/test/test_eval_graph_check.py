@@ -9,7 +9,7 @@ import yaml
 
 from assist_bringup.eval import graph_check
 from assist_bringup.eval.trials import make_trials
-from assist_common.params.distributions import load_distribution
+from assist_bringup.eval.distributions import load_distribution
 from assist_common.params.registry import load_scenario
 
 

@@ -5,7 +5,7 @@ import pytest
 
 from assist_bringup.eval import curves, table
 from assist_bringup.eval.stats import wilson
-from assist_common.params.distributions import load_distribution
+from assist_bringup.eval.distributions import load_distribution
 
 
 def _rows(dist, n=40):

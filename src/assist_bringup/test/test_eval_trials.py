@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from assist_bringup.eval.trials import draw_scene, factor_rng, make_trials, scene_seed
-from assist_common.params.distributions import load_distribution, with_command_line
+from assist_bringup.eval.distributions import load_distribution
+from assist_bringup.eval.vary import with_command_line
 from assist_common.params.registry import load_scenario
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from assist_bringup.eval import worker
 from assist_bringup.eval.trials import Trial, make_trials
-from assist_common.params.distributions import load_distribution
+from assist_bringup.eval.distributions import load_distribution
 
 
 def _sim_json(task, scenario, overrides):

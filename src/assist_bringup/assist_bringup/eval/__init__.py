@@ -1,7 +1,10 @@
 """``assist eval``: success rates over many randomized scenes, on dask.distributed.
 
-- :mod:`.trials` — a distribution (:mod:`assist_common.params.distributions`) and a seed
-  into trials: trial i of seed s is the same scene on any machine and in any batch;
+- :mod:`.distributions` — the task's scene distribution (``config/distributions/<task>.yaml``
+  of assist_common), loaded and checked against the task's schema; :mod:`.specs` — its
+  sampling specs; :mod:`.feeding_hands` — feeding's hands in the way; :mod:`.vary` —
+  ``--set`` / ``--vary`` on the command line;
+- :mod:`.trials` — a distribution and a seed into trials: trial i of seed s is the same scene on any machine and in any batch;
 - :mod:`.worker` — what a Dask worker runs: a batch of trials through the task's
   ``simulate(params)`` (the same core as ``assist sim``), one table row per trial;
 - :mod:`.runner` — the engine: a ``LocalCluster`` (processes) or an existing scheduler,

@@ -26,11 +26,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from assist_common.params.distributions import load_distribution, parse_vary, with_command_line
 from assist_common.params.registry import ParamError, check_task, load_scenario, parse_set
 
 from . import curves, graph_check, runner, table
+from .distributions import load_distribution
 from .trials import make_trials
+from .vary import parse_vary, with_command_line
 
 
 def _log(msg: str) -> None:

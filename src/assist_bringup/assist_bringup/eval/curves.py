@@ -12,7 +12,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from assist_common.params.distributions import Distribution
+from .specs import Distribution
 
 from .table import DISTRIBUTIONS, EVENT, ran
 

@@ -12,10 +12,10 @@ import json
 import os
 from pathlib import Path
 
-from assist_common.params.distributions import load_distribution
 from assist_common.params.registry import SCENARIOS
 
 from . import command, curves, runner, table
+from .distributions import load_distribution
 
 SEED = 0
 

@@ -23,7 +23,7 @@ import csv
 from pathlib import Path
 from typing import Any, Iterable, Optional, Sequence
 
-from assist_common.params.distributions import Choice, Distribution, Integers
+from .specs import Choice, Distribution, Integers
 
 from . import carry_causes
 from .causes import CAUSES

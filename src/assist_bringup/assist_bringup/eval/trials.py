@@ -17,8 +17,10 @@ from typing import Any, Optional
 
 import numpy as np
 
-from assist_common.params.distributions import Distribution, scene_and_descriptors
 from assist_common.params.registry import scenario_tree
+
+from .distributions import scene_and_descriptors
+from .specs import Distribution
 
 
 @dataclass(frozen=True)

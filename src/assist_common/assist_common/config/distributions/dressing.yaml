@@ -1,4 +1,4 @@
-# Scene distribution of `assist eval dressing` (format: assist_common/params/distributions.py).
+# Scene distribution of `assist eval dressing` (format: assist_bringup/eval/distributions.py).
 description: >-
   Elbow angle 0-90 deg and shoulder rate 0-2 rad/s (thesis: 0-1.5), the arm axis measured at
   10-60 Hz with 0-100 ms latency, noise and random losses. Compared: `thesis`, the thesis's loop

@@ -1,4 +1,4 @@
-# Scene distribution of `assist eval feeding` (issue 14; format: assist_common/params/distributions.py).
+# Scene distribution of `assist eval feeding` (format: assist_bringup/eval/distributions.py).
 # Every trial starts from `scenario`, draws each `vary` key and the `hands` factor from streams
 # of its own (seeded by seed, scene, name), applies the compared option, then `set` (fixed keys win).
 description: >-

@@ -1,4 +1,4 @@
-# Scene distribution of `assist eval glass` (issue 14; format: assist_common/params/distributions.py).
+# Scene distribution of `assist eval glass` (format: assist_bringup/eval/distributions.py).
 description: >-
   Smooth (quintic) moves to a final position of 0.5-2 m peaking at 0.3-1.5 m/s, the hand sampled
   at 10-60 Hz, the glass filled to 10-14.5 cm of its 15 cm (the MPC's tilt limit follows the fill

@@ -1,4 +1,4 @@
-# Scene distribution of `assist eval transport` (issue 14; format: assist_common/params/distributions.py).
+# Scene distribution of `assist eval transport` (format: assist_bringup/eval/distributions.py).
 description: >-
   Tremor sigma 0-2 cm, a dropout of 0-2 s starting anywhere in 1-10 s, hand sampled at 10-60 Hz,
   carried with a coupled partner (human_sim/box_partner.py: feels the box pull beyond 2-3 cm and

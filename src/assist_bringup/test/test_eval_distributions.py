@@ -4,16 +4,16 @@ from pathlib import Path
 import pytest
 import yaml
 
-from assist_common.params.distributions import (Choice, Integers, Uniform, distribution_from_tree,
-                                                load_distribution, parse_vary, scene_overrides,
-                                                with_command_line)
+from assist_bringup.eval.distributions import distribution_from_tree, load_distribution, scene_overrides
+from assist_bringup.eval.specs import Choice, Integers, Uniform
+from assist_bringup.eval.vary import parse_vary, with_command_line
 from assist_common.params.registry import SCENARIOS, ParamError, load_scenario, scenario_tree
 
 TASKS = list(SCENARIOS)
 
 
 def _tree(task):
-    from assist_common.params.distributions import distribution_path
+    from assist_bringup.eval.distributions import distribution_path
     return yaml.safe_load(distribution_path(task).read_text())
 
 
