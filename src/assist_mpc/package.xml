@@ -12,7 +12,6 @@
   <exec_depend>assist_common</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>human_sim</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-osqp-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

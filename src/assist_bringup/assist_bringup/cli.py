@@ -22,8 +22,8 @@ SIMULATORS = {
     'glass': 'assist_mpc.glass_sim',
 }
 #: Report sections, in order: ``write_section(out_dir: Path) -> str`` (Markdown).
-REPORT_SECTIONS = ('assist_planner.report', 'assist_estimator.report', 'assist_mpc.report',
-                   'assist_robot.report', 'assist_bringup.graph_report', 'assist_bringup.eval.report')
+REPORT_SECTIONS = ('assist_bringup.report.planner', 'assist_bringup.report.transport', 'assist_bringup.report.glass',
+                   'assist_bringup.report.robot', 'assist_bringup.report.graph_runs', 'assist_bringup.eval.report')
 
 
 class NotBuilt(RuntimeError):

@@ -16,7 +16,7 @@ import numpy as np  # noqa: E402
 
 from assist_common.params.registry import SCENARIOS, load_scenario  # noqa: E402
 
-from .transport_sim import simulate  # noqa: E402
+from assist_estimator.transport_sim import simulate  # noqa: E402
 
 GRID_Q = (0.001, 0.01, 0.1, 1.0, 10.0)
 GRID_R = (0.1, 1.0, 10.0, 100.0, 1000.0)

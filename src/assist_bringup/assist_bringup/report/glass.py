@@ -8,7 +8,7 @@ import numpy as np
 
 from assist_common.params.registry import load_scenario
 
-from .glass_sim import simulate
+from assist_mpc.glass_sim import simulate
 
 THESIS_STEP = {'e_cum_m2': 143.42, 'overshoot_m': 0.0037, 'theta_max_rad': 0.406, 'rise_time_s': 1.87}
 THESIS_T22 = {'fast': {'ei_max_m': 0.95, 'e_cum_m2': 140.56, 'overshoot_m': 0.00615, 'theta_max_rad': 0.3545},

@@ -9,9 +9,9 @@ import numpy as np
 
 from assist_common.params.registry import SCENARIOS, load_scenario
 
-from . import placement, scene_sim
-from .diff_ik import DiffIK, pose_error
-from .kinematics import RobotModel
+from assist_robot import placement, scene_sim
+from assist_robot.diff_ik import DiffIK, pose_error
+from assist_robot.kinematics import RobotModel
 
 WHY = {
     'feeding': 'thesis §1.3.1: on the table midway along AB, 0.3 m off in x; UR5 (0.85 m) reaches A and B '

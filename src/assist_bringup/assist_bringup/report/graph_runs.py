@@ -20,7 +20,7 @@ def _fmt(v):
 
 
 def write_section(out_dir: Path, bags_dir: Path = Path('bags')) -> str:
-    from .cli import SIMULATORS
+    from ..cli import SIMULATORS
     runs = sorted(bags_dir.glob('*/metrics.json')) if bags_dir.is_dir() else []
     lines = ['\n## The node graphs (`assist run`) beside `assist sim`\n']
     if not runs:

@@ -15,8 +15,10 @@ from assist_common.params.dressing import THESIS_LOOP as DRESSING_THESIS_LOOP  #
 from assist_common.params.registry import SCENARIOS, load_scenario  # noqa: E402
 from assist_common.results import finalize  # noqa: E402
 
-from . import dressing_sim, feeding_sim, latency_study  # noqa: E402
-from .profiles import beta_parabola, beta_sigmoid_attract, gamma_double_trapezoid, sigma_1d, vectorized  # noqa: E402
+from assist_planner import dressing_sim, feeding_sim  # noqa: E402
+
+from . import planner_latency  # noqa: E402
+from assist_planner.profiles import beta_parabola, beta_sigmoid_attract, gamma_double_trapezoid, sigma_1d, vectorized  # noqa: E402
 
 DTS = (0.1, 0.01, 0.002)
 #: thesis values: (success, completion time s or None, collision, extra)
@@ -81,7 +83,7 @@ def _feeding_figure(path: Path, name: str, p, tr) -> None:
 
 
 def _dressing_figure(path: Path, name: str, p, tr) -> None:
-    from .arm_axis import ArmAxis
+    from assist_planner.arm_axis import ArmAxis
     fig = plt.figure(figsize=(5, 4.5))
     ax = fig.add_subplot(projection='3d')
     arms = tr['arm']
@@ -147,154 +149,6 @@ def _profiles_figure(out: Path) -> tuple[str, str]:
     return 'planner_feeding_fields.png', 'planner_dressing_fields.png'
 
 
-#: Δt of the latency study: the planners' rate in the graph (100 Hz), and the thesis's step.
-STUDY_DTS = (0.01, 0.1)
-#: Graph runs of the latency study, measured on this machine (see docs/assist_planner.md):
-#: (command, prediction, runs succeeded, spoon–hand clearance / ring margin mm, whole-arm
-#: clearance mm, note). Not recomputed by `assist report` (a graph run takes ~40 s).
-_F2 = 'assist run feeding --scenario moving_hand_f2 --json'
-_F3 = 'assist run feeding --scenario moving_hand_f3 --set human.measurement.latency_s=0.05 --json'
-_A139 = 'assist run dressing --scenario dynamic_a1.39 --json'
-_A139L = 'assist run dressing --scenario dynamic_a1.39 --set measurement.latency_s=0.05 --json'
-_OFF = ' --set planner.predict_obstacles=false'
-GRAPH_RUNS: tuple[tuple[str, str, str, str, str, str], ...] = (
-    (_F2, 'on', '4 / 4', '4.8 – 17.9', '−13.2 – −8.2', 'the wrist meets the sweeping hand in every run (the field '
-     'plans the spoon point only); in the 4.8 mm run ik_node held 0.38 s (its clearance stop on the predicted hand, '
-     'and a stale /joint_states): a stop, not an evasion'),
-    (_F2 + _OFF, 'off', '3 / 4', '−38.3 – 19.2', '−48.3 – −9.4', 'the failure: ik_node at 159 Hz, human_sim stalled 0.54 s'),
-    (_F3, 'on', '2 / 2', '2.1, 9.0', '−7.0, −5.0', 'sim (Δt = 0.01 s, 30 Hz, 50 ms): 10.6'),
-    (_F3 + _OFF, 'off', '0 / 2', '−7.1, −5.6', '−5.3, −3.6', 'sim: −0.3'),
-    (_A139, 'on', '0 / 5', '−30.2 – −1.5', '40', 'in the quietest run (load 4.3, recorded): the planner\'s target '
-     'stays within 24.6 mm of the true axis (sim 26.3), the tcp trails the target by up to 8 mm at t ≈ 0.4 s, where '
-     'the arm moves fastest: the arm, not the plan, leaves the gap'),
-    (_A139 + _OFF, 'off', '0 / 5', '−41.4 – −5.0', '40', 'quietest run: the target itself 30.1 mm from the axis'),
-    (_A139L, 'on', '0 / 2', '−62.6, −2.8', '40', ''),
-    (_A139L + _OFF, 'off', '0 / 2', '−39.3, −10.8', '40', ''),
-)
-
-
-def _cell(o) -> str:
-    return f"{'✓' if o.success else '✗'} {o.clearance_m * 1000:.1f}"
-
-
-def _latency_study(out: Path) -> list[str]:
-    """Tables, figure and findings of :mod:`latency_study` (issue 13)."""
-    L = latency_study
-    res = {dt: L.sweep(dt) for dt in STUDY_DTS}
-    key = {dt: {(c.scenario, c.rate_hz, c.latency_s, c.predict): o for c, o in r.items()} for dt, r in res.items()}
-    lines = ['\n### Latency-aware planning: measurement rate, latency and prediction (issue 13)\n',
-             '`assist sim` with `measurement.in_sim: true`: the planner sees what human_sim publishes — samples at '
-             'the rate below, each published the added latency after its stamp (the time it was taken) — instead of '
-             'the truth at every step; the metrics are against the truth. *As measured*: '
-             '`planner.predict_obstacles: false`, the newest sample used as if it had no age (the thesis had no '
-             'latency). *Predicted* (the default): each obstacle moved from its stamp to the step time, C + v τ — the '
-             'hands with their measured twist, the dressing axis with the velocity of its last two samples '
-             '(`assist_estimator.person_state`). The planner holds until the first sample arrives. Cells: '
-             '✓ success / ✗ failure, and the clearance in mm — feeding: the spoon point from the hand surface; '
-             'dressing: 30 mm (ring − arm radius) − max ‖X − T‖ on the true axis; negative = collision. '
-             'One case: `assist sim feeding --scenario moving_hand_f3 --set human.measurement.in_sim=true '
-             '--set human.measurement.rate_hz=15 --set human.measurement.latency_s=0.02 [--set '
-             'planner.predict_obstacles=false] --dt 0.01` (dressing: `measurement.*`).\n']
-    head = ('| scenario | rate Hz | 0 ms as measured | 0 ms predicted | 20 ms as measured | 20 ms predicted '
-            '| 50 ms as measured | 50 ms predicted |\n|---|---|---|---|---|---|---|---|')
-    for dt in STUDY_DTS:
-        k = key[dt]
-        title = 'the planners\' rate in the graph' if dt == 0.01 else 'the thesis\'s step'
-        lines.append(f'\n#### Δt = {dt} s ({title})\n')
-        lines.append(head)
-        for name in L.FEEDING + L.DRESSING:
-            for rate in L.RATES:
-                cells = [_cell(k[name, rate, lat, pred]) for lat in L.LATENCIES for pred in (False, True)]
-                lines.append(f'| {name} | {rate:g} | ' + ' | '.join(cells) + ' |')
-    # findings, from the numbers above
-    lines.append('\n**Findings** (counted from the tables):\n')
-    for dt in STUDY_DTS:
-        k = key[dt]
-        for task, names in (('feeding', L.FEEDING), ('dressing', L.DRESSING)):
-            n = len(names) * len(L.RATES) * len(L.LATENCIES)
-            ok = {pred: sum(k[c[0], c[1], c[2], pred].success for c in
-                            [(nm, r, la) for nm in names for r in L.RATES for la in L.LATENCIES]) for pred in (False, True)}
-            lost = [f'{nm} {r:g} Hz {la * 1000:g} ms' for nm in names for r in L.RATES for la in L.LATENCIES
-                    if k[nm, r, la, False].success and not k[nm, r, la, True].success]
-            fail_pred = sorted({nm for nm in names for r in L.RATES for la in L.LATENCIES
-                                if not k[nm, r, la, True].success})
-            lines.append(f'- Δt = {dt} s, {task}: {ok[False]} of {n} cases succeed as measured, {ok[True]} of {n} '
-                         f'predicted' + (f'; prediction loses {", ".join(lost)}' if lost else '')
-                         + (f'; failures with prediction remain in {", ".join(fail_pred)}' if fail_pred else
-                            '; with prediction every case succeeds') + '.')
-    k1 = key[0.1]
-    never = [nm for nm in ('moving_hand_f4', 'dynamic_a1.5')
-             if not any(k1[nm, r, la, pr].success for r in L.RATES for la in L.LATENCIES for pr in (False, True))]
-    if never:
-        lines.append(f'- **Prediction cannot save {" and ".join(never)} at the thesis\'s Δt = 0.1 s**: they fail in '
-                     'every combination, also at 0 ms (30 Hz samples taken at the very step time), because they '
-                     'collide with the truth at every step too — as in the thesis (Tables 1.6 and 1.8). Their cause '
-                     'is not the age of the measurement (the Euler step against a fast obstacle; for a1.5 its start, '
-                     'below), and prediction only removes the age.')
-    k0 = key[STUDY_DTS[0]]
-    saved = [nm for nm in ('moving_hand_f4', 'dynamic_a1.5')
-             if all(k0[nm, r, la, True].success for r in L.RATES for la in L.LATENCIES)]
-    if saved:
-        lines.append(f'- At Δt = {STUDY_DTS[0]} s (the graph\'s planner rate) {" and ".join(saved)} succeed with '
-                     'prediction at every rate and latency above (with the truth they pass at this step '
-                     'too: their failure at 0.1 s is partly the step, see the Δt table).')
-    lines.append('- At Δt = 0.1 s the 10 Hz rows are the same for 20 and 50 ms: at every step the newest sample is '
-                 'the previous one, 0.1 s old.')
-    early = [o.worst_t_s for c, o in res[0.1].items() if c.task == 'dressing' and c.predict and not o.success]
-    if early:
-        lines.append(f'- Every dressing failure left with prediction at Δt = 0.1 s has its largest ‖X − T‖ at '
-                     f't ≤ {max(early):.1f} s, as a1.5\'s collision with the truth at every step does: the arm '
-                     'moves fastest at t = 0 (ξ̇ = a ξ_max) while the ring starts from rest at A, and until a second '
-                     'sample gives the axis a velocity it is used as measured (at Δt = 0.1 s for a whole step on a '
-                     'sample up to 0.1 s old).')
-    lines.append('- The remaining error of the prediction is that of constant velocity over τ (≤ latency + one '
-                 'sample period): ½ a τ², ≤ 5.5 mm for the f = 4 hand (a ≤ 1.6 m/s²) at 30 Hz and 50 ms, plus half a '
-                 'sample period of lag for the axis velocity taken from two samples.')
-    # figure at the graph's rate
-    dt = STUDY_DTS[0]
-    k = key[dt]
-    fig, axs = plt.subplots(2, 5, figsize=(14, 5.5), sharex=True)
-    colors = dict(zip(L.RATES, ('tab:blue', 'tab:orange', 'tab:red')))
-    lat_ms = [la * 1000 for la in L.LATENCIES]
-    for row, names in enumerate((L.FEEDING, L.DRESSING)):
-        for col in range(5):
-            ax = axs[row, col]
-            if col >= len(names):
-                ax.axis('off')
-                continue
-            nm = names[col]
-            for r in L.RATES:
-                for pred, ls in ((False, '--'), (True, '-')):
-                    ax.plot(lat_ms, [k[nm, r, la, pred].clearance_m * 1000 for la in L.LATENCIES], ls, marker='o',
-                            ms=3, color=colors[r], label=f'{r:g} Hz {"predicted" if pred else "as measured"}')
-            ax.axhline(0.0, color='k', lw=0.8)
-            ax.set_title(nm, fontsize=9)
-            ax.grid(alpha=0.3)
-            if row == 1:
-                ax.set_xlabel('added latency [ms]')
-        axs[row, 0].set_ylabel(('hand' if row == 0 else 'ring margin') + ' clearance [mm]')
-    axs[0, 0].legend(fontsize=6)
-    fig.suptitle(f'assist sim, measured in the sim, Δt = {dt} s: solid = predicted, dashed = as measured',
-                 fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out / 'planner_latency.png', dpi=80)
-    plt.close(fig)
-    lines.append('\n![latency study](planner_latency.png)\n')
-    if GRAPH_RUNS:
-        lines += ['\n#### In the graph (measured, not recomputed here)\n',
-                  'Each line: repeated `assist run` on this 2-core machine while other work loaded it (load average '
-                  '9–15; the quietest dressing runs at 4.3 were recorded with `--bag` and analysed against '
-                  '/human/truth). Stalls of 0.1–0.6 s in the planner and human_sim loops and ik_node at 160–430 Hz '
-                  'instead of 500 dominate the spread, so single runs do not compare; prediction shifts the figures '
-                  'the way the sim does (f3 with 50 ms: 2 / 2 against 0 / 2). dynamic_a1.39 failed in every graph '
-                  'run, with or without prediction (graph-only, as before this change); in the quietest run the plan '
-                  'kept its margin and the arm\'s lag behind it at the start took it.\n',
-                  '| command | prediction | runs succeeded | spoon–hand / ring margin mm | whole-arm clearance mm | note |',
-                  '|---|---|---|---|---|---|']
-        lines += [f'| `{c}` | {p} | {s_} | {a} | {b} | {n} |' for c, p, s_, a, b, n in GRAPH_RUNS]
-    return lines
-
-
 def write_section(out_dir: Path) -> str:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -344,7 +198,7 @@ def write_section(out_dir: Path) -> str:
                 f"| {m['final_distance_DT_m'] * 1000:.3f} | {m['path_length_m']:.3f} | {m['peak_speed_mps']:.3f} |")
     dhead = ('Each cell: the thesis / our run of the thesis\'s loop (`--set` the overrides of '
              '`assist_common.params.dressing.THESIS_LOOP`) / ours (the arm\'s velocity at T fed forward: '
-             'on the truth the fast arm no longer drags the ring to the gap\'s edge).\n\n'
+             'on the truth the fast arm does not drag the ring to the gap\'s edge).\n\n'
              '| scenario | success | time s | collision '
              '| max ‖X − T‖ mm (limit 30; thesis loop / ours) | ‖D − T‖ mm | path m | peak speed m/s |'
              '\n|---|---|---|---|---|---|---|---|')
@@ -372,7 +226,7 @@ def write_section(out_dir: Path) -> str:
     fig.savefig(out / 'planner_dt_convergence.png', dpi=80)
     plt.close(fig)
 
-    L += _latency_study(out)
+    L += planner_latency.section(out)
 
     L += ['\n### Where ours differs from the thesis, and why\n',
           '- **No obstacles** (10.0 s vs 9.7 s): with γ_min = 0.02 and b = 4 mm the γ profile alone gives '
