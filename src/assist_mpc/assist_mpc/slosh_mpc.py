@@ -40,6 +40,7 @@ class MpcSettings:
     control_horizon: int = 1          # M, eq. 2.79
     q_x: float = 20.0                 # Q = diag(q_x, q_theta): eq. 2.77, eq. 2.80
     q_theta: float = 1.0
+    q_v: float = 0.0                  # velocity error (ẋ_i − ṙ_i)² weight; 0: the thesis's Q
     r: float = 0.0                    # R, eq. 2.75
     s: float = 0.0                    # S, eq. 2.76
     v_max: float = 0.5                # ẋ_max, eq. 2.73
@@ -59,7 +60,7 @@ class MpcSettings:
         if self.control_horizon > self.horizon:
             raise ValueError(f'control_horizon ({self.control_horizon}) must not exceed '
                              f'horizon ({self.horizon})')
-        for name in ('q_x', 'q_theta', 'r', 's'):
+        for name in ('q_x', 'q_theta', 'q_v', 'r', 's'):
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
         for name in ('v_max', 'theta_max', 'slack_weight'):
@@ -74,7 +75,7 @@ class MpcSettings:
     def from_params(cls, p, model: CartPendulum, **over) -> 'MpcSettings':
         m = p.mpc
         kw = dict(dt=p.dt, horizon=m.horizon, control_horizon=m.control_horizon, q_x=m.q_x,
-                  q_theta=m.q_theta, r=m.r, s=m.s, v_max=m.v_max, theta_max=model.theta_max,
+                  q_theta=m.q_theta, q_v=m.q_v, r=m.r, s=m.s, v_max=m.v_max, theta_max=model.theta_max,
                   u_max=m.u_max, du_max=m.du_max, slack_weight=m.slack_weight)
         kw.update(over)
         return cls(**kw)

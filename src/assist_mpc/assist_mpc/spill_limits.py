@@ -20,7 +20,10 @@ on by about a (T_s/2)² (measured on the eval's scenes: 1.3 cm p95 at 0.3 m/s²,
     T_s   = 2π / ω_n                               [s]      the reference is averaged over it
 
 the first term keeps the steady tilt at atan(κ tan θ_s) ≈ κ θ_s with the other half for the
-tracking transients, the second keeps the overshoot near e_o. The MPC's horizon stays its own
+tracking transients, the second keeps the overshoot near e_o. With the thesis's weights the
+braking also excites the closed loop's low mode (about 1 Hz): the glass swings up to 2e_o past
+the goal and back; the velocity weight Q_v (``mpc.q_v``, :mod:`assist_mpc.tracking_qp`) damps
+it (measured on 60 of the eval's scenes, seed 3: overshoot p95 2.2 cm at Q_v = 0, 0.3 cm at 10). The MPC's horizon stays its own
 N: with one held input a longer horizon plans one force held over it, and at N = 23 (half a
 slosh period) the loop went unstable (|θ| 2.2 rad measured); the braking is anticipated by the
 reference instead, which slows down v/a ahead of the goal.

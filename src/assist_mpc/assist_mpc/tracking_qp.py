@@ -27,10 +27,12 @@ The model is solved forward, so the states are not variables:
 and the variables are z = [ũ_0..ũ_{M−1}, σᵛ_1..σᵛ_N, σᶿ_1..σᶿ_N] (M + 2N; with the thesis's
 M = 1 one input and the slacks). Cost ½ ũᵀH ũ + fᵀũ + slack terms with
 
-    H = 2 (Q_x Γ_xᵀΓ_x + Q_θ Γ_θᵀΓ_θ) + 2 u_scale² (R diag(n_j) + S DᵀD),
-    f = 2 Q_x Γ_xᵀ(Φ_x s₀ − r) + 2 Q_θ Γ_θᵀ Φ_θ s₀ − 2 S u_scale u_{−1} e_0
+    H = 2 (Q_x Γ_xᵀΓ_x + Q_v Γ_vᵀΓ_v + Q_θ Γ_θᵀΓ_θ) + 2 u_scale² (R diag(n_j) + S DᵀD),
+    f = 2 Q_x Γ_xᵀ(Φ_x s₀ − r) + 2 Q_v Γ_vᵀ(Φ_v s₀ − ṙ) + 2 Q_θ Γ_θᵀ Φ_θ s₀ − 2 S u_scale u_{−1} e_0
 
-(n_j: how many of the N steps apply u_j; D: first differences), and per stage and limit two
+(n_j: how many of the N steps apply u_j; D: first differences; Q_v = ``q_v``, 0 in the thesis,
+weighs the velocity error against ṙ_i, the reference's own rate, :func:`reference_velocity`),
+and per stage and limit two
 rows, Γ_vi ũ − σᵛ_i ≤ v_max − Φ_vi s₀ and Γ_vi ũ + σᵛ_i ≥ −v_max − Φ_vi s₀ (θ alike), plus
 σ ≥ 0. H, the constraint matrix and the slack terms are fixed; each step changes f and the
 bounds only.
@@ -107,6 +109,18 @@ class QpSolution:
     slack_max: float
 
 
+def reference_velocity(ref: np.ndarray, dt: float) -> np.ndarray:
+    """ṙ_1..ṙ_N [m/s] of a reference r_1..r_N [m] sampled every ``dt`` [s]: backward
+    differences (r_i − r_{i−1})/Δt, the first step taking the second's (exact for the
+    straight-line horizons r_i = r + ṙ iΔt every reference mode builds; zero for one held
+    value or N = 1)."""
+    r = np.asarray(ref, float)
+    if r.size < 2:
+        return np.zeros(r.size)
+    v = np.diff(r) / dt
+    return np.concatenate([v[:1], v])
+
+
 def held_input_gain(Ad: np.ndarray, Bd: np.ndarray, N: int) -> float:
     """x_N [m] per newton of an input held over the N steps: (Σ_{k<N} A_dᵏ B_d)[0]."""
     held = sum(np.linalg.matrix_power(Ad, k) @ Bd for k in range(N))
@@ -154,11 +168,17 @@ class CondensedQp:
         counts = np.ones(M)
         counts[-1] += N - M
         D = np.eye(M) - np.eye(M, k=-1)
+        q_v = float(c.q_v)
         H = 2 * (c.q_x * Gx.T @ Gx + c.q_theta * Gt.T @ Gt)   # Q = diag(q_x, q_theta), θ_ref = 0 (eq. 2.71)
+        H += 2 * q_v * Gv.T @ Gv                             # Q_v (ẋ_i − ṙ_i)²
         H += self.u_scale ** 2 * (2 * c.r * np.diag(counts) + 2 * c.s * D.T @ D)   # R u², S Δu²
         self.H = H
         self._Ls = 2 * (c.q_x * Gx.T @ Phi[:, 0, :] + c.q_theta * Gt.T @ Phi[:, 2, :])   # (M, 4)
         self._Lr = 2 * c.q_x * Gx.T                          # (M, N)
+        self._q_v = q_v
+        if q_v > 0:
+            self._Ls = self._Ls + 2 * q_v * Gv.T @ Phi[:, 1, :]
+            self._Lv = 2 * q_v * Gv.T                        # (M, N), against ṙ
         nz = M + 2 * N
         P = np.zeros((nz, nz))
         P[:M, :M] = H
@@ -241,6 +261,8 @@ class CondensedQp:
         c, M = self.cfg, self.M
         q = self._q.copy()
         q[:M] = self._Ls @ s0 - self._Lr @ ref               # r_m(k+i) of eq. 2.57
+        if self._q_v > 0:
+            q[:M] -= self._Lv @ reference_velocity(ref, c.dt)
         q[0] -= 2 * c.s * self.u_scale * u_prev
         free = self._Phi_vt @ s0
         lo, hi = self._lo0.copy(), self._hi0.copy()
@@ -432,6 +454,7 @@ class SparseQp:
         for i in range(N):
             P[self._ix(i, 0), self._ix(i, 0)] = 2 * c.q_x         # J of eq. 2.57: Q_x (x_i − r_i)²
             P[self._ix(i, 2), self._ix(i, 2)] = 2 * c.q_theta     # Q_θ θ_i²: θ_ref = 0, eq. 2.71
+            P[self._ix(i, 1), self._ix(i, 1)] = 2 * c.q_v   # Q_v (ẋ_i − ṙ_i)²
             P[self._isv(i), self._isv(i)] = 2 * w * self.slack_quadratic
             P[self._ist(i), self._ist(i)] = 2 * w * self.slack_quadratic
             q[self._isv(i)] = w
@@ -497,8 +520,10 @@ class SparseQp:
         """(q, l, u) of the QP for state ``s0``, position reference ``ref`` (N,) and last input."""
         c = self.cfg
         q = self._q0.copy()
+        rdot = reference_velocity(ref, c.dt)
         for i in range(self.N):
             q[self._ix(i, 0)] = -2 * c.q_x * ref[i]                # r_m(k+i) of eq. 2.57
+            q[self._ix(i, 1)] = -2 * c.q_v * rdot[i]
         q[self._iu(0)] += -2 * c.s * u_prev * self.u_scale
         lo, hi = self._l0.copy(), self._u0.copy()
         b0 = self.Ad @ s0

@@ -15,8 +15,9 @@ AD, BD, _, _ = MODEL.discrete(P.dt)
 # the sparse form solved far tighter than it runs (eps_abs 1e-4), as the reference
 TIGHT = {'eps_abs': 1e-7, 'max_iter': 200000}
 # (horizon, control horizon, more settings): the thesis's M = 1 at two horizons, with input
-# bounds and R, S weights, and an M > 1 case (no exact warm start: OSQP iterates)
+# bounds and R, S weights, with the velocity weight, and an M > 1 case (no exact warm start: OSQP iterates)
 CASES = [(5, 1, {}), (20, 1, {}), (5, 1, {'u_max': 2.0, 'du_max': 0.5, 'r': 0.01, 's': 0.02}),
+         (5, 1, {'q_v': 3.0}),
          (6, 2, {})]
 # |Δu| [N] allowed against the reference: the M = 1 warm start OSQP accepts is the exact
 # solution (its residuals are at rounding level); ADMM (M > 1) stops at eps_abs = 1e-4 on the

@@ -46,12 +46,17 @@ class Mpc(Strict):
     only); ``fill_level`` slows it to what the glass may follow (acceleration
     min(``spill_margin``·g·tan θ_max, ``overshoot_m``/(T_s/2)²), speed 0.9 v_max;
     :mod:`assist_mpc.spill_limits`) and says at the start when the move cannot fit the time
-    limit that way (``infeasible``)."""
+    limit that way (``infeasible``).
+
+    ``q_v`` weighs the glass's velocity error against the reference's rate, Q_v (ẋ_i − ṙ_i)²
+    beside Q_x (x_i − r_i)² (0 = the thesis's Q = diag(Q_x, Q_θ)): it damps the closed loop's
+    low mode (about 1 Hz, 2 cm at the thesis's weights) that a braking reference excites."""
 
     horizon: Annotated[int, Field(ge=1, le=500)]
     control_horizon: Annotated[int, Field(ge=1, le=500)]
     q_x: NonNegFloat
     q_theta: NonNegFloat
+    q_v: NonNegFloat
     r: NonNegFloat
     s: NonNegFloat
     v_max: PositiveFloat

@@ -5,8 +5,9 @@ description: >-
   level). Compared: the thesis's tuning, the reference held at the last sample over the horizon
   (`hold`) and tracked as it comes, against ours, the reference predicted from the measured hand
   velocity (`predicted`, docs/assist_mpc.md) and slowed to the limits the fill level allows
-  (`mpc.limits: fill_level`, assist_mpc/spill_limits.py); the MPC weights and horizons are the
-  thesis's in both.
+  (`mpc.limits: fill_level`, assist_mpc/spill_limits.py), with the glass's velocity error
+  weighed against the reference's rate (`mpc.q_v`, damping the closed loop's low mode); the
+  position and tilt weights and the horizons are the thesis's in both.
 scenario: slow
 set:
   time_limit_s: 25.0                             # the slowest move lasts 12.5 s, then settles
@@ -19,7 +20,7 @@ compare:
   name: tuning
   options:
     thesis: {mpc.reference_mode: hold}
-    ours: {mpc.reference_mode: predicted, mpc.limits: fill_level}
+    ours: {mpc.reference_mode: predicted, mpc.limits: fill_level, mpc.q_v: 10.0}
 bins: 4
 curves: [reference_peak_speed_mps, glass.pendulum_length, reference.rate_hz]
 report_trials: 100

@@ -23,6 +23,7 @@ mpc:
   control_horizon: 1         # M
   q_x: 20.0
   q_theta: 1.0
+  q_v: 0.0                   # velocity error weight Q_v (ẋ − ṙ)²; 0: the thesis's Q = diag(Q_x, Q_θ)
   r: 0.0
   s: 0.0
   v_max: 0.5
