@@ -18,7 +18,7 @@ import osqp
 import scipy.sparse as sp
 
 from assist_mpc.slosh_mpc import SloshMpc
-from assist_mpc.tracking_qp import QpSolution, held_input_gain, osqp_setup
+from assist_mpc.tracking_qp import QpSolution, held_input_gain, osqp_setup, reference_velocity
 
 INF = np.inf
 
@@ -71,6 +71,7 @@ class SparseQp:
         for i in range(N):
             P[self._ix(i, 0), self._ix(i, 0)] = 2 * c.q_x         # J of eq. 2.57: Q_x (x_i − r_i)²
             P[self._ix(i, 2), self._ix(i, 2)] = 2 * c.q_theta     # Q_θ θ_i²: θ_ref = 0, eq. 2.71
+            P[self._ix(i, 1), self._ix(i, 1)] = 2 * c.q_v         # Q_v (ẋ_i − ṙ_i)²
             P[self._isv(i), self._isv(i)] = 2 * w * self.slack_quadratic
             P[self._ist(i), self._ist(i)] = 2 * w * self.slack_quadratic
             q[self._isv(i)] = w
@@ -136,8 +137,10 @@ class SparseQp:
         """(q, l, u) of the QP for state ``s0``, position reference ``ref`` (N,) and last input."""
         c = self.cfg
         q = self._q0.copy()
+        rdot = reference_velocity(ref, c.dt)
         for i in range(self.N):
             q[self._ix(i, 0)] = -2 * c.q_x * ref[i]                # r_m(k+i) of eq. 2.57
+            q[self._ix(i, 1)] = -2 * c.q_v * rdot[i]               # ṙ_i of the reference
         q[self._iu(0)] += -2 * c.s * u_prev * self.u_scale
         lo, hi = self._l0.copy(), self._u0.copy()
         b0 = self.Ad @ s0
