@@ -14,6 +14,11 @@ the same two lateness figures from task time 0 on (``task_late_ticks_2p``,
 ``task_lateness_max_ms``), apart from start-up and discovery. :meth:`LoopStats.rate_ok` is the
 frequency check (robot_localization style): WARN when the measured rate falls more than
 ``tolerance`` (5 %) below nominal.
+
+The loop thread writes (:meth:`tick`, :meth:`input_age`) while the executor thread reads
+(:meth:`summary`, :meth:`rate_hz`): the readers copy each deque and the inputs' dict in one
+C call (``tuple(...)``, atomic under the GIL) before they compute, so a tick or a first age
+of a new input during a summary never raises "mutated during iteration".
 """
 from __future__ import annotations
 
@@ -75,16 +80,18 @@ class LoopStats:
             self.ages.setdefault(name, deque(maxlen=self._window)).append(age_s)
 
     def rate_hz(self) -> float:
-        return 1.0 / float(np.mean(self.periods)) if self.periods else 0.0
+        periods = tuple(self.periods)
+        return 1.0 / float(np.mean(periods)) if periods else 0.0
 
     def rate_ok(self, tolerance: float = 0.05) -> bool:
         return not self.periods or self.rate_hz() >= (1.0 - tolerance) * self.nominal_hz
 
     def summary(self) -> dict[str, float | int]:
-        p = np.asarray(self.periods) if self.periods else np.zeros(1)
-        d = np.asarray(self.durations) if self.durations else np.zeros(1)
+        periods, durations = tuple(self.periods), tuple(self.durations)
+        p = np.asarray(periods) if periods else np.zeros(1)
+        d = np.asarray(durations) if durations else np.zeros(1)
         out: dict[str, float | int] = {
-            'rate_hz': round(self.rate_hz(), 2), 'nominal_hz': self.nominal_hz, 'ticks': self.ticks,
+            'rate_hz': round(1.0 / float(p.mean()) if periods else 0.0, 2), 'nominal_hz': self.nominal_hz, 'ticks': self.ticks,
             'period_mean_ms': round(float(p.mean()) * 1e3, 3),
             'period_p99_ms': round(float(np.percentile(p, 99)) * 1e3, 3),
             'period_max_ms': round(float(p.max()) * 1e3, 3),
@@ -100,8 +107,8 @@ class LoopStats:
         if self.task_start is not None:
             out['task_late_ticks_2p'] = self.task_late_ticks_2p
             out['task_lateness_max_ms'] = round(self.task_lateness_max * 1e3, 3)
-        for name, a in self.ages.items():
-            arr = np.asarray(a)
+        for name, a in tuple(self.ages.items()):
+            arr = np.asarray(tuple(a))
             out[f'age_{name}_p50_ms'] = round(float(np.percentile(arr, 50)) * 1e3, 2)
             out[f'age_{name}_p99_ms'] = round(float(np.percentile(arr, 99)) * 1e3, 2)
         return out

@@ -8,8 +8,22 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from assist_common import qos, topics
-from assist_common.diagnostics import StatusPublisher, diagnostic_status, plain_status, task_status_of
-from assist_common.task_status import TaskState, TaskStatus
+from assist_common.diagnostics import (StatusPublisher, diagnostic_status, loop_health, loop_status,
+                                       plain_status, task_status_of, with_loop_error)
+from assist_common.loop_stats import LoopStats
+from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
+
+
+def _stats(rate_hz: float, nominal_hz: float = 100.0) -> LoopStats:
+    st = LoopStats(nominal_hz)
+    for k in range(20):
+        st.tick(k / rate_hz, k / rate_hz + 0.001)
+    return st
+
+
+class _Loop:
+    def __init__(self, stats, error=None):
+        self.stats, self.error = stats, error
 
 
 def test_task_status_through_a_diagnostic_status():
@@ -35,6 +49,30 @@ def test_a_plain_status_is_not_a_task_status():
     assert task_status_of(msg) is None
 
 
+def test_loop_health_says_ok_low_rate_or_stopped_the_same_way_everywhere():
+    assert loop_health(_stats(100.0)) == (OK, 'rate ok')
+    assert loop_health(_stats(96.0)) == (OK, 'rate ok')          # within 5 %
+    assert loop_health(_stats(80.0)) == (WARN, 'rate 80.0 Hz below nominal 100 Hz')
+    level, message = loop_health(_stats(100.0), ValueError('boom'))
+    assert level == ERROR and message == "loop stopped: ValueError('boom')"
+
+
+def test_loop_status_is_named_after_the_node_and_carries_the_summary():
+    st = _stats(80.0)
+    msg = loop_status('ik_node', 'ur5e', st)
+    assert msg.name == 'ik_node/loop' and msg.hardware_id == 'ur5e' and msg.level == DiagnosticStatus.WARN
+    values = {kv.key: kv.value for kv in msg.values}
+    assert list(values) == list(st.summary()) and float(values['rate_hz']) == pytest.approx(80.0)
+    assert task_status_of(msg) is None
+
+
+def test_a_stopped_loop_fails_the_task_keeping_its_figures():
+    st = TaskStatus(TaskState.RUNNING, '', 2.5, 3, {'d_m': 0.1})
+    assert with_loop_error(st, None) is st
+    failed = with_loop_error(st, RuntimeError('x'))
+    assert failed == TaskStatus(TaskState.FAILED, "loop stopped: RuntimeError('x')", 2.5, 3, {'d_m': 0.1})
+
+
 def test_status_publisher_sends_the_task_status_first(ros_domain):
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
@@ -57,6 +95,26 @@ def test_status_publisher_sends_the_task_status_first(ros_domain):
         assert task_status_of(arr.status[0]).state is TaskState.RUNNING
         assert task_status_of(arr.status[1]) is None
         assert arr.header.stamp.sec > 0
+        got.clear()                                          # with the loop, which has failed
+        end = time.monotonic() + 30.0
+        while not got and time.monotonic() < end:
+            pub.publish(TaskStatus(TaskState.RUNNING, t=1.0), more=[extra],
+                        loop=_Loop(_stats(100.0), ValueError('boom')))
+            ex.spin_once(timeout_sec=0.1)
+        assert got, 'no /diagnostics received'
+        arr = got[0]
+        assert [s.name for s in arr.status] == ['imitation_controller', 'imitation_controller/loop',
+                                                'imitation_controller/loop']
+        task = task_status_of(arr.status[0])
+        assert task.state is TaskState.FAILED and task.reason == "loop stopped: ValueError('boom')"
+        assert arr.status[1].level == DiagnosticStatus.ERROR and arr.status[1].message == task.reason
+        got.clear()
+        end = time.monotonic() + 30.0
+        while not got and time.monotonic() < end:
+            pub.publish_plain(OK, 'recording', {'messages': 3})
+            ex.spin_once(timeout_sec=0.1)
+        assert got and [s.name for s in got[0].status] == ['imitation_controller']
+        assert got[0].status[0].message == 'recording' and task_status_of(got[0].status[0]) is None
         ex.shutdown()
         node.destroy_node()
         reader.destroy_node()

@@ -138,3 +138,42 @@ def test_task_phase_lateness_counts_from_task_time_0():
     assert s['late_ticks_2p'] == 3 and s['task_late_ticks_2p'] == 1
     assert s['lateness_max_ms'] == pytest.approx(50.0, abs=1e-3)
     assert s['task_lateness_max_ms'] == pytest.approx(30.0, abs=1e-3)
+
+
+def test_summary_while_another_thread_ticks_and_adds_inputs():
+    """The executor reads the summary while the loop thread ticks and reports the first age
+    of new inputs: no 'mutated during iteration', and the figures stay consistent."""
+    import sys
+    import threading
+    import time
+    st = LoopStats(100.0, window=50)
+    for k in range(100):                      # enough inputs that a read spans many switches
+        st.input_age(f'in{k}', 0.001)
+    stop, errors = threading.Event(), []
+
+    def writer():
+        k, t = 0, 0.0
+        while not stop.is_set():
+            st.tick(t, t + 0.001)
+            st.input_age(f'new{k}', 0.002)           # a new input at every tick
+            k, t = k + 1, t + 0.01
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    th = threading.Thread(target=writer)
+    th.start()
+    try:
+        while st.ticks < 2:                    # a rate to read
+            time.sleep(0.001)
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            try:
+                s = st.summary()
+                assert s['rate_hz'] == pytest.approx(100.0)
+            except RuntimeError as exc:
+                errors.append(exc)
+    finally:
+        stop.set()
+        th.join()
+        sys.setswitchinterval(interval)
+    assert not errors, errors[:1]
