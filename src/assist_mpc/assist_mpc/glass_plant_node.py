@@ -25,7 +25,7 @@ from sensor_msgs.msg import JointState
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
@@ -33,7 +33,6 @@ from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_msgs import to_seconds, to_time
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
-from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
 from assist_mpc.cart_pendulum import CartPendulum
 from assist_mpc.glass_plant import COMMAND_TIMEOUT_S, GlassPlant, plausible_force_limit
 
@@ -55,7 +54,6 @@ class GlassPlantNode(Node):
         self.frame = declare(self, 'frame_id', 'world', description='frame of the force command')
         self.plant = GlassPlant(self.model, timeout, max_step, max_force_n=max_force)
         self.lock = threading.Lock()
-        self.loop_error = ''
         self.clock_ = TaskClock(self, service=False)
         self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
         self.inputs.create(WrenchStamped, topics.GLASS_FORCE, self.on_force, qos.SETPOINT)
@@ -99,21 +97,12 @@ class GlassPlantNode(Node):
         self.pub.publish(msg)
 
     def on_loop_error(self, exc: BaseException) -> None:
-        self.loop_error = f'plant loop stopped: {type(exc).__name__}: {exc}'
-        self.get_logger().error(self.loop_error)
+        self.get_logger().error(loop_stopped_reason(exc))
 
     def publish_diag(self) -> None:
         with self.lock:
             st = self.plant.status(self.clock_.t())
-        if self.loop_error:
-            st = TaskStatus(TaskState.FAILED, self.loop_error, st.t, st.rejected_inputs, st.values)
-        stats = self.loop.stats
-        rate_ok = stats.rate_ok()
-        level = ERROR if self.loop_error else (OK if rate_ok else WARN)
-        message = self.loop_error or ('ok' if rate_ok else f'rate {stats.rate_hz():.1f} Hz below '
-                                                           f'{stats.nominal_hz:.0f} Hz')
-        self.status.publish(st, [plain_status(f'{self.get_name()}/loop', HARDWARE_ID, level, message,
-                                              stats.summary())])
+        self.status.publish(st, loop=self.loop)
 
 
 def main(args=None) -> int:

@@ -40,7 +40,7 @@ from sensor_msgs.msg import JointState
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
@@ -49,7 +49,6 @@ from assist_common.ros_msgs import InputError, check_pose, check_twist, header, 
 from assist_common.ros_params import declare_scenario
 from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
-from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
 from assist_mpc.cart_pendulum import CartPendulum
 from assist_mpc.glass_loop import GlassLimits, GlassLoop, LoopConfig, default_force_limit
 from assist_mpc.glass_settle import GlassSettle
@@ -98,7 +97,6 @@ class SloshMpcNode(Node):
                 self.get_logger().warning(f'infeasible: {spill.reason}')
         self.start_x = np.array(p.glass.start, float)
         self.lock = threading.Lock()
-        self.loop_error = ''
         self.clock_ = TaskClock(self)
         self.graph_stop = GraphStop(self)           # read by the tick: before the loop starts
         self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
@@ -178,21 +176,12 @@ class SloshMpcNode(Node):
             self.pub_twist.publish(twist_stamped(now, [v, 0.0, 0.0]))
 
     def on_loop_error(self, exc: BaseException) -> None:
-        self.loop_error = f'control loop stopped: {type(exc).__name__}: {exc}'
-        self.get_logger().error(self.loop_error)
+        self.get_logger().error(loop_stopped_reason(exc))
 
     def publish_diag(self) -> None:
         with self.lock:
             st = self.core.status()
-        if self.loop_error:
-            st = TaskStatus(TaskState.FAILED, self.loop_error, st.t, st.rejected_inputs, st.values)
-        stats = self.loop.stats
-        rate_ok = stats.rate_ok()
-        level = ERROR if self.loop_error else (OK if rate_ok else WARN)
-        message = self.loop_error or ('ok' if rate_ok else f'rate {stats.rate_hz():.1f} Hz below '
-                                                           f'{stats.nominal_hz:.0f} Hz')
-        self.status.publish(st, [plain_status(f'{self.get_name()}/loop', HARDWARE_ID, level, message,
-                                              stats.summary())])
+        self.status.publish(st, loop=self.loop)
 
 
 def main(args=None) -> int:

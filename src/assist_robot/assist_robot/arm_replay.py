@@ -37,6 +37,8 @@ from typing import Mapping
 
 import numpy as np
 
+from assist_common.task_status import TaskState
+
 from .diff_ik import IKSettings
 from .kinematics import RobotModel
 from .placement import initial_configuration
@@ -66,13 +68,13 @@ class ArmReplay:
     q: np.ndarray            # (n, 6) rad, the arm at t_k
     points: np.ndarray       # (n, 9, 3) m, chain points at q_k
     tcp: np.ndarray          # (n, 3) m
-    state: np.ndarray        # (n,) the tick's state at t_k: waiting / running / holding
+    state: np.ndarray        # (n,) the tick's TaskState at t_k: waiting / running / holding
     reasons: Counter         # hold reasons (text up to the first ':' or number) -> ticks
     start_ok: bool           # the start configuration's IK converged
 
     @property
     def held_ticks(self) -> int:
-        return int(np.sum(self.state == 'holding'))
+        return sum(1 for s in self.state if s is TaskState.HOLDING)
 
 
 def _reason_key(reason: str) -> str:
@@ -118,9 +120,9 @@ class ArmLoop:
         self._q_from = self._q_to = self.q
         self._t: list[float] = []
         self._qs: list[np.ndarray] = []
-        self._states: list[str] = []
+        self._states: list[TaskState] = []
         self.reasons: Counter = Counter()
-        self._state = 'waiting'
+        self._state = TaskState.WAITING
 
     @property
     def tcp(self) -> np.ndarray:
@@ -154,7 +156,7 @@ class ArmLoop:
             self._q_from = q_now
             self._q_to = q_now if res.q_cmd is None else np.asarray(res.q_cmd, float)
             self._state = res.state
-            if res.state == 'holding':
+            if res.state is TaskState.HOLDING:
                 self.reasons[_reason_key(res.reason)] += self.every
         self._t.append(float(now))
         self._qs.append(q_now)

@@ -29,11 +29,11 @@
 The loop is :class:`assist_robot.tracking.IKTracker` (holds, guards, output limits: see
 there), ticked by a :class:`~assist_common.control_loop.ControlLoop` thread at
 ``robot.control_rate_hz``. The loop reads its subscriptions itself at the start of each tick
-(:mod:`assist_common.polled_subscriptions`: no executor wake-up per message); their callbacks
-hand the samples to the tracker under a lock, the executor runs markers and diagnostics.
-While holding it keeps commanding the last command (never jumps). A refused sample holds
-the very next tick: callbacks and the tick share one lock, and the tick computes and
-publishes its command under it, so no command computed before a refusal goes out after it.
+(:mod:`assist_common.polled_subscriptions`: no executor wake-up per message), so their
+callbacks run in the loop thread and hand the samples to the tracker before the step: a
+refused sample holds the tick that reads it. The executor runs markers and diagnostics;
+the lock keeps them from reading the tracker in the middle of a tick. While holding it
+keeps commanding the last command (never jumps).
 Person poses are refused for a wrong frame, a non-finite position or a quaternion that is
 not unit, whether or not the part's orientation is used. What the person is comes
 only from ``/human/measured/...`` (sizes from the task's person model,
@@ -70,7 +70,7 @@ from visualization_msgs.msg import MarkerArray
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason, plain_status
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
@@ -79,7 +79,7 @@ from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, p
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
-from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+from assist_common.task_status import WARN, TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel, rotation_matrix
@@ -207,7 +207,7 @@ class IKNode(Node):
         self.loop.stop()
 
     def _loop_failed(self, exc: BaseException) -> None:
-        self.get_logger().error(f'control loop stopped: {exc!r}; no more commands are sent')
+        self.get_logger().error(f'{loop_stopped_reason(exc)}: commands stop')
 
     def now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -372,16 +372,14 @@ class IKNode(Node):
                 return
             pts = self.robot.capsule_points(q)
         self.marker_pub.publish(arm_markers(pts, self.robot.link_radius, self.tracker.cfg.tool_radius_m,
-                                            self.now_s(), res is not None and res.state == 'holding'))
+                                            self.now_s(), res is not None and res.state is TaskState.HOLDING))
 
     def publish_diagnostics(self) -> None:
         res = self.result
-        if self.loop.error is not None:
-            state, reason = TaskState.FAILED, f'control loop stopped: {self.loop.error!r}'
-        elif res is None:
+        if res is None:
             state, reason = TaskState.WAITING, 'starting'
         else:
-            state, reason = TaskState(res.state), res.reason
+            state, reason = res.state, res.reason
         c = res.clearance.distance if res is not None and res.clearance is not None else math.inf
         with self.lock:
             rejected, last = self.tracker.rejected, self.tracker.last_reject
@@ -403,15 +401,11 @@ class IKNode(Node):
             'program_restarts': self.tracker.driver.restarts,
         }
         now = self.now_s()
-        stats = self.loop.stats
-        rate_ok = stats.rate_ok()
-        more = [plain_status(f'{self.get_name()}/loop', self.robot.name, OK if rate_ok else WARN,
-                             f'{stats.rate_hz():.0f} Hz (nominal {stats.nominal_hz:g})'
-                             + ('' if rate_ok else ': too slow'), stats.summary())]
+        more = []
         if self.monitoring == 'off':
             more.append(plain_status(f'{self.get_name()}/person_monitoring', self.robot.name, WARN,
                                      MONITORING_OFF, {'person_monitoring': 'off'}))
-        self.status.publish(TaskStatus(state, reason, self.clock.t(now), rejected, values), more)
+        self.status.publish(TaskStatus(state, reason, self.clock.t(now), rejected, values), more, self.loop)
 
 
 def main(args=None) -> int:

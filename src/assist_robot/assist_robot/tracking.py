@@ -58,7 +58,9 @@ from typing import Protocol
 import numpy as np
 import pinocchio as pin
 
+from assist_common.clamp import clamp, elapsed
 from assist_common.input_guard import InputGuard, StreamSpec
+from assist_common.task_status import TaskState
 
 from .clearance import ClearanceResult, Person, arm_clearance
 from .diff_ik import DiffIK, IKSettings
@@ -85,7 +87,7 @@ class PersonState(Protocol):
 @dataclass
 class TickResult:
     q_cmd: np.ndarray | None
-    state: str                  # waiting | running | holding
+    state: TaskState            # waiting | running | holding | stopped
     reason: str
     clearance: ClearanceResult | None = None
     pos_error: float = math.nan
@@ -239,7 +241,7 @@ class IKTracker(TrackerInputs):
         part = pairs.names[int(worst.argmin()) % worst.shape[1]].split('/')[0]
         c = self._commit(q_next, pts_next, person)
         self._best_err, self._best_t = math.inf, now        # the target was released
-        return TickResult(q_next.copy(), 'holding', f'backing away from {part}', c, step_limited=limited,
+        return TickResult(q_next.copy(), TaskState.HOLDING, f'backing away from {part}', c, step_limited=limited,
                           ssm=SSMState.BACKING_AWAY, ssm_scale=lam, ssm_part=part, **info)
 
     def _hold_or_back_away(self, reason: str, person: Person, now: float, **info) -> TickResult:
@@ -254,7 +256,8 @@ class IKTracker(TrackerInputs):
         return self._hold(reason, person, **info)
 
     # -- loop --------------------------------------------------------------
-    def _hold(self, reason: str, person: Person | None = None, state: str = 'holding', **kw) -> TickResult:
+    def _hold(self, reason: str, person: Person | None = None, state: TaskState = TaskState.HOLDING,
+              **kw) -> TickResult:
         kw.setdefault('ssm', SSMState.OFF if self.ssm is None else SSMState.FREE)
         return TickResult(self.q_cmd.copy(), state, reason, self._clearance_at_command(person),
                           speed_scaling=self._scale, **kw)
@@ -276,13 +279,13 @@ class IKTracker(TrackerInputs):
             self.q_cmd, self._joint_run, self._reseed = None, 0, True
             self._c_cmd = self._pts_cmd = None
         if drv.drop_command:
-            return TickResult(None, 'holding', drv.reason, speed_scaling=0.0)
+            return TickResult(None, TaskState.HOLDING, drv.reason, speed_scaling=0.0)
         replan = None
         if self.q_cmd is None:
             q = g.fresh_value(JOINTS, now)
             if q is None or self._joint_run < cfg.seed_after:
                 why = g.hold_reason(now) if q is None else None
-                return TickResult(None, 'waiting', why or f'waiting for {cfg.seed_after} consistent '
+                return TickResult(None, TaskState.WAITING, why or f'waiting for {cfg.seed_after} consistent '
                                                           f'/joint_states to start from')
             self.q_cmd = np.clip(np.asarray(q, float), self.lower, self.upper)   # box allows 1 mrad out
             self._c_cmd = self._pts_cmd = None
@@ -300,7 +303,7 @@ class IKTracker(TrackerInputs):
         g = self.guard
         person = self.person_at(now)
         if stop_reason is not None:
-            return self._hold(stop_reason, person, state='stopped')
+            return self._hold(stop_reason, person, state=TaskState.STOPPED)
         if driver_hold is not None:
             return self._hold(driver_hold, person)
         self._set_scale(scale)
@@ -322,11 +325,11 @@ class IKTracker(TrackerInputs):
             if self.ik.s.position_only or r is None:
                 w_ff = None
         if v_ff is not None:
-            lead = min(max(now - g.stamp(TARGET), 0.0), cfg.target_lead_max_s)
+            lead = elapsed(now, g.stamp(TARGET), cfg.target_lead_max_s)
             p = p + v_ff * lead
             if w_ff is not None and r is not None:
                 r = pin.exp3(w_ff * lead) @ r
-        dt = min(max(float(dt), 0.0), cfg.max_dt_s) if math.isfinite(dt) else 0.0
+        dt = clamp(float(dt), 0.0, cfg.max_dt_s) if math.isfinite(dt) else 0.0
         step = self.ik.step(self.q_cmd, p, r, dt, v_ff, w_ff)
         err = step.pos_error
         info = dict(pos_error=err, rot_error=step.rot_error, manipulability=step.manipulability)
@@ -341,7 +344,7 @@ class IKTracker(TrackerInputs):
             return self._hold_or_back_away(f'IK step refused: {exc}', person, now, **info)
         if not self.monitoring:
             self.q_cmd, self._pts_cmd = q_next, None
-            return TickResult(q_next.copy(), 'running', '', None, err, step.rot_error,
+            return TickResult(q_next.copy(), TaskState.RUNNING, '', None, err, step.rot_error,
                               step.manipulability, step.damping, limited, speed_scaling=self._scale)
         pts_next = self.robot.capsule_points(q_next)
         c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
@@ -365,5 +368,5 @@ class IKTracker(TrackerInputs):
             return self._hold(f'clearance {c_next.distance:.3f} m to {c_next.part} below '
                               f'{cfg.min_clearance_m} m', person, ssm=ssm, ssm_scale=lam, ssm_part=part, **info)
         self._commit(q_next, pts_next, person)
-        return TickResult(q_next.copy(), 'running', '', c_next, err, step.rot_error,
+        return TickResult(q_next.copy(), TaskState.RUNNING, '', c_next, err, step.rot_error,
                           step.manipulability, step.damping, limited, ssm, lam, part, self._scale)

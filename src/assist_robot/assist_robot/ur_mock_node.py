@@ -47,13 +47,13 @@ from std_srvs.srv import Trigger
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.ros_params import declare_task_and_scenario
-from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+from assist_common.task_status import TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
 from assist_robot.joint_motion import CommandError, JointTracker
 from assist_robot.kinematics import RobotModel
@@ -91,7 +91,6 @@ class URMock(Node):
                                   'joint speed of a hand-guided move [rad/s]')
         task = self.scenario.task
         robot = RobotModel.for_task(task, p)
-        self.hw = robot.name
         q0, ok = initial_configuration(task, p, robot)
         if not ok:
             self.get_logger().warn('start pose not solved exactly; starting at the IK result anyway')
@@ -137,7 +136,7 @@ class URMock(Node):
         self.loop.stop()
 
     def _loop_failed(self, exc: BaseException) -> None:
-        self.get_logger().error(f'motion loop stopped: {exc!r}; /joint_states no longer published')
+        self.get_logger().error(f'{loop_stopped_reason(exc)}: /joint_states stops')
 
     # -- the program and safety state (executor: services, parameters) ----------------
     def _publish_program(self) -> None:
@@ -250,9 +249,7 @@ class URMock(Node):
             self.scaling_pub.publish(self.scaling_msg)
 
     def publish_diagnostics(self) -> None:
-        if self.loop.error is not None:
-            state, reason = TaskState.FAILED, f'motion loop stopped: {self.loop.error!r}'
-        elif self.program.protective_stop:
+        if self.program.protective_stop:
             state, reason = TaskState.HOLDING, 'protective stop'
         elif not self.program.running:
             state, reason = TaskState.HOLDING, 'program not running'
@@ -264,16 +261,11 @@ class URMock(Node):
             state, reason = TaskState.HOLDING, f'last command refused: {self.last_reason}'
         else:
             state, reason = TaskState.RUNNING, ''
-        stats = self.loop.stats
-        rate_ok = stats.rate_ok()
-        loop = plain_status(f'{self.get_name()}/loop', self.hw, OK if rate_ok else WARN,
-                            f'{stats.rate_hz():.0f} Hz (nominal {stats.nominal_hz:g})'
-                            + ('' if rate_ok else ': too slow'), stats.summary())
         values = {'accepted': self.accepted, 'rejected': self.rejected, 'last_rejected': self.last_reason,
                   'speed_scaling': self.program.speed_scaling, 'program_running': self.program.running,
                   'protective_stop': self.program.protective_stop, 'dropped': self.dropped,
                   'burst_rad': self.burst_rad, 'restarts': self.program.restarts}
-        self.status.publish(TaskStatus(state, reason, None, self.rejected, values), [loop])
+        self.status.publish(TaskStatus(state, reason, None, self.rejected, values), loop=self.loop)
 
 
 def main(args=None) -> int:

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from assist_common.params.registry import load_scenario
+from assist_common.task_status import TaskState
 from assist_robot.arm_replay import PersonTrack, replay_task
 from assist_robot.clearance import Person, arm_clearance, segment_distances
 from assist_robot.clearance_trace import clearance_trace, closest_points
@@ -43,7 +44,7 @@ def test_the_arm_follows_a_free_path_to_a_millimetre(rate):
     rot = np.broadcast_to(np.eye(3), (len(t), 3, 3))
     arm = replay_task('feeding', p, t, x, rot, v, _resting_person(p, len(t)), rate_hz=rate)
     assert arm.start_ok and arm.held_ticks == 0
-    assert set(arm.state) == {'running'}
+    assert all(s is TaskState.RUNNING for s in arm.state)
     err = np.linalg.norm(arm.tcp - x, axis=1)
     assert err[0] < 1e-5                         # starts where the task starts
     assert err.max() < 2e-3                      # feed-forward: no lag beyond one step's round-off
@@ -59,7 +60,7 @@ def test_a_hand_in_the_way_holds_the_arm_where_it_is_not_where_the_planner_is():
     block = x[150] + [0.0, -0.02, 0.0]          # a hand sitting on the path ahead of 1.5 s
     arm = replay_task('feeding', p, t, x, rot, v, _resting_person(p, n, right_hand=np.tile(block, (n, 1))))
     assert arm.held_ticks > 0 and any('clearance' in r for r in arm.reasons)
-    held = np.flatnonzero(arm.state == 'holding')
+    held = np.flatnonzero([s is TaskState.HOLDING for s in arm.state])
     assert np.ptp(arm.q[held[0] + 1:held[-1]], axis=0).max() < 1e-9      # holding: the arm does not move
     assert np.linalg.norm(arm.tcp[-1] - x[-1]) > 0.05                      # and is not where the planner went
     # the arm kept clear by itself: nothing of it entered the hand

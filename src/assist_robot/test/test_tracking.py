@@ -1,10 +1,11 @@
 """IKTracker: tracking, holds, input guards (joint states, target, twist, person) and the
-output guard (issue 12), without ROS."""
+output guard (the last check before a command leaves), without ROS."""
 import math
 
 import numpy as np
 import pytest
 
+from assist_common.task_status import TaskState
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel
 from assist_robot.task_geometry import PersonPart
@@ -53,9 +54,9 @@ def _max_step_ok(robot, a, b):
 def test_converges_and_holds_on_stale_target():
     robot, tr = _tracker()
     goal = robot.tcp_position(Q0) + [0.05, -0.03, 0.04]
-    assert tr.tick(0.0, DT).state == 'waiting'                 # no joint state yet: nothing sent
+    assert tr.tick(0.0, DT).state is TaskState.WAITING         # no joint state yet: nothing sent
     _seed(tr)
-    assert tr.tick(0.0, DT).state == 'holding'                 # no target yet
+    assert tr.tick(0.0, DT).state is TaskState.HOLDING         # no target yet
     res, q, t = _run(tr, goal, Q0.copy(), 0.0, 1000)
     assert res.state == 'running' and np.linalg.norm(robot.tcp_position(q) - goal) < 1e-4
     tr.set_joints(q, t + 1.0, t + 1.0)
