@@ -75,9 +75,14 @@ class InputError(ValueError):
     """An input message that must not be acted on; the text says why."""
 
 
+class OrientationError(InputError):
+    """A pose whose quaternion is not finite or not unit (its position may be fine)."""
+
+
 def check_pose(msg: PoseStamped, frame: str = WORLD, check_orientation: bool = True
                ) -> tuple[np.ndarray, np.ndarray]:
-    """(position, quaternion) of a PoseStamped, or :class:`InputError`."""
+    """(position, quaternion) of a PoseStamped, or :class:`InputError` (checked in this order:
+    frame, position, then :class:`OrientationError` for the quaternion)."""
     if msg.header.frame_id != frame:
         raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{frame}'")
     p, q = xyz(msg.pose.position), xyzw(msg.pose.orientation)
@@ -85,10 +90,10 @@ def check_pose(msg: PoseStamped, frame: str = WORLD, check_orientation: bool = T
         raise InputError(f'position is not finite: {p.tolist()}')
     if check_orientation:
         if not np.isfinite(q).all():
-            raise InputError(f'orientation is not finite: {q.tolist()}')
+            raise OrientationError(f'orientation is not finite: {q.tolist()}')
         n = math.sqrt(float(q @ q))
         if abs(n - 1.0) > 1e-3:
-            raise InputError(f'orientation quaternion has norm {n:.4f}, expected 1')
+            raise OrientationError(f'orientation quaternion has norm {n:.4f}, expected 1')
     return p, q
 
 

@@ -4,7 +4,7 @@ import math
 import pytest
 from geometry_msgs.msg import PoseStamped, TwistStamped
 
-from assist_common.ros_msgs import InputError, check_pose, check_twist, to_seconds, to_time
+from assist_common.ros_msgs import InputError, OrientationError, check_pose, check_twist, to_seconds, to_time
 
 
 @pytest.mark.parametrize('seconds', [0.0, 1.5, 1234567.123456789, 17.000000001])
@@ -44,15 +44,18 @@ def test_check_pose_accepts_a_unit_quaternion_in_world():
     assert p.tolist() == [0.1, 0.2, 0.3] and q.tolist() == [0.0, 0.0, 0.0, 1.0]
 
 
-@pytest.mark.parametrize('msg, what', [
-    (_pose(frame='map'), 'frame_id'),
-    (_pose(p=(math.nan, 0.0, 0.0)), 'position is not finite'),
-    (_pose(q=(0.0, 0.0, math.inf, 1.0)), 'orientation is not finite'),
-    (_pose(q=(0.0, 0.0, 0.0, 0.9)), 'norm 0.9000'),
+@pytest.mark.parametrize('msg, what, orientation', [
+    (_pose(frame='map'), 'frame_id', False),
+    (_pose(p=(math.nan, 0.0, 0.0)), 'position is not finite', False),
+    (_pose(p=(math.nan, 0.0, 0.0), q=(0.0, 0.0, 0.0, 0.9)), 'position is not finite', False),
+    (_pose(q=(0.0, 0.0, math.inf, 1.0)), 'orientation is not finite', True),
+    (_pose(q=(0.0, 0.0, 0.0, 0.9)), 'norm 0.9000', True),
 ])
-def test_check_pose_refuses(msg, what):
-    with pytest.raises(InputError, match=what):
+def test_check_pose_refuses(msg, what, orientation):
+    """The type tells a bad quaternion from a bad frame or position (checked first)."""
+    with pytest.raises(InputError, match=what) as err:
         check_pose(msg)
+    assert isinstance(err.value, OrientationError) is orientation
 
 
 def test_check_twist_refuses_non_finite_values():

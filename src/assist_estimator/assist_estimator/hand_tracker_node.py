@@ -40,16 +40,16 @@ from rclpy.node import Node
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.params.registry import SCENARIOS, load_scenario
 from assist_common.params.transport import KalmanParams
-from assist_common.ros_msgs import InputError, check_pose, header, to_seconds, xyz
+from assist_common.ros_msgs import InputError, OrientationError, check_pose, header, to_seconds, xyz
 from assist_common.task_clock import TaskClock
-from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+from assist_common.task_status import TaskState, TaskStatus
 from assist_estimator.hand_kalman import HandKalman
 from assist_estimator.hand_tracking import POSE, TWIST, HandTracker, HandTrackerConfig
 
@@ -75,9 +75,10 @@ def _bad_orientation(msg: PoseStamped) -> str | None:
     is left to the tracker's guard (its own reason codes)."""
     try:
         check_pose(msg, frame=msg.header.frame_id)
-    except InputError as exc:
-        text = str(exc)
-        return text if 'orientation' in text else None
+    except OrientationError as exc:
+        return str(exc)
+    except InputError:        # the position: the tracker's guard says why, with its own code
+        pass
     return None
 
 
@@ -148,7 +149,7 @@ class HandTrackerNode(Node):
         self.loop.stop()
 
     def _loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(f'control loop stopped: {exc!r}')
+        self.get_logger().error(loop_stopped_reason(exc))
 
     def _warn_refused(self, ok: bool) -> None:
         if not ok:
@@ -203,19 +204,12 @@ class HandTrackerNode(Node):
     def publish_diagnostics(self) -> None:
         out = self.out
         t = self.clock_.t()
-        if self.loop.error is not None:
-            status = TaskStatus(TaskState.FAILED, f'control loop stopped: {self.loop.error!r}', t)
-        elif out is None:
+        if out is None:
             status = TaskStatus(TaskState.WAITING, 'starting', t)
         else:
             with self.lock:
                 status = self.core.task_status(out, t, published=self.published)
-        stats = self.loop.stats
-        ok = stats.rate_ok()
-        loop_status = plain_status(f'{self.get_name()}/loop', 'hand_tracker', OK if ok else WARN,
-                                   'rate ok' if ok else f'rate {stats.rate_hz():.1f} Hz below nominal '
-                                   f'{stats.nominal_hz:g} Hz', stats.summary())
-        self.status.publish(status, more=[loop_status])
+        self.status.publish(status, loop=self.loop)
 
 
 def main(args=None) -> int:

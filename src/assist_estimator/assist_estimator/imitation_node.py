@@ -46,7 +46,7 @@ from rclpy.node import Node
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
@@ -56,7 +56,7 @@ from assist_common.ros_msgs import InputError, check_pose, pose_stamped, to_seco
 from assist_common.ros_params import declare_scenario
 from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
-from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+from assist_common.task_status import TaskState, TaskStatus
 from assist_estimator.imitation_loop import ESTIMATE, POSE, TWIST, ImitationConfig, ImitationLoop
 
 
@@ -115,7 +115,7 @@ class ImitationNode(Node):
         self.loop.stop()
 
     def _loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(f'control loop stopped: {exc!r}')
+        self.get_logger().error(loop_stopped_reason(exc))
 
     # -- inputs (loop thread, from PolledSubscriptions.take_all: check, store) -------
     def _input(self, stream: str, msg, accept) -> None:
@@ -189,21 +189,13 @@ class ImitationNode(Node):
 
     def publish_diagnostics(self) -> None:
         step = self.step
-        if self.loop.error is not None:
-            status = TaskStatus(TaskState.FAILED, f'control loop stopped: {self.loop.error!r}',
-                                self.clock_.t(), self.core.guard.rejected, {'mode': self.mode})
-        elif step is None:
+        if step is None:
             status = TaskStatus(TaskState.WAITING, 'waiting for the task start', None,
                                 self.core.guard.rejected, {'mode': self.mode})
         else:
             with self.lock:
                 status = self.core.task_status(step)
-        stats = self.loop.stats
-        ok = stats.rate_ok()
-        loop_status = plain_status(f'{self.get_name()}/loop', 'imitation_controller', OK if ok else WARN,
-                                   'rate ok' if ok else f'rate {stats.rate_hz():.1f} Hz below nominal '
-                                   f'{stats.nominal_hz:g} Hz', stats.summary())
-        self.status.publish(status, more=[loop_status])
+        self.status.publish(status, loop=self.loop)
 
 
 def main(args=None) -> int:

@@ -13,16 +13,12 @@ the subclass's :meth:`PlannerNode.advance`. This module only wires them:
   ``status_rate_hz``;
 - inputs: subscriptions (added by the subclass to :attr:`polled`, QoS :data:`INPUTS`: newest
   sample only) that the loop takes itself at the start of each tick
-  (:mod:`assist_common.polled_subscriptions`: no executor wake-up per message, a refused
-  sample holds that very tick); their callbacks only check and store the sample in the
-  guard (under a lock shared with the tick); the subclass's
+  (:mod:`assist_common.polled_subscriptions`: no executor wake-up per message); their
+  callbacks only check and store the sample in the guard, in the loop thread before the
+  step, so a refused sample holds the tick that takes it (the lock is shared with the
+  executor's ``/assist/replan_from`` callback); the subclass's
   :meth:`read_inputs` gives the tick the obstacles predicted from their stamps to the tick
   time (``planner.predict_obstacles``, :mod:`assist_estimator.person_state`);
-- a refusal holds the very next tick: the tick reads the guard's hold reason and its inputs
-  under the lock, computes the step outside it, and publishes the step only if no sample
-  was refused meanwhile (``rejected_inputs`` unchanged, checked under the lock again);
-  otherwise X stays where it was, u = 0 (:meth:`PlannerRun.admit`, ``discarded_steps``). A refusal after that check
-  holds the next tick: at most one period late;
 - the tick runs in a :class:`~assist_common.control_loop.ControlLoop` thread at
   ``planner.rate_hz``; Δt is measured on the node clock (so a replay under
   ``use_sim_time`` steps on bag time); every tick publishes /assist/ee_target (the
@@ -34,8 +30,9 @@ the subclass's :meth:`PlannerNode.advance`. This module only wires them:
   after ik_node re-seeded on it becomes X at the next tick, the plan goes on from there;
 - an executor timer at ``status_rate_hz`` publishes the task status (fixed keys plus the
   subclass's values and, once done or failed, the run's metrics) and the loop timing
-  (``<node>/loop``, WARN when the rate falls below nominal) on /diagnostics, and the
-  markers.
+  (``<node>/loop``, :class:`~assist_common.diagnostics.StatusPublisher`: WARN when the rate
+  falls below nominal; the task ``failed`` once the loop stopped on an exception) on
+  /diagnostics, and the markers.
 """
 from __future__ import annotations
 
@@ -48,7 +45,7 @@ from visualization_msgs.msg import MarkerArray
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.log_throttle import LogThrottle
 from assist_common.input_guard import InputGuard
 from assist_common.param_ranges import declare
@@ -58,7 +55,7 @@ from assist_common.ros_msgs import WORLD, pose_stamped, to_seconds, twist_stampe
 from assist_common.stop_listener import GraphStop
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
-from assist_common.task_status import OK, WARN, TaskState, TaskStatus
+from assist_common.task_status import TaskState, TaskStatus
 
 from . import vec3
 from .markers import path_markers
@@ -95,7 +92,6 @@ class PlannerNode(Node):
         resume = declare(self, 'input_resume_after', 3, 1, 1000,
                          'good samples a stream must deliver after a refused one before the tick runs again')
         status_hz = declare(self, 'status_rate_hz', 10.0, 0.5, 100.0, '/diagnostics and markers rate, Hz')
-        self.hw = hardware_id
         self.bounds = bounds
         self.guard = InputGuard(streams_fn(p, bounds), resume_after=resume)
         self.lock = threading.Lock()
@@ -175,53 +171,35 @@ class PlannerNode(Node):
         with self.lock:
             hold = self.guard.hold_reason(now)
             inputs = self.read_inputs(now) if hold is None else None
-            refused = self.guard.rejected
             replan = self.replan.take()
         if replan is not None and not self.run.ended:
             self.get_logger().info(f're-planning from the arm at {replan.round(3).tolist()} '
                                    f'(was at {[round(c, 3) for c in self.x]})')
             self.x = vec3.as_vec(replan)
-        tick = self.run.tick(now, self.clock_.t(now), hold, refused, self.graph_stop.reason)
+        tick = self.run.tick(now, self.clock_.t(now), hold, self.graph_stop.reason)
         u = vec3.ZERO
         if tick.running:
             for name in self.inputs:
                 self.loop.stats.input_age(name, self.guard.age(name, now))
             x_new, u_new = self.advance(tick, inputs)
-            with self.lock:                  # refused while the step was computed: not published
-                admitted = self.run.admit(self.guard.rejected)
             if not (vec3.finite(x_new) and vec3.finite(u_new)):
                 self.run.finish(TaskState.FAILED, f'non-finite step refused: X = {x_new}, u = {u_new}')
-            elif not admitted:
-                pass                         # X stays, u = 0; the next tick holds on the refusal
             elif not self.run.ended:
                 self.x, u = x_new, u_new
         self.u = u
         self.pub_target.publish(pose_stamped(now, self.x, self.orientation()))
         self.pub_twist.publish(twist_stamped(now, u))
-        values = {**self.status_values(), 'discarded_steps': self.run.discarded_steps}
+        values = self.status_values()
         if self.run.ended and self.run.metrics is not None:
             values.update(self.run.metrics)
         self._status = TaskStatus(self.run.state, self.run.reason, self.run.t, self.guard.rejected, values)
 
     def _loop_error(self, exc: BaseException) -> None:
-        reason = f'control loop stopped: {exc!r}'
-        self.get_logger().error(reason)
-        self._status = TaskStatus(TaskState.FAILED, reason, self.run.t, self.guard.rejected, self.status_values())
+        self.get_logger().error(loop_stopped_reason(exc))
 
     # --- reporting (executor timer) -------------------------------------------------
     def _report(self) -> None:
-        more = []
-        if self.loop is not None:
-            stats = self.loop.stats
-            try:
-                summary = stats.summary()
-            except RuntimeError:      # a deque grew while it was read: next time
-                summary = None
-            if summary is not None:
-                ok = stats.rate_ok()
-                msg = 'rate ok' if ok else f'rate {summary["rate_hz"]} Hz below nominal {summary["nominal_hz"]} Hz'
-                more.append(plain_status(f'{self.get_name()}/loop', self.hw, OK if ok else WARN, msg, summary))
-        self.status.publish(self._status, more)
+        self.status.publish(self._status, loop=self.loop)
         xs = self.run.logs.get('x', [])
         path = xs[-MARKER_TICKS::5] + [self.x]          # bounded: an executor callback stays short
         self.pub_markers.publish(path_markers(self.clock_.now(), self.marker_ns, path, self.x))

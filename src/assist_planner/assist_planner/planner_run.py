@@ -6,7 +6,8 @@ take, and the logs the final metrics are computed from.
 (:meth:`assist_common.input_guard.InputGuard.hold_reason`, None when every input is
 fresh and valid), and returns a :class:`Tick`:
 
-1. the step Δt = min(max(now − now_prev, 0), ``max_step_s``) [s], 0 on the first tick.
+1. the step Δt = min(max(now − now_prev, 0), ``max_step_s``) [s]
+   (:func:`assist_common.clamp.elapsed`), 0 on the first tick.
    It is measured from the previous tick *whatever its state*, so the first step after
    a hold (or a late tick) never integrates the time the planner stood still, and no
    step exceeds ``max_step_s``;
@@ -23,12 +24,6 @@ fresh and valid), and returns a :class:`Tick`:
      reachable now; it still takes its step, which holds safely) with its reason; the
      next tick starts from the rules above again.
 
-3. the step it computes may still be thrown away: the node takes its inputs under the
-   guard's lock, computes the step outside it, and :meth:`admit` s it only when the count
-   of refused samples is the one it read with the inputs (``refused`` of :meth:`tick`): a
-   sample refused while the step was computed makes the step unpublishable - X stays,
-   u = 0 - rather than one period late (``discarded_steps``).
-
 While running the node :meth:`record` s the samples the metrics need (task time first:
 a sample at the same t as the last recorded one replaces it, an earlier one is dropped,
 so a clock that did not advance between ticks, e.g. under ``use_sim_time``, leaves no
@@ -41,6 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
+from assist_common.clamp import elapsed
 from assist_common.task_status import TaskState
 
 MetricsFn = Callable[[Mapping[str, list]], dict]
@@ -70,19 +66,15 @@ class PlannerRun:
         self.ticks = 0
         self.logs: dict[str, list] = {}
         self.metrics: dict | None = None
-        self.discarded_steps = 0
         self.blocked_s = 0.0
         self._last_now: float | None = None
-        self._refused: int | None = None
 
     # -- ticks -----------------------------------------------------------------------
-    def tick(self, now: float, t: float | None, hold_reason: str | None, refused: int | None = None,
+    def tick(self, now: float, t: float | None, hold_reason: str | None,
              stop_reason: str | None = None) -> Tick:
-        """``refused``: the guard's count of refused samples when the inputs were read;
-        ``stop_reason``: why the graph is stopped (None: it is not)."""
-        dt = 0.0 if self._last_now is None else min(max(now - self._last_now, 0.0), self.max_step_s)
+        """``stop_reason``: why the graph is stopped (None: it is not)."""
+        dt = 0.0 if self._last_now is None else elapsed(now, self._last_now, self.max_step_s)
         self._last_now = now
-        self._refused = refused
         self.ticks += 1
         self.t = t
         if self.state.terminal:
@@ -98,14 +90,6 @@ class PlannerRun:
         else:
             self.state, self.reason = TaskState.RUNNING, ''
         return Tick(self.state, self.reason, t, dt if self.state is TaskState.RUNNING else 0.0)
-
-    def admit(self, refused_now: int | None) -> bool:
-        """Whether this tick's step may be published: no sample refused since :meth:`tick`
-        (counts as the guard's ``rejected``; None: not tracked, always admitted)."""
-        if self._refused is None or refused_now is None or refused_now == self._refused:
-            return True
-        self.discarded_steps += 1
-        return False
 
     def block(self, reason: str, dt: float = 0.0) -> None:
         """Mark this running tick ``blocked`` with ``reason`` (``dt``: its step, added to

@@ -128,19 +128,6 @@ def test_max_step_must_be_positive():
         PlannerRun(10.0, 0.0)
 
 
-def test_a_step_computed_across_a_refusal_is_not_admitted():
-    """The node reads the guard (refused count 4) and computes; a sample refused meanwhile
-    (count 5) makes that step unpublishable, the next tick holds on the refusal itself."""
-    r = _run()
-    r.tick(T0, 0.0, None, refused=4)
-    assert r.admit(4) and r.discarded_steps == 0
-    tick = r.tick(T0 + 0.01, 0.01, None, refused=4)
-    assert tick.running
-    assert not r.admit(5) and r.discarded_steps == 1
-    assert r.tick(T0 + 0.02, 0.02, 'head: value is not finite', refused=5).state is TaskState.HOLDING
-    assert r.admit(None) and r.tick(T0 + 0.03, 0.03, None).running and r.admit(7)   # untracked
-
-
 def test_a_graph_stop_holds_without_a_step_and_without_the_time_limit():
     r = _run(time_limit_s=1.0)
     r.tick(T0, 0.0, None)

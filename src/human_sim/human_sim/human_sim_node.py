@@ -38,14 +38,14 @@ from visualization_msgs.msg import MarkerArray
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, plain_status
+from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.params.registry import SCENARIOS, task_of
 from assist_common.ros_msgs import WORLD, header, pose_stamped, twist_stamped
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
-from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
+from assist_common.task_status import TaskState, TaskStatus
 from human_sim.markers import person_markers
 from human_sim.sample_schedule import SampleSchedule
 from human_sim.scene import HumanSim
@@ -101,7 +101,7 @@ class HumanSimNode(Node):
         self.loop.stop()
 
     def _loop_failed(self, exc: BaseException) -> None:
-        self.get_logger().error(f'publishing loop failed: {exc!r}')
+        self.get_logger().error(loop_stopped_reason(exc))
 
     def _pub(self, topic: str, kind):
         if topic not in self.pubs:
@@ -152,28 +152,17 @@ class HumanSimNode(Node):
             self.markers.publish(person_markers(truth, stamp, self.torso_len))
 
     def publish_diagnostics(self) -> None:
-        stats = self.loop.stats
         values = {'task': self.task, 'scenario': self.scenario.name,
                   'measured_rate_hz': float(self.sim.measurement.rate_hz),
                   'measured_latency_s': float(self.sim.measurement.latency_s),
                   'published_samples': self.published_samples, 'dropped_samples': self.dropped_samples,
                   'skipped_samples': self.schedule.skipped}
+        started = self.clock.started
+        status = TaskStatus(TaskState.RUNNING if started else TaskState.WAITING,
+                            '' if started else f'waiting for {topics.START}', self.clock.t(), values=values)
+        self.status.publish(status, loop=self.loop)
         if self.loop.error is not None:
-            status = TaskStatus(TaskState.FAILED, f'publishing loop failed: {self.loop.error!r}',
-                                self.clock.t(), values=values)
-            level, message = ERROR, 'stopped'
-        else:
-            started = self.clock.started
-            status = TaskStatus(TaskState.RUNNING if started else TaskState.WAITING,
-                                '' if started else f'waiting for {topics.START}', self.clock.t(),
-                                values=values)
-            ok = stats.rate_ok()
-            level = OK if ok else WARN
-            message = 'ok' if ok else f'rate {stats.rate_hz():.1f} Hz below {stats.nominal_hz:g} Hz'
-        loop = plain_status(f'{self.get_name()}/loop', 'human_sim', level, message, stats.summary())
-        self.status.publish(status, more=[loop])
-        if self.loop.error is not None:
-            raise SystemExit(f'human_sim: publishing loop failed: {self.loop.error!r}')
+            raise SystemExit(f'human_sim: {loop_stopped_reason(self.loop.error)}')
 
 
 def main(args=None) -> int:
