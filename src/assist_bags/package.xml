@@ -11,7 +11,6 @@
 
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>assist_common</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

@@ -25,15 +25,15 @@ enforced by :func:`assist_common.param_ranges.declare`, a refused value exits 2)
   the recorder then costs the publishing control nodes less (no acknowledgements, no
   resends), at the risk of a message lost in the bag on an overloaded machine.
 
-Off the critical path (issue 13): the executor never sees the subscriptions. They are
+Off the control nodes' critical path: the executor never sees the subscriptions. They are
 raw (CDR bytes, no deserialization) and belong to a callback group the executor never
 runs; a receive thread takes every queued message of every subscription each
 ``poll_period_s`` and hands them, in receive-time order
 (:mod:`assist_bags.bag.receive_order`), as one batch to a
 :class:`~assist_bags.bag.background_writer.BackgroundWriter`, whose thread builds the
-MCAP records, compresses and writes. So no wait set is rebuilt per message (that was
-~85 % of the old recorder's CPU) and no write or compression runs in the receiving
-thread. Log time = the DDS receive timestamp of each message (not the take time), so
+MCAP records, compresses and writes. So no wait set is rebuilt per message (rebuilding it took
+~85 % of the CPU of a recorder whose executor ran the subscriptions) and no write or
+compression runs in the receiving thread. Log time = the DDS receive timestamp of each message (not the take time), so
 batching does not blur it; with ``use_sim_time`` it is the node clock's now minus the
 message's age. The executor only runs discovery, the 1 Hz status and the parameter
 services. QoS event callbacks of the subscriptions (e.g. incompatible-QoS warnings) are
@@ -56,13 +56,13 @@ import threading
 import time
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from assist_common import qos as shared_qos
+from assist_common.diagnostics import StatusPublisher
 from assist_common.param_ranges import declare
+from assist_common.task_status import ERROR, OK
 from assist_common.polled_subscriptions import NotInExecutor
 from assist_bags.bag.background_writer import BackgroundWriter
 from assist_bags.bag.decode import message_class
@@ -151,7 +151,7 @@ class Recorder(Node):
         self._polled = NotInExecutor()
         self._order = ReceiveOrder()   # used by the receive thread only
         self._cpu_mark = (time.monotonic(), time.process_time(), 0)
-        self.diag = self.create_publisher(DiagnosticArray, '/diagnostics', shared_qos.COMMAND)
+        self.status = StatusPublisher(self, 'bag')
         self._discovery = self.create_timer(period, self.discover)
         self.create_timer(1.0, self._status)
         self.discover()
@@ -253,16 +253,12 @@ class Recorder(Node):
         t0, cpu0, n0 = self._cpu_mark
         self._cpu_mark = (t, cpu, n)
         dt = max(t - t0, 1e-9)
-        st = DiagnosticStatus(name=self.get_name(), hardware_id='bag',
-                              level=DiagnosticStatus.ERROR if failed else DiagnosticStatus.OK,
-                              message=f'{failed} messages not written' if failed else 'recording')
-        st.values = [KeyValue(key=k, value=str(v)) for k, v in (
-            ('bag_dir', self.bag_dir), ('topics', len(self.subs)), ('messages', n), ('failed', failed),
-            ('queued', out.queued), ('queued_max', out.queued_max),
-            ('rate_msgs_s', round((n - n0) / dt, 1)), ('cpu_pct', round(100.0 * (cpu - cpu0) / dt, 1)))]
-        msg = DiagnosticArray(status=[st])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.diag.publish(msg)
+        self.status.publish_plain(ERROR if failed else OK,
+                                  f'{failed} messages not written' if failed else 'recording',
+                                  {'bag_dir': self.bag_dir, 'topics': len(self.subs), 'messages': n,
+                                   'failed': failed, 'queued': out.queued, 'queued_max': out.queued_max,
+                                   'rate_msgs_s': round((n - n0) / dt, 1),
+                                   'cpu_pct': round(100.0 * (cpu - cpu0) / dt, 1)})
 
     def stop(self) -> None:
         """Stop the receive thread (idempotent)."""

@@ -32,7 +32,7 @@ are paired by stamp (:class:`~assist_estimator.sample_pairing.SamplePairer`) and
 - a content refusal not yet followed by ``resume_after`` good samples (``holding``): the
   estimate is withheld — samples accepted meanwhile are still fused, but the source has
   just produced garbage, so the track is not handed on until the source has proven itself
-  again (issue 12's policy: a refused input holds at the next tick);
+  again (every controller's policy: a refused input holds at the next tick);
 - otherwise the prediction (``running``; filter status ``tracking`` or ``predicting``
   through a dropout).
 

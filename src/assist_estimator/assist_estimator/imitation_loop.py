@@ -13,7 +13,7 @@ Every input goes through one :class:`~assist_common.input_guard.InputGuard`: ref
 when not finite, stale on arrival (older than ``input_timeout_s``), in the future, out of
 order, outside the plausible box (|x|, |y|, |z| ≤ ``hand_box_half_m`` around the seated
 person) or moving faster than ``hand_max_speed_mps``·Δt + ``hand_jump_tol_m`` since the
-last accepted sample (an estimate's velocity above ``hand_max_speed_mps`` is refused too);
+last accepted sample (an estimate whose velocity exceeds ``hand_max_speed_mps`` is refused as well);
 :meth:`ImitationLoop.refuse` counts inputs refused before (wrong frame, track lost).
 
 Each :meth:`ImitationLoop.tick` (``now``; task time t, None before the start):

@@ -63,6 +63,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assist_common.clamp import elapsed
+
 
 @dataclass(frozen=True)
 class TrackConfig:
@@ -98,14 +100,10 @@ def white_noise_q(dt: float) -> np.ndarray:
 
 
 def horizon(stamp: float | None, now: float, max_horizon_s: float) -> float:
-    """τ = min(max(now − stamp, 0), max_horizon_s) [s]; 0 without a stamp, and for a stamp
-    ahead of ``now`` (clock skew within the input guard's tolerance predicts nothing)."""
-    if stamp is None:
-        return 0.0
-    tau = now - stamp
-    if not tau > 0.0:
-        return 0.0
-    return tau if tau < max_horizon_s else max_horizon_s
+    """τ = min(max(now − stamp, 0), max_horizon_s) [s] (:func:`assist_common.clamp.elapsed`);
+    0 without a stamp, and for a stamp ahead of ``now`` (clock skew within the input guard's
+    tolerance predicts nothing)."""
+    return 0.0 if stamp is None else elapsed(now, stamp, max_horizon_s)
 
 
 #: Smallest variance used for R [m², (m/s)²]: σ = 0 means "exact", the R → 0 limit.

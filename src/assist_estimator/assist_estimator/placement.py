@@ -16,7 +16,7 @@ scenario's ``imitation.settle_s`` (w) and ``imitation.tolerance_final_m`` (tol):
   ``min_travel_m`` from the mean of its first window (the box was carried, not jiggled);
 - the box is **placed** (:meth:`PlacementDetector.add` returns True) at the first t when
   the hand has moved, has been still for w without a break, and the commanded position
-  is still as well (the end-effector target is no longer moving).
+  is still as well (the end-effector target has stopped moving).
 
 A hold (no usable input) resets the stillness record: the task cannot end on data the
 controller does not have. On the thesis's path (0.1 m/s, stop at T) the hand is still

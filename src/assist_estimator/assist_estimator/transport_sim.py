@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from assist_common.clamp import clamp
 from assist_common.results import SimResult
 from assist_common.task_status import TaskState
 from human_sim.box_partner import BoxPartner
@@ -76,7 +77,7 @@ def simulate(p) -> SimResult:
             if dropped:
                 continue
             if partner.coupled:
-                w = 0.0 if t <= prev[0] else min(max((tk - prev[0]) / (t - prev[0]), 0.0), 1.0)
+                w = 0.0 if t <= prev[0] else clamp((tk - prev[0]) / (t - prev[0]), 0.0, 1.0)
                 pos, vel = (1 - w) * prev[1] + w * now_hand[1], (1 - w) * prev[2] + w * now_hand[2]
             else:
                 pos, vel = partner.path.position(tk), partner.path.velocity(tk)

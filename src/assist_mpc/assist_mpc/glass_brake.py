@@ -37,6 +37,8 @@ import math
 
 import numpy as np
 
+from assist_common.clamp import clamp
+
 from .cart_pendulum import CartPendulum
 
 
@@ -84,7 +86,7 @@ class SloshBrake:
         s = np.asarray(s, float)
         if s.shape != (4,) or not np.all(np.isfinite(s)):
             return 0.0
-        hold = self.dt if hold_s is None or not math.isfinite(hold_s) else min(max(hold_s, self.dt), 0.2)
+        hold = self.dt if hold_s is None or not math.isfinite(hold_s) else clamp(hold_s, self.dt, 0.2)
         a = self.acceleration(s, hold)
         mid = self.model.rk4(s, self.force_for(s, a), 0.5 * hold, 2)
         if not np.all(np.isfinite(mid)):

@@ -57,6 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assist_common.clamp import elapsed
 from assist_common.input_guard import InputGuard, StreamSpec
 from assist_common.task_status import TaskState, TaskStatus
 
@@ -76,7 +77,7 @@ PROPAGATION_STEP_S = 0.002     # RK4 step of the delay compensation (the plant's
 def default_force_limit(model: CartPendulum) -> float:
     """F_max = (M + m) g tan θ_max [N] (4.20 N for the thesis glass): the force whose
     sustained acceleration g tan θ_max alone tilts the water's surface to the spill angle,
-    so no longer push can be part of a motion that keeps the water in. It is 1.5× the
+    so no sustained push beyond it can be part of a motion that keeps the water in. It is 1.5× the
     largest force the MPC asks for in the contract scenarios (2.75 N on the 1 m step) and
     4× the hold's braking force (M + m) a_safe, so it binds only on a fault."""
     return (model.M + model.m) * model.g * math.tan(model.theta_max)
@@ -271,10 +272,10 @@ class GlassLoop:
     def _update_estimate(self, now: float) -> None:
         m = self.measured
         if m is not None and m[1] != self._based_on and now - m[1] <= self.cfg.state_timeout_s:
-            self.estimate = self._propagate(m[0], min(max(now - m[1], 0.0), self.cfg.state_timeout_s))
+            self.estimate = self._propagate(m[0], elapsed(now, m[1], self.cfg.state_timeout_s))
             self._based_on = m[1]
         elif self.estimate is not None:
-            self.estimate = self._propagate(self.estimate, min(max(now - self._t_est, 0.0), 1.0))
+            self.estimate = self._propagate(self.estimate, elapsed(now, self._t_est, 1.0))
         if self.estimate is not None and not np.all(np.isfinite(self.estimate)):
             self.estimate = None
         self._t_est = now

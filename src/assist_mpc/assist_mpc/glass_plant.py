@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from assist_common.clamp import elapsed
 from assist_common.input_guard import InputGuard, StreamSpec
 from assist_common.task_status import TaskState, TaskStatus
 
@@ -75,7 +76,7 @@ class GlassPlant:
 
     def step(self, now: float) -> np.ndarray:
         """Advance to ``now`` [s]; returns the new state."""
-        elapsed = 0.0 if self._last is None else min(max(now - self._last, 0.0), self.max_elapsed)
+        span = 0.0 if self._last is None else elapsed(now, self._last, self.max_elapsed)
         self._last = now
         hold = self.guard.hold_reason(now)
         if hold is None:
@@ -84,8 +85,8 @@ class GlassPlant:
             if self.guard.stamp('force') is not None:
                 self.unforced_steps += 1
             self.F, self.reason = 0.0, f'F = 0: {hold}'
-        if elapsed > 0.0:
-            self.s = self.model.rk4(self.s, self.F, elapsed, max(1, math.ceil(elapsed / self.max_step)))
+        if span > 0.0:
+            self.s = self.model.rk4(self.s, self.F, span, max(1, math.ceil(span / self.max_step)))
         if abs(self.s[2]) > self.model.theta_max:
             self.spilled = True
         return self.s.copy()

@@ -27,6 +27,8 @@ from collections import deque
 
 import numpy as np
 
+from assist_common.clamp import clamp
+
 
 class ReferenceGovernor:
     def __init__(self, speed_mps: float, accel_mps2: float, dt: float, smooth_s: float) -> None:
@@ -59,9 +61,9 @@ class ReferenceGovernor:
             e = 0.0
         want = math.copysign(min(self.v_max, self._stop_speed(e)), e)
         dv = self.a_max * self.dt
-        v = min(max(want, self.v - dv), self.v + dv)
+        v = clamp(want, self.v - dv, self.v + dv)
         if abs(v * self.dt) > abs(e):                 # the last step: land on the target
-            v = min(max(e / self.dt, self.v - dv), self.v + dv)
+            v = clamp(e / self.dt, self.v - dv, self.v + dv)
         if abs(e) > self.v_max * self.dt and abs(want) >= self.v_max:
             self.limited += 1
         self.v = v

@@ -1,4 +1,5 @@
-"""`assist sim glass`: the three scenarios, against the issue's acceptance figures."""
+"""`assist sim glass`: the three scenarios, against the glass task's figures (tracking error,
+rise time set by the speed limit, as the thesis's §2.2.5)."""
 import pytest
 
 from assist_common.params.registry import load_scenario

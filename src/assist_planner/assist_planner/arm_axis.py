@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+from assist_common.clamp import clamp
+
 from . import vec3
 from .vec3 import Vec
 
@@ -67,7 +69,7 @@ class ArmAxis:
 
     def point_at(self, s_len: float) -> Vec:
         """Point at arc length ``s_len`` from A (clamped)."""
-        s_len = min(max(s_len, 0.0), self.length)
+        s_len = clamp(s_len, 0.0, self.length)
         if s_len <= self.l1:
             return vec3.add(self.A, vec3.scale(self.u1, s_len))
         if s_len <= self.l1 + self.l2:

@@ -1,7 +1,7 @@
 """Joint commands and joint motion, without ROS: what may be commanded, and how the mock
 UR's joints follow a command.
 
-**Output guard** (ik_node, issue 12): :class:`CommandLimiter` is the last check before a
+**Output guard** (ik_node): :class:`CommandLimiter` is the last check before a
 command leaves for the robot. From the previous command q_prev [rad] (within limits)
 and the IK's next q [rad], with max_step_i = v_max_i · period (the arm's speed limit
 over one control tick):
@@ -37,6 +37,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from assist_common.clamp import clamp
 
 
 class CommandError(ValueError):
@@ -123,7 +125,7 @@ class JointTracker:
         if t is None or not math.isfinite(t):
             raise ValueError('JointTracker with period_s: command(q, t) needs the receive time t')
         gap = self.period_s if self._accepted_at is None else t - self._accepted_at
-        gap = min(max(gap, self.period_s), self.max_gap_s)
+        gap = clamp(gap, self.period_s, self.max_gap_s)
         return (1.0 + self.speed_tolerance) * self.v_max * gap
 
     def command(self, q_cmd, t: float | None = None) -> None:

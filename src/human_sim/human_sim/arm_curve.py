@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assist_common.clamp import clamp
+
 _STRAIGHT = 1e-9  # rad: below this bend the elbow arc is dropped
 
 
@@ -93,7 +95,7 @@ class ArmCurve:
     def point_at(self, s_len: float) -> np.ndarray:
         """Point at arc length ``s_len`` from A (clamped to the curve)."""
         l1, l2, l3 = self.lengths
-        s_len = min(max(s_len, 0.0), self.length)
+        s_len = clamp(s_len, 0.0, self.length)
         if s_len <= l1:
             return self.A + s_len * self.u1
         if s_len <= l1 + l2:
@@ -125,17 +127,17 @@ class ArmCurve:
         l1, l2, l3 = self.lengths
         best = None
         # forearm A-B
-        s = min(max(float((x - self.A) @ self.u1), 0.0), l1)
+        s = clamp(float((x - self.A) @ self.u1), 0.0, l1)
         cands = [(self.A + s * self.u1, s, self.u1)]
         # upper arm C-D
-        s = min(max(float((x - self.C) @ self.u2), 0.0), l3)
+        s = clamp(float((x - self.C) @ self.u2), 0.0, l3)
         cands.append((self.C + s * self.u2, l1 + l2 + s, self.u2))
         # elbow arc
         if self.center is not None:
             rel = x - self.center
             r0 = (self.B - self.center) / self.rho
             phi = math.atan2(float(rel @ self.u1), float(rel @ r0))
-            phi = min(max(phi, 0.0), self.alpha)
+            phi = clamp(phi, 0.0, self.alpha)
             cands.append((self._arc_point(phi), l1 + self.rho * phi, self._arc_tangent(phi)))
         for p, s_len, tan in cands:
             d = float(np.linalg.norm(x - p))

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from assist_common.clamp import clamp
+
 from .measurement import MeasurementModel
 from .snapshot import IDENTITY_QUAT, Snapshot
 
@@ -37,7 +39,7 @@ class PiecewiseLinearPath:
         return int(min(np.searchsorted(self._t_end, t, side='right'), len(self.legs) - 1))
 
     def position(self, t: float) -> np.ndarray:
-        t = min(max(t, 0.0), self.duration)
+        t = clamp(t, 0.0, self.duration)
         i = self._leg(t)
         t0 = self._t_end[i - 1] if i > 0 else 0.0
         base = self.start + self.legs[:i].sum(axis=0)

@@ -16,6 +16,8 @@ from typing import Any, Iterable, Optional, Sequence
 
 import numpy as np
 
+from assist_common.clamp import clamp
+
 Z95 = 1.959963984540054
 
 
@@ -82,4 +84,4 @@ def bin_index(value: float, edges: np.ndarray) -> int:
     if n <= 0 or edges[-1] == edges[0]:
         return 0
     i = int(np.searchsorted(edges, value, side='right')) - 1
-    return min(max(i, 0), n - 1)
+    return clamp(i, 0, n - 1)
