@@ -20,11 +20,12 @@ import sys
 import time
 
 from assist_common import topics
+from assist_common.task_status import TaskState
 
 DISCOVER_S = 10.0        # for the subscribers of /assist/stop to show up
 TIMEOUT_S = 10.0         # for every one of them to say 'stopped'
 SETTLE_S = 3.0           # the set of subscribers unchanged this long: the whole graph is seen
-SETTLED = ('stopped', 'done', 'failed')
+SETTLED = (TaskState.STOPPED, TaskState.DONE, TaskState.FAILED)
 
 
 def _subscribers(listener) -> list[str]:
@@ -38,17 +39,17 @@ def _subscribers(listener) -> list[str]:
     return out
 
 
-def _states(listener, since: float = -1.0) -> dict[str, str]:
+def _states(listener, since: float = -1.0) -> dict[str, TaskState]:
     """The newest task state of every node on /diagnostics (received after ``since``, monotonic)."""
     from assist_common.diagnostics import task_status_of
-    out: dict[str, str] = {}
+    out: dict[str, TaskState] = {}
     for t, arr in listener.snapshot(topics.DIAGNOSTICS):
         if t < since:
             continue
         for st in arr.status:
             ts = task_status_of(st)
             if ts is not None:
-                out[st.name.lstrip('/')] = ts.state.value
+                out[st.name.lstrip('/')] = ts.state
     return out
 
 
@@ -95,7 +96,7 @@ def resume_graph(listener, discover_s: float = DISCOVER_S, timeout_s: float = TI
     from std_srvs.srv import Trigger
     out = {}
     names = _wait_subscribers(listener, discover_s)
-    names += [n for n, state in _states(listener).items() if state == 'stopped' and n not in names
+    names += [n for n, state in _states(listener).items() if state is TaskState.STOPPED and n not in names
               and '/' not in n]                     # a stopped node not discovered yet
     for name in names:
         client = listener.node.create_client(Trigger, f'/{name.lstrip("/")}/resume')
@@ -139,7 +140,8 @@ def main(args) -> int:
             return 1
         states = _states(listener)
         for name in stopped + pending:
-            print(f'{name}: {states.get(name.lstrip("/"), "no status")}')
+            state = states.get(name.lstrip('/'))
+            print(f'{name}: {"no status" if state is None else state.value}')
         if pending:
             print(f'assist: not stopped within {args.timeout:g} s: {", ".join(pending)}', file=sys.stderr)
             return 1
