@@ -405,7 +405,7 @@ class IKNode(Node):
         if self.monitoring == 'off':
             more.append(plain_status(f'{self.get_name()}/person_monitoring', self.robot.name, WARN,
                                      MONITORING_OFF, {'person_monitoring': 'off'}))
-        self.status.publish(TaskStatus(state, reason, self.clock.t(now), rejected, values), more, self.loop)
+        self.status.publish(TaskStatus(state, reason, self.clock.t(now), rejected, values), more, loop=self.loop)
 
 
 def main(args=None) -> int:
