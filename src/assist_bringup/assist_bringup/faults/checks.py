@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from assist_common.clamp import clamp
+
 from .case_data import Diag, Series
 
 JOINT_TOL_RAD = 1e-3
@@ -31,7 +33,7 @@ def point_set_distance(x: np.ndarray, pts: np.ndarray) -> float:
     for a, b in zip(pts[:-1], pts[1:]):
         ab = b - a
         L2 = float(ab @ ab)
-        s = 0.0 if L2 == 0 else min(max(float((x - a) @ ab) / L2, 0.0), 1.0)
+        s = 0.0 if L2 == 0 else clamp(float((x - a) @ ab) / L2, 0.0, 1.0)
         best = min(best, float(np.linalg.norm(x - (a + s * ab))))
     return best
 

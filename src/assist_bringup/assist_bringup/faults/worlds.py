@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from assist_common.clamp import elapsed as clamp_elapsed
+
 from .kinds import Sample
 
 IDENTITY = np.array([0.0, 0.0, 0.0, 1.0])
@@ -208,7 +210,7 @@ class GlassMpcWorld(World):
             if self.last is None:
                 self.last = now
                 return
-            elapsed = min(max(now - self.last, 0.0), 0.1)
+            elapsed = clamp_elapsed(now, self.last, 0.1)
             self.last = now
             F = self.F if self.F_time is not None and now - self.F_time <= self.timeout else 0.0
             if elapsed > 0:
@@ -313,7 +315,7 @@ class ArmWorld(World):
     def advance(self, now: float) -> None:
         with self.lock:
             if self.last is not None:
-                self.driver.step(min(max(now - self.last, 0.0), 0.05))
+                self.driver.step(clamp_elapsed(now, self.last, 0.05))
             self.last = now
 
     def person(self, now: float) -> dict[str, np.ndarray]:

@@ -21,13 +21,12 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header, String
 
 from assist_common import topics as names
-from assist_common.diagnostics import task_status_of
+from assist_common.diagnostics import LOOP_SUFFIX, task_status_of
 from assist_common.ros_msgs import to_seconds, xyz
 from assist_common.task_status import TaskState, parse_value
 from assist_common.ur_joints import JOINT_NAMES
 
 LATCHED_TOPICS = (names.START, names.ROBOT_DESCRIPTION)
-LOOP_SUFFIX = '/loop'   # a node's loop-timing status is named '<node>/loop'
 
 _COMMON = {names.START: Header, names.ROBOT_DESCRIPTION: String, names.DIAGNOSTICS: DiagnosticArray,
            names.JOINT_STATES: JointState, names.EE_TARGET: PoseStamped, names.ROBOT_CLEARANCE: Float64}
