@@ -5,6 +5,7 @@
 - the bag played back by ``assist bag play`` reaches another process unchanged;
 - a recorder killed with SIGKILL leaves a bag whose intact part is readable.
 """
+import io
 import os
 import signal
 import subprocess
@@ -12,6 +13,9 @@ import sys
 import time
 
 from geometry_msgs.msg import PoseStamped
+from mcap.exceptions import McapError
+from mcap.records import Channel, Message
+from mcap.stream_reader import StreamReader
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
@@ -33,6 +37,33 @@ def _wait_log(node, text, timeout=30.0):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if text in node.log_path.read_text(errors='replace'):
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def _messages_on_disk(bag, topic):
+    """Messages of ``topic`` in the bag's .mcap files as they are on disk at this moment, read
+    with mcap's own stream reader (independent of assist_bags). A file still being written
+    ends in a partial record: counting stops there, at the last complete chunk."""
+    n = 0
+    for f in sorted(bag.glob('*.mcap')):
+        channels = {}
+        try:
+            for r in StreamReader(io.BytesIO(f.read_bytes()), validate_crcs=True).records:
+                if isinstance(r, Channel):
+                    channels[r.id] = r.topic
+                elif isinstance(r, Message) and channels.get(r.channel_id) == topic:
+                    n += 1
+        except (McapError, EOFError, ValueError):
+            pass
+    return n
+
+
+def _wait_on_disk(bag, topic, n, timeout=60.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if _messages_on_disk(bag, topic) >= n:
             return True
         time.sleep(0.1)
     return False
@@ -128,19 +159,20 @@ def test_record_decode_independently_and_play_back(tmp_path):
 def test_sigkill_leaves_intact_chunks_readable(tmp_path):
     bag = tmp_path / 'killed'
     with isolated_domain() as did:
-        with Listener({MEAS: PoseStamped}) as lis:
-            rec = NodeProcess('assist_bringup', 'recorder',
-                              {'bag_dir': str(bag), 'chunk_size': 4096, 'flush_interval_s': 0.2}, domain_id=did)
-            assert _wait_log(rec, 'recording'), rec.log_tail()
-            with NodeProcess('human_sim', 'human_sim', {'scenario': 'moving_hand_f2', 'start_delay_s': 0.2},
-                             domain_id=did) as sim:
-                assert lis.wait_for(MEAS, 60, 60), sim.log_tail()
-                os.killpg(rec.proc.pid, signal.SIGKILL)
-                rec.proc.wait(10)
-            rec.stop()
+        rec = NodeProcess('assist_bringup', 'recorder',
+                          {'bag_dir': str(bag), 'chunk_size': 4096, 'flush_interval_s': 0.2}, domain_id=did)
+        assert _wait_log(rec, 'recording'), rec.log_tail()
+        with NodeProcess('human_sim', 'human_sim', {'scenario': 'moving_hand_f2', 'start_delay_s': 0.2},
+                         domain_id=did) as sim:
+            # the condition asserted below, before the kill: complete chunks on disk
+            assert _wait_on_disk(bag, MEAS, 20), (rec.log_tail(), sim.log_tail())
+            written = _messages_on_disk(bag, MEAS)
+            os.killpg(rec.proc.pid, signal.SIGKILL)
+            rec.proc.wait(10)
+        rec.stop()
     b = open_bag(bag)
     msgs = decoded_messages(bag, [MEAS])
-    assert len(msgs[MEAS]) > 10
+    assert len(msgs[MEAS]) >= written >= 20
     assert not b.closed
     p = subprocess.run([sys.executable, '-m', 'assist_bringup.cli', 'bag', 'info', str(bag)],
                        capture_output=True, text=True, timeout=60)
