@@ -1,5 +1,5 @@
 """A recorded human_sim stream replayed into hand_tracker + feeding_planner reproduces the
-recorded planner output (issue 7, "replaying into the graph").
+recorded planner output (docs/bags.md, "Replay into the graph").
 
 1. Record: in one domain human_sim (``moving_hand_f1``), hand_tracker and feeding_planner
    (``planner.use_tracker:=true``, right hand from /assist/hand_estimate) run the whole task

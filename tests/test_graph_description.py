@@ -10,7 +10,7 @@ from assist_bringup.graph_run import _overrides, _params_file
 from assist_common.params.registry import SCENARIOS, load_scenario, parse_set
 
 ROOT = Path(__file__).resolve().parents[1]
-CHAINS = {  # issue 8: the graphs
+CHAINS = {  # the graphs, as README.md draws them
     'feeding': ['human_sim', 'feeding_planner', 'ik_node', 'ur_mock'],
     'dressing': ['human_sim', 'dressing_planner', 'ik_node', 'ur_mock'],
     'transport': ['human_sim', 'hand_tracker', 'imitation_controller', 'ik_node', 'ur_mock'],

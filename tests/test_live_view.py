@@ -3,8 +3,8 @@
 The client is the ``websockets`` package, not the Foxglove SDK: it checks the wire
 (serverInfo → advertise → subscribe → binary message frames: opcode 1, subscription id,
 uint64 timestamp, CDR payload) and decodes the payloads with ``rclpy.serialization``.
-``foxglove-sdk`` speaks the ``foxglove.websocket.v1`` protocol under its new subprotocol
-name ``foxglove.sdk.v1`` (it refuses the old name with HTTP 400); the client offers both.
+``foxglove-sdk`` speaks the ``foxglove.websocket.v1`` protocol under the subprotocol
+name ``foxglove.sdk.v1`` (it refuses ``foxglove.websocket.v1`` as a name with HTTP 400); the client offers both.
 """
 from __future__ import annotations
 

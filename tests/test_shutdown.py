@@ -9,7 +9,7 @@ For each node (``assist node PACKAGE EXE``, its own process) and each way of sto
 - ``sigint_ignored``: SIGINT to a process started with SIGINT ignored (``cmd &`` in a script);
 
 the node must exit with code 0, print no ``Traceback`` and no error line on stderr, and exit
-within 2 s of the (first) signal — the bound from issue 11, measured from the signal to the
+within 2 s of the (first) signal — the bound a launch shutdown allows, measured from the signal to the
 exit, after the node is up (it has published: ``/diagnostics``, or for the player a message
 of its bag).
 
@@ -36,7 +36,7 @@ from std_msgs.msg import Header
 from assist_bringup.testing import Listener, isolated_domain
 
 PLAYER_TOPIC = '/test/player_bag'     # the root conftest's player_bag fixture
-EXIT_BOUND_S = 2.0                     # issue 11: a node is gone within 2 s of the signal
+EXIT_BOUND_S = 2.0                     # a node is gone within 2 s of the signal
 UP_TIMEOUT_S = 120.0                   # four nodes starting at once on a loaded 2-core machine
 EXIT_TIMEOUT_S = 30.0                  # how long we wait before calling it hung
 

@@ -4,17 +4,17 @@ A publisher process sends ``std_msgs/UInt64`` sequence numbers on 4 topics
 (reliable, keep-all) at a target total rate for a few seconds; the recorder
 node (its own process) records them; the bag is then read and every sequence
 number is checked. Reported per target rate: the rate the recorder sustained
-(messages / log-time span in the bag), and messages lost. Goal (issue 7):
+(messages / log-time span in the bag), and messages lost. Goal:
 20 000 msg/s with zero loss on this 2-core machine.
 
-Recorder off the critical path (issue 13 item 4), each beside its baseline in one run:
+Recorder off the critical path (docs/bags.md), each beside its baseline in one run:
 - ``bag.write_path``: messages/s the receiving thread hands over with the writer thread
-  (:class:`BackgroundWriter`, batches of one 20 ms poll) vs the old inline path
+  (:class:`BackgroundWriter`, batches of one 20 ms poll) vs the inline path
   (``BagWriter.write`` per message in the receiving thread), and end to end (until the
   bag is closed), on a glass-graph message mix, in process (no DDS).
 - ``bag.recorder.cpu``: the recorder's CPU (percent of one core) recording a glass-graph
-  mix (~2 000 msg/s on 9 topics, one publisher process) vs the old recorder design
-  (executor callbacks, drain, inline write: ``OLD_RECORDER`` below), and messages lost.
+  mix (~2 000 msg/s on 9 topics, one publisher process) vs the baseline design
+  (executor callbacks, drain, inline write: ``CALLBACK_RECORDER`` below), and messages lost.
 Never asserts.
 """
 from __future__ import annotations
@@ -206,9 +206,9 @@ time.sleep(2.0)
 node.destroy_node(); rclpy.shutdown()
 """
 
-#: The recorder as it was before issue 13: executor callbacks (one wake-up per message,
+#: The baseline recorder design: executor callbacks (one wake-up per message,
 #: draining what else the subscription holds), BagWriter.write inline in the callback.
-OLD_RECORDER = r"""
+CALLBACK_RECORDER = r"""
 import signal, sys, threading, time, rclpy
 from rclpy.qos import QoSProfile, HistoryPolicy, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -253,15 +253,15 @@ node.destroy_node(); rclpy.try_shutdown()
 
 
 def _recorder_cpu(kind: str, seconds: float) -> dict:
-    """CPU of one recorder process (``kind`` 'thread' = the node, 'old' = OLD_RECORDER)
+    """CPU of one recorder process (``kind`` 'thread' = the node, 'callbacks' = CALLBACK_RECORDER)
     over the publishing window of the MIX, and messages lost (sent - in the bag)."""
     import psutil
     args = [f'{t}={ty}={r}' for t, ty, r in MIX]
     with isolated_domain() as did, tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / 'b'
         env = ros_env(did)
-        if kind == 'old':
-            rec = subprocess.Popen([sys.executable, '-c', OLD_RECORDER, str(bag), *[a.rsplit('=', 1)[0] for a in args]],
+        if kind == 'callbacks':
+            rec = subprocess.Popen([sys.executable, '-c', CALLBACK_RECORDER, str(bag), *[a.rsplit('=', 1)[0] for a in args]],
                                    env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                    start_new_session=True)
             pid, stop = rec.pid, lambda: (os.killpg(rec.pid, signal.SIGINT), rec.wait(60))
@@ -289,15 +289,15 @@ def _recorder_cpu(kind: str, seconds: float) -> dict:
 
 
 def recorder_cpu(seconds: float = 8.0) -> list[dict]:
-    new, old = _recorder_cpu('thread', seconds), _recorder_cpu('old', seconds)
+    new, old = _recorder_cpu('thread', seconds), _recorder_cpu('callbacks', seconds)
     if 'error' in new or 'error' in old:
         return [{'name': 'bag.recorder.cpu[glass mix]', 'value': float('nan'), 'unit': '% of one core',
                  'compared_with': f"error: {new.get('error', '')} {old.get('error', '')}"}]
     return [{'name': f"bag.recorder.cpu[glass mix, {new['rate']:.0f} msg/s, 9 topics]",
              'value': round(new['cpu_pct'], 1), 'unit': '% of one core',
-             'compared_with': f"old recorder (executor callbacks, inline write) {old['cpu_pct']:.1f} % "
-                              f"(ratio new/old {new['cpu_pct'] / old['cpu_pct']:.2f}); "
-                              f"lost {new['lost']} of {new['sent']} (old: {old['lost']} of {old['sent']})"}]
+             'compared_with': f"baseline recorder (executor callbacks, inline write) {old['cpu_pct']:.1f} % "
+                              f"(ratio threads/callbacks {new['cpu_pct'] / old['cpu_pct']:.2f}); "
+                              f"lost {new['lost']} of {new['sent']} (callbacks: {old['lost']} of {old['sent']})"}]
 
 
 def run() -> list[dict]:

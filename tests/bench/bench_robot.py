@@ -1,4 +1,4 @@
-"""One differential-IK step and one whole-arm clearance evaluation (issue 6 budget: 50 / 100 us),
+"""One differential-IK step and one whole-arm clearance evaluation (budget: 50 / 100 us),
 and one whole IKTracker tick (inputs, guard, IK step, limits, clearance) run back to back
 against the same tick paced as the 500 Hz loop paces it (a 2 ms sleep before each): the CPU a
 tick costs in a node is the paced figure, since a thread that wakes from a sleep starts with
@@ -111,9 +111,9 @@ def run():
                                                        p.robot.tool_radius_m, person),
                                  number=n, repeat=3)) / n
         out.append({'name': f'robot.ik_step[{task}/{p.robot.model}/{p.robot.ik_mode}]', 'value': t_ik * 1e6,
-                    'unit': 'us', 'compared_with': 'issue 6 goal: < 50 us'})
+                    'unit': 'us', 'compared_with': 'goal: < 50 us'})
         out.append({'name': f'robot.clearance[{task}/{len(person)} parts]', 'value': t_cl * 1e6,
-                    'unit': 'us', 'compared_with': 'issue 6 goal: < 100 us (incl. FK of the chain)'})
+                    'unit': 'us', 'compared_with': 'goal: < 100 us (incl. FK of the chain)'})
     hot = _tracker_ticks(PACED_TICKS, 0.0)
     paced = _tracker_ticks(PACED_TICKS, 0.002)
     no_ssm = _tracker_ticks(PACED_TICKS, 0.0, ssm=None)

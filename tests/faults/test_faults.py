@@ -1,7 +1,7 @@
 """The fault-injection suite: every node alone, every input faulted, predicates on the outputs.
 
 One test per case of :func:`assist_bringup.faults.catalog.cases`. The cases of the nodes
-selected for this session run once, in worker processes (``ASSIST_FAULTS_JOBS`` at a time,
+selected for this pytest run run once, in worker processes (``ASSIST_FAULTS_JOBS`` at a time,
 default 2), before the first test; each test then asserts its case's verdict: not unsafe
 (unless flaky: failed once, passed when played again), no crash, reported in /diagnostics
 when it must be, held and resumed as the policy says. Run apart with ``-m faults``; one node

@@ -22,7 +22,7 @@ def test_rest_detector_difference_is_speed_times_window():
 
 
 def test_placed_only_after_the_hand_has_stopped_and_stayed_still():
-    """Ported from the old settle test: a hand that keeps moving 1 s past t = 2 s is not
+    """A hand that keeps moving 1 s past t = 2 s is not
     placed while moving; placed once still for the window (and the command still)."""
     s = PlacementDetector(window_s=0.5, tolerance_m=0.01, min_travel_m=0.1)
     done_at = None

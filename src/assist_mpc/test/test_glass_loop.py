@@ -339,8 +339,8 @@ def test_reference_out_of_the_plausible_box_is_refused():
 
 
 def test_a_10_m_s_reference_twist_and_a_hand_5_m_below_the_seat_are_refused():
-    """The fault suite's bounds: 10 m/s was exactly the old limit and passed; the
-    fastest reference of the scenarios is 1.5 m/s (fast)."""
+    """The fault suite's bounds: 10 m/s is refused, well above the fastest reference of the
+    scenarios, 1.5 m/s (fast)."""
     loop = make_loop()
     assert loop.lim.hand_speed_abs_mps == 3.0
     assert not loop.reference_twist(T0, 10.0, T0)

@@ -1,5 +1,5 @@
 """IKTracker: tracking, holds, input guards (joint states, target, twist, person) and the
-output guard (issue 12), without ROS."""
+output guard, without ROS."""
 import math
 
 import numpy as np
