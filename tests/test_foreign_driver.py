@@ -322,6 +322,15 @@ def _stop_and_resume(lis, world, procs, graph, chain) -> None:
                  and _state(lis, 'ik_node') is not TaskState.STOPPED, UP_TIMEOUT_S, procs), _logs(procs)
 
 
+def _arrival_error(world, lis, t0) -> float:
+    """Distance [m] of the arm's tcp (where the test's driver has it) from the last target."""
+    targets = [m for _, m in lis.snapshot(topics.EE_TARGET) if to_seconds(m.header.stamp) >= t0]
+    if not targets:
+        return float('inf')
+    last = targets[-1].pose.position
+    return float(np.linalg.norm(np.asarray(world.robot.tcp_position(world.q.copy())) - [last.x, last.y, last.z]))
+
+
 def _assert_arrived(world, lis, t0, q_end) -> None:
     targets = [m for _, m in lis.snapshot(topics.EE_TARGET) if to_seconds(m.header.stamp) >= t0]
     assert targets, 'no /assist/ee_target during the task'
@@ -340,7 +349,9 @@ def test_chain_reaches_done_with_a_foreign_tracker_and_driver(task):
         _running(lis, world, procs, graph)
         _stop_and_resume(lis, world, procs, graph, CASES[task][1])
         final = _finished(lis, world, procs, graph, scen)
-        time.sleep(1.0)                                     # the arm settles on the last command
+        # the arm settles on the last command (asserted below: within ARRIVED_M of the target)
+        if final.state is TaskState.DONE:
+            _wait(lambda: _arrival_error(world, lis, t0) < ARRIVED_M, UP_TIMEOUT_S, procs)
         q_end = world.q.copy()
         starts = lis.snapshot(topics.START)
         assert final.state is TaskState.DONE, f'{final}\n{_logs(procs)}'

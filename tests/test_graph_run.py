@@ -10,6 +10,7 @@ import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -108,28 +109,43 @@ def test_bag_decodes_with_rosbags(runs, task):
     assert n > 100
 
 
+def _until(condition, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if condition():
+            return True
+        time.sleep(0.2)
+    return bool(condition())
+
+
 def test_killed_node_ends_run_with_exit_2_and_no_leftovers(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
     proc = subprocess.Popen([sys.executable, '-m', 'assist_bringup.cli', 'run', 'feeding', '--scenario',
                              'no_obstacles', '--json'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=env, start_new_session=True)
-    first = proc.stderr.readline()          # "[assist run] feeding/no_obstacles on ROS_DOMAIN_ID=NN ..."
-    did = re.search(r'ROS_DOMAIN_ID=(\d+)', first).group(1)
-    victim = None
-    end = time.monotonic() + 120
-    while time.monotonic() < end and victim is None:
-        planners = [pid for pid, cmd in _processes_on_domain(did) if b'feeding_planner' in cmd]
-        if planners:
-            time.sleep(4.0)                  # let the task start
-            victim = int(planners[0])
-            os.kill(victim, signal.SIGKILL)
-        time.sleep(0.2)
-    assert victim is not None, 'feeding_planner never started'
-    out, err = proc.communicate(timeout=120)
-    assert proc.returncode == 2, (out, first + err)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(proc.stderr.readline, '')), daemon=True)
+    reader.start()
+    try:
+        # "[assist run] feeding/no_obstacles on ROS_DOMAIN_ID=NN ..."
+        assert _until(lambda: any('ROS_DOMAIN_ID=' in x for x in lines), 120), lines
+        did = re.search(r'ROS_DOMAIN_ID=(\d+)', next(x for x in lines if 'ROS_DOMAIN_ID=' in x)).group(1)
+        # the run watches its running graph once it has published /assist/start
+        assert _until(lambda: any('/assist/start published' in x for x in lines), 120), ''.join(lines)
+        planners = [int(pid) for pid, cmd in _processes_on_domain(did) if b'feeding_planner' in cmd]
+        assert planners, 'feeding_planner never started'
+        os.kill(planners[0], signal.SIGKILL)
+        proc.wait(timeout=120)
+        out = proc.stdout.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    reader.join(5.0)
+    err = ''.join(lines)
+    assert proc.returncode == 2, (out, err)
     assert 'feeding_planner' in err
-    time.sleep(1.0)
-    assert not _processes_on_domain(did)
+    # the run has ended: every node it started is gone (a short grace for the kernel to reap)
+    assert _until(lambda: not _processes_on_domain(did), 10), _processes_on_domain(did)
 
 
 def _processes_on_domain(did):

@@ -126,8 +126,19 @@ def test_glass_holds_on_a_nan_twist_started_by_the_service():
             assert moving, logs()
             with lis._lock:
                 n_before = len(lis.messages['/glass/joint_states'])
-            for _ in range(15):                                    # 1.5 s of NaN twists
+
+            def held_at_rest():
+                with lis._lock:
+                    st = task_status_of(_status(list(lis.messages['/diagnostics']), 'slosh_mpc'))
+                    js = lis.messages['/glass/joint_states'][n_before:]
+                return (st is not None and st.state.value == 'holding' and st.rejected_inputs >= 10
+                        and bool(js) and abs(js[-1][1].velocity[0]) < 0.05)
+
+            # NaN twists for at least 1.5 s, until slosh_mpc says it holds and the glass is at rest
+            end, sent = time.monotonic() + 30, 0
+            while sent < 15 or (not held_at_rest() and time.monotonic() < end):
                 hand(math.nan)
+                sent += 1
                 time.sleep(0.1)
             with lis._lock:
                 js = [m for _, m in lis.messages['/glass/joint_states']][n_before:]

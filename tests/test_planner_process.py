@@ -62,6 +62,19 @@ def test_dressing_planner_reaches_shoulder_like_the_sim():
     assert abs(t - ref['completion_time_s']) <= 0.1 * ref['completion_time_s'], (t, ref['completion_time_s'])
 
 
+def _heard_after(lis, t, each_tick, n=10, timeout=30.0) -> bool:
+    """Wait until ``n`` twists and ``n`` targets received after ``t`` (listener clock) are in,
+    calling ``each_tick()`` every 1/30 s meanwhile (to keep a fault going)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if all(sum(1 for rt, _ in lis.snapshot(topic) if rt > t) >= n
+               for topic in ('/assist/ee_twist', '/assist/ee_target')):
+            return True
+        each_tick()
+        time.sleep(1 / 30)
+    return False
+
+
 def test_feeding_planner_holds_on_bad_input():
     with isolated_domain() as did:
         with Listener(TOPICS) as lis, NodeProcess('assist_planner', 'feeding_planner',
@@ -97,9 +110,10 @@ def test_feeding_planner_holds_on_bad_input():
                             held = (st, vals, time.monotonic())
             assert held is not None, pl.log_tail()
             assert 'head' in held[0].message and int(held[1]['rejected_inputs']) > 0
-            time.sleep(0.5)
-            tw = [m for rt, m in lis.messages['/assist/ee_twist'] if rt > held[2] + 0.2]
-            tg = [m for rt, m in lis.messages['/assist/ee_target'] if rt > held[2] + 0.2]
+            # the setpoints the holding planner sends from 0.2 s after the hold was seen
+            assert _heard_after(lis, held[2] + 0.2, lambda: None), pl.log_tail()
+            tw = [m for rt, m in lis.snapshot('/assist/ee_twist') if rt > held[2] + 0.2]
+            tg = [m for rt, m in lis.snapshot('/assist/ee_target') if rt > held[2] + 0.2]
             assert tw and all(m.twist.linear.x == m.twist.linear.y == m.twist.linear.z == 0.0 for m in tw)
             assert len({(m.pose.position.x, m.pose.position.y, m.pose.position.z) for m in tg}) == 1
 
@@ -163,11 +177,10 @@ def test_dressing_planner_starts_on_its_service_and_holds_on_a_10_m_jump():
             assert held is not None, pl.log_tail()
             assert 'arm_axis' in held[0].message and int(held[1]['rejected_inputs']) > 0
             assert tuple(held[3][:4]) == FIXED_KEYS and held[1]['reason'] == held[0].message
-            for _ in range(15):                                  # keep refusing for 0.5 s
-                pub.publish(path(offset=10.0))
-                time.sleep(1 / 30)
-            tw = [m for rt, m in lis.messages['/assist/ee_twist'] if rt > held[2] + 0.2]
-            tg = [m for rt, m in lis.messages['/assist/ee_target'] if rt > held[2] + 0.2]
+            # keep refusing until the setpoints from 0.2 s after the hold are heard
+            assert _heard_after(lis, held[2] + 0.2, lambda: pub.publish(path(offset=10.0))), pl.log_tail()
+            tw = [m for rt, m in lis.snapshot('/assist/ee_twist') if rt > held[2] + 0.2]
+            tg = [m for rt, m in lis.snapshot('/assist/ee_target') if rt > held[2] + 0.2]
             assert tw and all(m.twist.linear.x == m.twist.linear.y == m.twist.linear.z == 0.0 for m in tw)
             assert len({(m.pose.position.x, m.pose.position.y, m.pose.position.z) for m in tg}) == 1
             loops = [s for _, msg in lis.messages['/diagnostics'] for s in msg.status

@@ -34,6 +34,29 @@ def _ik_state(lis):
     return {}, ''
 
 
+def _until(condition, timeout):
+    """Poll ``condition()`` until it holds or ``timeout`` [s] passes; its last value."""
+    end = time.monotonic() + timeout
+    while True:
+        ok = condition()
+        if ok or time.monotonic() > end:
+            return ok
+        time.sleep(0.1)
+
+
+def _settled(lis, window_s=0.5, tol=1e-4, timeout=15.0):
+    """The joints once they moved less than ``tol`` [rad] over ``window_s`` (None on timeout)."""
+    end = time.monotonic() + timeout
+    q = _q(lis.snapshot('/joint_states')[-1][1])
+    while time.monotonic() < end:
+        time.sleep(window_s)
+        q_next = _q(lis.snapshot('/joint_states')[-1][1])
+        if np.max(np.abs(q_next - q)) < tol:
+            return q_next
+        q = q_next
+    return None
+
+
 def _statuses(lis, name):
     return [st for _, a in lis.snapshot('/diagnostics') for st in a.status if st.name == name]
 
@@ -120,8 +143,8 @@ def test_target_stream_drives_mock_ur_and_clearance_stop():
                 assert backed and state.get('state') == 'holding', (state, message)
                 person = Person()
                 person.set('right_hand', hand, hand, params.human.right_hand.radius)
-                time.sleep(0.3)        # the mock arm arrives where the last step sent it
-                q_hold = _q(lis.messages['/joint_states'][-1][1])
+                q_hold = _settled(lis)         # the mock arm arrives where the last step sent it
+                assert q_hold is not None, (_ik_state(lis), ik.log_tail())
                 assert arm_clearance(robot.capsule_points(q_hold), robot.link_radius, params.robot.tool_radius_m,
                                      person).distance > 0.0
                 time.sleep(1.0)
@@ -132,17 +155,18 @@ def test_target_stream_drives_mock_ur_and_clearance_stop():
             # A NaN target is rejected, the robot keeps holding (target then goes stale).
             pub = lis.publisher(PoseStamped, '/assist/ee_target')
             bad = lis.publisher(Float64MultiArray, '/forward_position_controller/commands')
-            for _ in range(20):        # new publishers: repeat until discovery has matched them
+
+            def refused():
+                # new publishers: repeat until discovery has matched them and both nodes say so
                 now = to_seconds(lis.node.get_clock().now().to_msg())
                 pub.publish(pose_stamped(now, [float('nan'), 0.0, 0.0]))
                 bad.publish(Float64MultiArray(data=[0.0] * 5))
-                time.sleep(0.1)
-            time.sleep(1.0)
-            state, _ = _ik_state(lis)
-            assert int(state.get('rejected_inputs', '0')) >= 1
-            assert state.get('state') == 'holding'
-            mock_diag = [st for _, a in lis.messages['/diagnostics'] for st in a.status if st.name == 'ur_mock']
-            assert mock_diag and int({kv.key: kv.value for kv in mock_diag[-1].values}['rejected']) >= 1
+                state, _ = _ik_state(lis)
+                mock_diag = _statuses(lis, 'ur_mock')
+                return (int(state.get('rejected_inputs', '0')) >= 1 and state.get('state') == 'holding'
+                        and bool(mock_diag)
+                        and int({kv.key: kv.value for kv in mock_diag[-1].values}['rejected']) >= 1)
+            assert _until(refused, 30), (_ik_state(lis), _statuses(lis, 'ur_mock')[-1:])
             assert mock.alive() and ik.alive()
 
 
