@@ -78,7 +78,11 @@ def _record_run(did, bag, lis, n_meas=45):
         assert _wait_log(rec, f'subscribed to {MEAS}', 60), rec.log_tail()
         assert _wait_log(rec, f'subscribed to {TRUTH}', 60), rec.log_tail()
         assert lis.wait_for(MEAS, lis.count(MEAS) + n_meas, 60), sim.log_tail()
-    time.sleep(1.0)  # the last messages reach the recorder
+    # the last messages reach the recorder: on disk (chunks flushed every second) nearly all
+    # that the listener heard, less the few a brand-new topic's discovery may cost; the
+    # assertions after the stop decide
+    for topic in (MEAS, TRUTH):
+        _wait_on_disk(bag, topic, int(0.98 * lis.count(topic)) - 5, timeout=20)
     return rec
 
 
