@@ -110,6 +110,8 @@ class OutsideWorld:
         self.bad_commands: list[str] = []
         self.t0: float | None = None
         self.next_sample = 0
+        self._last_due = -1                                 # the last sample sent (or skipped past)
+        self.skipped = 0                                    # samples a late tick did not send
         self.published = 0
         self.commands_in = PolledSubscriptions(lis.node, max_per_take=5000)   # read by the driver's tick
         self.commands_in.create(Float64MultiArray, topics.JOINT_COMMANDS, self._on_command, LOG_QOS)
@@ -193,12 +195,19 @@ class OutsideWorld:
         if self.t0 is None:
             return
         m = self.sim.measurement
+        due = None
         while m.sample_time(self.next_sample) <= now - self.t0 + 1e-9:
-            k = self.next_sample
+            due = self.next_sample
             self.next_sample += 1
-            snap = self.sim.measured(k)
-            if snap is not None:
-                self._publish_person(snap, self.t0 + m.sample_time(k))
+        if due is None:
+            return
+        # a tracker publishes its newest frame: a tick that comes late (the test process starved
+        # on a loaded machine) skips the older ones instead of sending a backlog of stale samples
+        self.skipped += due - self._last_due - 1
+        self._last_due = due
+        snap = self.sim.measured(due)
+        if snap is not None:
+            self._publish_person(snap, self.t0 + m.sample_time(due))
 
     def _publish_person(self, snap, stamp: float) -> None:
         for name, (p, quat) in snap.poses.items():
