@@ -110,6 +110,8 @@ class OutsideWorld:
         self.bad_commands: list[str] = []
         self.t0: float | None = None
         self.next_sample = 0
+        self._last_due = -1                                 # the last sample sent (or skipped past)
+        self.skipped = 0                                    # samples a late tick did not send
         self.published = 0
         self.commands_in = PolledSubscriptions(lis.node, max_per_take=5000)   # read by the driver's tick
         self.commands_in.create(Float64MultiArray, topics.JOINT_COMMANDS, self._on_command, LOG_QOS)
@@ -193,12 +195,19 @@ class OutsideWorld:
         if self.t0 is None:
             return
         m = self.sim.measurement
+        due = None
         while m.sample_time(self.next_sample) <= now - self.t0 + 1e-9:
-            k = self.next_sample
+            due = self.next_sample
             self.next_sample += 1
-            snap = self.sim.measured(k)
-            if snap is not None:
-                self._publish_person(snap, self.t0 + m.sample_time(k))
+        if due is None:
+            return
+        # a tracker publishes its newest frame: a tick that comes late (the test process starved
+        # on a loaded machine) skips the older ones instead of sending a backlog of stale samples
+        self.skipped += due - self._last_due - 1
+        self._last_due = due
+        snap = self.sim.measured(due)
+        if snap is not None:
+            self._publish_person(snap, self.t0 + m.sample_time(due))
 
     def _publish_person(self, snap, stamp: float) -> None:
         for name, (p, quat) in snap.poses.items():
@@ -322,6 +331,15 @@ def _stop_and_resume(lis, world, procs, graph, chain) -> None:
                  and _state(lis, 'ik_node') is not TaskState.STOPPED, UP_TIMEOUT_S, procs), _logs(procs)
 
 
+def _arrival_error(world, lis, t0) -> float:
+    """Distance [m] of the arm's tcp (where the test's driver has it) from the last target."""
+    targets = [m for _, m in lis.snapshot(topics.EE_TARGET) if to_seconds(m.header.stamp) >= t0]
+    if not targets:
+        return float('inf')
+    last = targets[-1].pose.position
+    return float(np.linalg.norm(np.asarray(world.robot.tcp_position(world.q.copy())) - [last.x, last.y, last.z]))
+
+
 def _assert_arrived(world, lis, t0, q_end) -> None:
     targets = [m for _, m in lis.snapshot(topics.EE_TARGET) if to_seconds(m.header.stamp) >= t0]
     assert targets, 'no /assist/ee_target during the task'
@@ -340,7 +358,9 @@ def test_chain_reaches_done_with_a_foreign_tracker_and_driver(task):
         _running(lis, world, procs, graph)
         _stop_and_resume(lis, world, procs, graph, CASES[task][1])
         final = _finished(lis, world, procs, graph, scen)
-        time.sleep(1.0)                                     # the arm settles on the last command
+        # the arm settles on the last command (asserted below: within ARRIVED_M of the target)
+        if final.state is TaskState.DONE:
+            _wait(lambda: _arrival_error(world, lis, t0) < ARRIVED_M, UP_TIMEOUT_S, procs)
         q_end = world.q.copy()
         starts = lis.snapshot(topics.START)
         assert final.state is TaskState.DONE, f'{final}\n{_logs(procs)}'
