@@ -34,8 +34,9 @@ GENERATED_PREFIXES = ('report/', 'bags/', 'out/', 'build/', 'install/', 'log/', 
 GENERATED_NAMES = {'results.csv', 'summary.json', 'bench.json', 'faults.md', 'sweep.md',
                    'demo_runs.json', 'metadata.yaml', 'transport_paths.png', 'transport_qr_grid.png'}
 #: Folders never searched for the files a page names.
-PRUNE = {'.git', '.venv', '__pycache__', '.pytest_cache', '.hypothesis', 'build', 'install', 'log',
-         'report', 'bags', 'node_modules'}
+PRUNE = {'.git', '.venv', '__pycache__', '.pytest_cache', '.hypothesis', 'node_modules'}
+#: Output folders at the root of the checkout (a package may hold a folder of the same name).
+PRUNE_AT_ROOT = {'report', 'bags', 'build', 'install', 'log'}
 EXTENSIONS = ('py', 'md', 'yaml', 'yml', 'json', 'png', 'txt', 'sh', 'toml', 'cfg', 'xml', 'ini',
               'csv', 'mcap', 'Dockerfile', 'launch.py')
 
@@ -53,8 +54,9 @@ def _repo_paths() -> tuple[set[str], set[str]]:
     """All files and folders of the work tree, relative to the root with '/'."""
     files, dirs = set(), set()
     for top, subdirs, names in os.walk(ROOT):
-        subdirs[:] = [d for d in subdirs if d not in PRUNE and not d.endswith('.egg-info')]
         rel = Path(top).relative_to(ROOT).as_posix()
+        subdirs[:] = [d for d in subdirs if d not in PRUNE and not d.endswith('.egg-info')
+                      and not (rel == '.' and d in PRUNE_AT_ROOT)]
         if rel != '.':
             dirs.add(rel)
         for n in names:
