@@ -166,9 +166,11 @@ class SeparationMonitor:
     def __init__(self, params: SSMParams, link_radius: float, tool_radius: float):
         self.p, self.link_radius, self.tool_radius = params, float(link_radius), float(tool_radius)
 
-    def pairs(self, points: np.ndarray, person: Person, va: np.ndarray, vb: np.ndarray) -> Pairs | None:
+    def pairs(self, points: np.ndarray, person: Person, va: np.ndarray, vb: np.ndarray,
+              margin_m: float = 0.0) -> Pairs | None:
         """The pairs of the arm at chain ``points`` (9 x 3) and ``person`` whose capsule
-        ends move with ``va``, ``vb`` (k x 3, m/s); None without a person."""
+        ends move with ``va``, ``vb`` (k x 3, m/s); None without a person. The speed bounds
+        are taken at d − ``margin_m`` (a person that may have come that much closer)."""
         m = len(person)
         if m == 0:
             return None
@@ -188,7 +190,7 @@ class SeparationMonitor:
         n /= np.maximum(norm, 1e-12)
         vp = (1.0 - t)[..., None] * va[None, :m, :] + t[..., None] * vb[None, :m, :]
         v_h = np.maximum(np.einsum('nmk,nmk->nm', vp, n), 0.0) + self.p.person_margin_mps
-        return Pairs(d, s, n, v_h, allowed_speed(d, v_h, self.p), list(person.names))
+        return Pairs(d, s, n, v_h, allowed_speed(d - margin_m if margin_m else d, v_h, self.p), list(person.names))
 
     @staticmethod
     def scale(pairs: Pairs, toward: np.ndarray) -> tuple[float, int]:

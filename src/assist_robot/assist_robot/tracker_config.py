@@ -38,6 +38,7 @@ class TrackerConfig:
     person_filter: bool = True           # capsule ends filtered with their velocities (person_motion)
     person_noise_std_m: float = 0.005    # σ of a measured person position [m] (the filter's R)
     person_accel_psd: float = 0.1        # the filter's process noise [m²/s³]
+    refresh_period_s: float = 0.01       # the person, its prediction and clearance: at most this old
     ssm: SSMParams | None = field(default_factory=SSMParams)   # None: no speed and separation monitoring
 
     def __post_init__(self):

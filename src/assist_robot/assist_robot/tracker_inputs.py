@@ -118,6 +118,7 @@ class TrackerInputs:
             a, b = part.capsule(pts, rotation)
             self.motion.set(name, a, b, part.radius, part.tool, stamp)
         self._c_cmd = None
+        self._person_new = True          # the next tick refreshes the person
         return True
 
     def set_person_twist(self, name: str, v, stamp: float, now: float) -> bool:
@@ -130,7 +131,10 @@ class TrackerInputs:
         if v.size != 3:
             self.refuse(stream, f'twist of {v.size} numbers, expected 3')
             return False
-        return self.guard.accept(stream, stamp, v, now)
+        if not self.guard.accept(stream, stamp, v, now):
+            return False
+        self._person_new = True
+        return True
 
     def input_ages(self, now: float) -> dict[str, float]:
         """Age [s] of the newest accepted target and joint state (inf before any)."""

@@ -48,6 +48,26 @@ Each tick (dt [s]):
 
 With SSM on, the twists of the 'pose' parts are read (optional streams, as with
 ``predict_person``) whether or not the person is predicted.
+
+**Refresh.** Every tick takes the joint states, steps the IK and the limiter and checks the
+guard (a refused or stale input holds that tick). The person - its prediction to the tick
+time, its capsule ends' velocities - is refreshed only at the rate its measurements come in:
+at the first tick after a person sample (pose, path or twist) was accepted, and otherwise
+when the refresh is ``refresh_period_s`` (10 ms) old. Between refreshes the tick uses the
+refreshed person, and every distance to it is taken less by
+
+    δ = (v_p + m_h) · (t − t_ref)    [m]   (predicted person; 0 without prediction)
+
+with v_p the fastest capsule end at the refresh and m_h the SSM's person margin: the
+predicted person moves by v̂ · (t − t_ref) ≤ v_p · (t − t_ref) between two refreshes, so the
+clearance to it at t is at least the one to the refreshed person less δ (both the
+clearance hold and the SSM bounds v_allow(d − δ) use it). The whole-arm clearance at the
+new command is bounded without the pairs where that suffices: with d_a the exact
+clearance at the chain points P_a of the last exact evaluation (q_cmd at the refresh,
+or a later step), d ≥ d_a − max |P − P_a| − δ; when that bound is above
+``min_clearance_m`` and keeps every SSM bound at once (:meth:`IKTracker._clear_of_everyone`),
+the tick is free and reports the bound as its clearance; otherwise the exact clearance and
+pairs are computed, as near the person.
 """
 from __future__ import annotations
 
@@ -147,6 +167,15 @@ class IKTracker(TrackerInputs):
         self.driver = DriverState(config.speed_scaling_timeout_s, config.resume_after, config.replan_tol_m)
         self._ssm_params, self._scale = config.ssm, 1.0
         self._reseed = False                         # the next seed follows a program restart
+        # The person of the ticks since the last refresh (module doc, "Refresh"):
+        self._person_new = True                      # a person sample came since the refresh
+        self._ref_t: float | None = None             # tick time of the refresh [s]
+        self._ref_person: Person = self.person
+        self._va = self._vb = np.zeros((0, 3))       # capsule end velocities at the refresh [m/s]
+        self._v_person = 0.0                         # the fastest of them [m/s]
+        self._drift = 0.0                            # [m/s]: delta grows by this per second
+        self._delta = 0.0                            # [m] every distance to the person is taken less by
+        self._anchor: tuple[np.ndarray, ClearanceResult] | None = None   # exact clearance at chain points
 
     def person_at(self, now: float) -> Person:
         """The person the clearance is checked against at ``now``: predicted from the
@@ -195,29 +224,71 @@ class IKTracker(TrackerInputs):
         """The step from q_cmd to the chain points ``pts_next`` keeps every SSM bound, by a
         bound over all pairs at once (most ticks, far from the person, end here): no arm
         point moves faster than u_max = max |ΔP| / P (a link's points move with convex
-        combinations of its ends), every clearance at q_cmd is at least d_next − max |ΔP|,
-        no part comes faster than v_max (its fastest capsule end, plus the margin), and
-        allowed_speed grows with d and shrinks with v_h: u_max <= allowed_speed(d_next −
-        max |ΔP|, v_max) bounds every pair (and leaves none owing a retreat)."""
-        step = float(np.sqrt(((pts_next - self._points_cmd()) ** 2).sum(axis=1).max()))
-        va, vb = self.person_velocities()
-        v_max = math.sqrt(max(float((va * va).sum(axis=1).max(initial=0.0)),
-                              float((vb * vb).sum(axis=1).max(initial=0.0)))) + self.ssm.p.person_margin_mps
+        combinations of its ends), every clearance at q_cmd is at least d_next − max |ΔP|
+        (``d_next``: a lower bound of the clearance at ``pts_next``), no part comes faster
+        than v_max (its fastest capsule end, plus the margin), and allowed_speed grows with d
+        and shrinks with v_h: u_max <= allowed_speed(d_next − max |ΔP|, v_max) bounds every
+        pair (and leaves none owing a retreat)."""
+        d = pts_next - self._points_cmd()
+        step = math.sqrt(float(np.einsum('ij,ij->i', d, d).max()))
+        v_max = self._v_person + self.ssm.p.person_margin_mps
         return step / self.cfg.period_s <= float(allowed_speed(d_next - step, v_max, self.ssm.p))
 
     def _pairs(self, person: Person) -> Pairs | None:
-        """The SSM pairs at q_cmd; their smallest d is the clearance at q_cmd (cached)."""
-        va, vb = self.person_velocities()
-        pairs = self.ssm.pairs(self._points_cmd(), person, va, vb)
+        """The SSM pairs at q_cmd, their bounds taken at d − delta; their smallest d is the
+        clearance at q_cmd (cached)."""
+        pairs = self.ssm.pairs(self._points_cmd(), person, self._va, self._vb, self._delta)
         if pairs is not None:
             i, k = divmod(int(pairs.d.argmin()), pairs.d.shape[1])
             self._c_cmd, self._c_person = ClearanceResult(float(pairs.d[i, k]), i, pairs.names[k]), person
         return pairs
 
-    def _commit(self, q_next: np.ndarray, pts_next: np.ndarray, person: Person) -> ClearanceResult:
-        c = arm_clearance(pts_next, self.robot.link_radius, self.cfg.tool_radius_m, person)
+    def _person_view(self, now: float) -> Person:
+        """The person of the tick at ``now`` (module doc, "Refresh"): predicted anew, with
+        the capsule ends' velocities, when a person sample was accepted since the last refresh,
+        the refresh is ``refresh_period_s`` old or the clock went back; else the last
+        refresh's person, every distance to it taken less by delta = drift · (now − t_ref)."""
+        ref = self._ref_t
+        if ref is None or self._person_new or not (0.0 <= now - ref < self.cfg.refresh_period_s - 1e-6):
+            self._ref_person = self.person_at(now)
+            self._person_new, self._ref_t = False, now
+            self._va, self._vb = va, vb = self.person_velocities()
+            self._v_person = math.sqrt(max(float(np.einsum('ij,ij->i', va, va).max(initial=0.0)),
+                                           float(np.einsum('ij,ij->i', vb, vb).max(initial=0.0))))
+            margin = self.ssm.p.person_margin_mps if self.ssm is not None else 0.0
+            self._drift = self._v_person + margin if self.predict else 0.0
+            self._delta, self._anchor = 0.0, None
+        else:
+            self._delta = self._drift * (now - ref)
+        return self._ref_person
+
+    def _less(self, c: ClearanceResult | None) -> ClearanceResult | None:
+        """A clearance to the refreshed person as a bound on the clearance to the person of
+        the tick: less by delta."""
+        if c is None or self._delta == 0.0:
+            return c
+        return ClearanceResult(c.distance - self._delta, c.link, c.part)
+
+    def _clearance_bound(self, pts_next: np.ndarray, person: Person) -> float:
+        """A lower bound [m] of the clearance at the chain points ``pts_next`` to the person of
+        the tick, from the exact clearance d_a at the anchor points P_a (q_cmd at the refresh,
+        or the last exact clearance since): d_a − max |P_next − P_a| − delta (every point of a
+        link moves by a convex combination of its ends' motion; the distance between two sets
+        changes by at most the largest motion of either)."""
+        if self._anchor is None:
+            self._anchor = (self._points_cmd(), self._clearance_at_command(person))
+        pts_a, c_a = self._anchor
+        d = pts_next - pts_a
+        return c_a.distance - math.sqrt(float(np.einsum('ij,ij->i', d, d).max())) - self._delta
+
+    def _commit(self, q_next: np.ndarray, pts_next: np.ndarray, person: Person,
+                c: ClearanceResult | None = None) -> ClearanceResult:
+        """q_next is the command; ``c``: its exact clearance to ``person`` if known."""
+        if c is None:
+            c = arm_clearance(pts_next, self.robot.link_radius, self.cfg.tool_radius_m, person)
         self.q_cmd, self._pts_cmd = q_next, pts_next
         self._c_cmd, self._c_person = c, person
+        self._anchor = (pts_next, c)
         return c
 
     def _back_away(self, pairs: Pairs, rows: np.ndarray, person: Person, now: float, **info) -> TickResult:
@@ -239,7 +310,7 @@ class IKTracker(TrackerInputs):
         part = pairs.names[int(worst.argmin()) % worst.shape[1]].split('/')[0]
         c = self._commit(q_next, pts_next, person)
         self._best_err, self._best_t = math.inf, now        # the target was released
-        return TickResult(q_next.copy(), 'holding', f'backing away from {part}', c, step_limited=limited,
+        return TickResult(q_next.copy(), 'holding', f'backing away from {part}', self._less(c), step_limited=limited,
                           ssm=SSMState.BACKING_AWAY, ssm_scale=lam, ssm_part=part, **info)
 
     def _hold_or_back_away(self, reason: str, person: Person, now: float, **info) -> TickResult:
@@ -256,7 +327,7 @@ class IKTracker(TrackerInputs):
     # -- loop --------------------------------------------------------------
     def _hold(self, reason: str, person: Person | None = None, state: str = 'holding', **kw) -> TickResult:
         kw.setdefault('ssm', SSMState.OFF if self.ssm is None else SSMState.FREE)
-        return TickResult(self.q_cmd.copy(), state, reason, self._clearance_at_command(person),
+        return TickResult(self.q_cmd.copy(), state, reason, self._less(self._clearance_at_command(person)),
                           speed_scaling=self._scale, **kw)
 
     def _set_scale(self, s: float) -> None:
@@ -298,7 +369,7 @@ class IKTracker(TrackerInputs):
                scale: float) -> TickResult:
         cfg = self.cfg
         g = self.guard
-        person = self.person_at(now)
+        person = self._person_view(now) if self.monitoring else self.person
         if stop_reason is not None:
             return self._hold(stop_reason, person, state='stopped')
         if driver_hold is not None:
@@ -344,11 +415,18 @@ class IKTracker(TrackerInputs):
             return TickResult(q_next.copy(), 'running', '', None, err, step.rot_error,
                               step.manipulability, step.damping, limited, speed_scaling=self._scale)
         pts_next = self.robot.capsule_points(q_next)
+        ssm, lam, part = SSMState.OFF if self.ssm is None else SSMState.FREE, 1.0, ''
+        d_low = self._clearance_bound(pts_next, person)
+        if d_low >= cfg.min_clearance_m and (self.ssm is None or self._clear_of_everyone(d_low, pts_next)):
+            # far enough: no clearance hold, every SSM bound kept (the exact d only larger)
+            link, name = self._anchor[1].link, self._anchor[1].part
+            self.q_cmd, self._pts_cmd, self._c_cmd = q_next, pts_next, None
+            return TickResult(q_next.copy(), 'running', '', ClearanceResult(d_low, link, name), err,
+                              step.rot_error, step.manipulability, step.damping, limited, ssm, lam, part,
+                              self._scale)
         c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
-        ssm, lam, part = SSMState.OFF, 1.0, ''
         if self.ssm is not None:
-            ssm = SSMState.FREE
-            pairs = None if self._clear_of_everyone(c_next.distance, pts_next) else self._pairs(person)
+            pairs = None if self._clear_of_everyone(c_next.distance - self._delta, pts_next) else self._pairs(person)
             if pairs is not None:
                 toward = pairs.toward(self._points_cmd(), pts_next, cfg.period_s)
                 lam, k = self.ssm.scale(pairs, toward)
@@ -360,10 +438,10 @@ class IKTracker(TrackerInputs):
                     q_next = self.q_cmd + lam * (q_next - self.q_cmd)
                     pts_next = self.robot.capsule_points(q_next)
                     c_next = arm_clearance(pts_next, self.robot.link_radius, cfg.tool_radius_m, person)
-        if (c_next.distance < cfg.min_clearance_m
+        if (c_next.distance - self._delta < cfg.min_clearance_m
                 and c_next.distance <= self._clearance_at_command(person).distance):
-            return self._hold(f'clearance {c_next.distance:.3f} m to {c_next.part} below '
+            return self._hold(f'clearance {c_next.distance - self._delta:.3f} m to {c_next.part} below '
                               f'{cfg.min_clearance_m} m', person, ssm=ssm, ssm_scale=lam, ssm_part=part, **info)
-        self._commit(q_next, pts_next, person)
-        return TickResult(q_next.copy(), 'running', '', c_next, err, step.rot_error,
+        self._commit(q_next, pts_next, person, c_next)
+        return TickResult(q_next.copy(), 'running', '', self._less(c_next), err, step.rot_error,
                           step.manipulability, step.damping, limited, ssm, lam, part, self._scale)
