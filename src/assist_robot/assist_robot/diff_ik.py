@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import lapack
 
 from .kinematics import RobotModel
 
@@ -63,6 +64,28 @@ def _norm(v: np.ndarray) -> float:
     return math.sqrt(float(v @ v))
 
 
+def _singular_values(j: np.ndarray) -> np.ndarray:
+    """Singular values of ``j``, largest first (LAPACK dgesdd without the vectors: the same
+    routine as ``np.linalg.svd(j, compute_uv=False)``, a third of its call overhead)."""
+    sv, info = _gesdd(j)
+    return sv if info == 0 else np.linalg.svd(j, compute_uv=False)
+
+
+def _solve_spd(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with a x = b for the symmetric positive definite ``a`` (Cholesky, LAPACK dposv);
+    LU (``np.linalg.solve``) should round-off leave ``a`` not positive definite."""
+    _, x, info = _posv(a, b)
+    return x if info == 0 else np.linalg.solve(a, b)
+
+
+def _gesdd(j: np.ndarray):
+    _, sv, _, info = lapack.dgesdd(j, compute_uv=0)
+    return sv, info
+
+
+_posv = lapack.dposv
+
+
 def _sat(v: np.ndarray, cap: float) -> np.ndarray:
     n = _norm(v)
     return v * (cap / n) if n > cap else v
@@ -75,7 +98,6 @@ class DiffIK:
         self.lower = np.asarray(robot.limits.lower, float)
         self.upper = np.asarray(robot.limits.upper, float)
         self.vmax = np.asarray(robot.limits.velocity, float)
-        self._eye = {3: np.eye(3), 6: np.eye(6)}
 
     def step(self, q, p_target, r_target=None, dt: float = 0.002, v_ff=None, w_ff=None,
              gain: float | None = None, limit_velocity: bool = True) -> IKStep:
@@ -99,28 +121,33 @@ class DiffIK:
             if w_ff is not None:
                 xd_r = xd_r + np.asarray(w_ff, float)
             j, xd = jac, np.concatenate([xd_p, xd_r])
-        sv = np.linalg.svd(j, compute_uv=False)
+        sv = _singular_values(j)
         sigma_min = float(sv[-1])
         lam2 = s.lambda_max ** 2 * (1.0 - (sigma_min / s.eps) ** 2) if sigma_min < s.eps else 0.0
-        free = np.ones(6, bool)
+        damp = max(lam2, 1e-10)          # floor: frozen joints can drop rank
+        free = None                      # every joint free on the first pass
         limited = False
-        qd = np.zeros(6)
-        eye = self._eye[j.shape[0]]
-        for it in range(3):
-            jf = j if it == 0 else j[:, free]      # every joint free on the first pass
-            a = jf @ jf.T + max(lam2, 1e-10) * eye   # floor: frozen joints can drop rank
-            qd = np.zeros(6)
-            qd[free] = jf.T @ np.linalg.solve(a, xd)
+        for _ in range(3):
+            jf = j if free is None else j[:, free]
+            a = jf @ jf.T
+            a.flat[::a.shape[0] + 1] += damp
+            if free is None:
+                qd = jf.T @ _solve_spd(a, xd)
+            else:
+                qd = np.zeros(6)
+                qd[free] = jf.T @ _solve_spd(a, xd)
             if limit_velocity:
                 ratio = float((np.abs(qd) / self.vmax).max())
                 if ratio > 1.0:
                     qd /= ratio
                     limited = True
             q_next = q + qd * dt
-            out = free & ((q_next < self.lower) | (q_next > self.upper))
+            out = (q_next < self.lower) | (q_next > self.upper)
+            if free is not None:
+                out &= free
             if not out.any():
                 break
-            free &= ~out
+            free = ~out if free is None else free & ~out
             limited = True
         q_next = np.minimum(np.maximum(q + qd * dt, self.lower), self.upper)
         return IKStep(q_next, qd, _norm(e_p), _norm(e_r),

@@ -30,7 +30,8 @@ The loop is :class:`assist_robot.tracking.IKTracker` (holds, guards, output limi
 there), ticked by a :class:`~assist_common.control_loop.ControlLoop` thread at
 ``robot.control_rate_hz``. The loop reads its subscriptions itself at the start of each tick
 (:mod:`assist_common.polled_subscriptions`: no executor wake-up per message); their callbacks
-hand the samples to the tracker under a lock, the executor runs markers and diagnostics.
+hand the samples to the tracker under a lock, with the node clock read once at the start of
+the tick as their receive time; the executor runs markers and diagnostics.
 While holding it keeps commanding the last command (never jumps). A refused sample holds
 the very next tick: callbacks and the tick share one lock, and the tick computes and
 publishes its command under it, so no command computed before a refusal goes out after it.
@@ -158,6 +159,7 @@ class IKNode(Node):
         self.backing = 0
         self.ssm_limited = 0
         self._joint_index: tuple[list[str], list[int]] | None = None
+        self._now = 0.0                  # node clock at the start of the tick [s]
 
         self.clock = TaskClock(self, service=False)
         self.graph_stop = GraphStop(self)
@@ -229,7 +231,7 @@ class IKNode(Node):
             return self._refuse(TARGET, str(exc))
         rot = rotation_matrix(quat)
         with self.lock:
-            ok = self.tracker.set_target(pos, rot, to_seconds(msg.header.stamp), self.now_s())
+            ok = self.tracker.set_target(pos, rot, to_seconds(msg.header.stamp), self._now)
         if not ok:
             self._refused(TARGET)
 
@@ -239,7 +241,7 @@ class IKNode(Node):
         except InputError as exc:
             return self._refuse(TWIST, str(exc))
         with self.lock:
-            ok = self.tracker.set_twist(v, w, to_seconds(msg.header.stamp), self.now_s())
+            ok = self.tracker.set_twist(v, w, to_seconds(msg.header.stamp), self._now)
         if not ok:
             self._refused(TWIST)
 
@@ -256,14 +258,14 @@ class IKNode(Node):
             return self._refuse(JOINTS, f'{len(msg.position)} positions for {len(names)} names')
         q = np.asarray(msg.position, float)[self._joint_index[1]]   # a copy, UR order
         with self.lock:
-            ok = self.tracker.set_joints(q, to_seconds(msg.header.stamp), self.now_s())
+            ok = self.tracker.set_joints(q, to_seconds(msg.header.stamp), self._now)
         if not ok:
             self._refused(JOINTS)
 
     def on_speed_scaling(self, msg: Float64) -> None:
         with self.lock:
             first = not self.tracker.driver.heard_scaling
-            ok = self.tracker.driver.set_speed_scaling(msg.data, self.now_s())
+            ok = self.tracker.driver.set_speed_scaling(msg.data, self._now)
         if not ok:
             self._refusal_log.emit(self.get_logger().warn, f'speed scaling {msg.data!r} refused: '
                                                            f'{self.tracker.driver.guard.last_reject}')
@@ -297,7 +299,7 @@ class IKNode(Node):
                 return self._refuse(part, str(exc))
             rot = rotation_matrix(quat) if oriented else None
             with self.lock:
-                ok = self.tracker.set_person(part, pos, to_seconds(msg.header.stamp), self.now_s(), rot)
+                ok = self.tracker.set_person(part, pos, to_seconds(msg.header.stamp), self._now, rot)
             if not ok:
                 self._refused(part)
         return cb
@@ -311,7 +313,7 @@ class IKNode(Node):
             except InputError as exc:
                 return self._refuse(stream, str(exc))
             with self.lock:
-                ok = self.tracker.set_person_twist(part, v, to_seconds(msg.header.stamp), self.now_s())
+                ok = self.tracker.set_person_twist(part, v, to_seconds(msg.header.stamp), self._now)
             if not ok:
                 self._refused(stream)
         return cb
@@ -323,15 +325,15 @@ class IKNode(Node):
             pts = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z] for q in msg.poses],
                            float).reshape(-1, 3)
             with self.lock:
-                ok = self.tracker.set_person(part, pts, to_seconds(msg.header.stamp), self.now_s())
+                ok = self.tracker.set_person(part, pts, to_seconds(msg.header.stamp), self._now)
             if not ok:
                 self._refused(part)
         return cb
 
     # -- control loop (ControlLoop thread) --------------------------------------------
     def tick(self, dt: float) -> None:
+        now = self._now = self.now_s()   # the inputs' callbacks take it as their receive time
         self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step
-        now = self.now_s()
         stop = self.graph_stop.reason
         with self.lock:              # computed and published before any later refusal lands
             res = self.tracker.tick(now, dt, stop)

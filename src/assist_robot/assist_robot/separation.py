@@ -129,6 +129,16 @@ def allowed_speed(d, v_h, p: SSMParams):
     return w_max - v_h
 
 
+def allowed_speed_scalar(d: float, v_h: float, p: SSMParams) -> float:
+    """:func:`allowed_speed` of one pair, with ``math`` on floats (the bound over all pairs at
+    once that most ticks end with; the same formula, tested against the array version)."""
+    t_r, a = p.reaction_time_s, p.stop_decel_mps2
+    gap = d - p.intrusion_m - p.uncertainty_m
+    if gap >= 0.0:
+        return -a * t_r + math.sqrt(a * a * t_r * t_r + 2.0 * a * gap) - v_h
+    return gap / t_r - v_h if gap == gap else math.nan
+
+
 @dataclass
 class Pairs:
     """Every link-part pair at one configuration (n links incl. the tool, m parts)."""

@@ -86,7 +86,7 @@ from .driver_state import DriverState
 from .joint_motion import CommandError, CommandLimiter
 from .kinematics import RobotModel
 from .person_motion import PersonMotion
-from .separation import Pairs, RetreatQP, SeparationMonitor, SSMState, allowed_speed, scaled
+from .separation import Pairs, RetreatQP, SeparationMonitor, SSMState, allowed_speed_scalar, scaled
 from .task_geometry import PersonPart
 from .tracker_config import PERSON_MONITORING, TrackerConfig, task_config  # noqa: F401 (the loop's API)
 from .tracker_inputs import JOINTS, TARGET, TWIST, TrackerInputs, person_twist
@@ -232,7 +232,7 @@ class IKTracker(TrackerInputs):
         d = pts_next - self._points_cmd()
         step = math.sqrt(float(np.einsum('ij,ij->i', d, d).max()))
         v_max = self._v_person + self.ssm.p.person_margin_mps
-        return step / self.cfg.period_s <= float(allowed_speed(d_next - step, v_max, self.ssm.p))
+        return step / self.cfg.period_s <= allowed_speed_scalar(d_next - step, v_max, self.ssm.p)
 
     def _pairs(self, person: Person) -> Pairs | None:
         """The SSM pairs at q_cmd, their bounds taken at d − delta; their smallest d is the

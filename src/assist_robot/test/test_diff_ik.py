@@ -74,3 +74,18 @@ def test_feed_forward_twist_tracks_a_moving_point_with_small_lag():
             qq = st.q
         errs[use_ff] = st.pos_error
     assert errs[True] < 0.2 * errs[False]
+
+
+def test_the_lapack_calls_are_numpys_svd_and_solve():
+    """The step's singular values and SPD solve (LAPACK direct) against numpy's reference."""
+    from assist_robot.diff_ik import _singular_values, _solve_spd
+    rng = np.random.default_rng(5)
+    for rows in (3, 6):
+        for _ in range(50):
+            j = rng.normal(size=(rows, 6))
+            np.testing.assert_allclose(_singular_values(j), np.linalg.svd(j, compute_uv=False), rtol=1e-10)
+            a = j @ j.T + 1e-6 * np.eye(rows)
+            b = rng.normal(size=rows)
+            np.testing.assert_allclose(_solve_spd(a, b), np.linalg.solve(a, b), rtol=1e-8, atol=1e-10)
+    a = np.array([[1.0, 2.0], [2.0, 1.0]])            # indefinite: the LU fallback
+    np.testing.assert_allclose(_solve_spd(a, np.array([1.0, 0.0])), np.linalg.solve(a, [1.0, 0.0]))

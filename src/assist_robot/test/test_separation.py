@@ -1,6 +1,8 @@
 """Speed and separation monitoring of the whole arm: the bound (separation.py) and what
 IKTracker does with it - the speed toward a part bounded, backing away from an approaching
 part, tracking again when it stops; closed loop with the mock arm's joint dynamics."""
+import math
+
 import numpy as np
 import pytest
 
@@ -238,3 +240,14 @@ def test_it_backs_away_while_the_target_is_stale_but_not_on_stale_person_data():
             np.testing.assert_array_equal(res.q_cmd, Q0)
         else:
             assert res.reason == 'backing away from right_hand' and np.abs(res.q_cmd - Q0).max() > 0
+
+
+def test_the_scalar_allowed_speed_is_the_array_one():
+    """The float version the all-pairs bound uses against the array reference."""
+    from assist_robot.separation import allowed_speed_scalar
+    rng = np.random.default_rng(3)
+    for p in (P, SSMParams(reaction_time_s=0.13, stop_decel_mps2=0.5, intrusion_m=0.02, uncertainty_m=0.0)):
+        for d, v_h in zip(rng.uniform(-0.1, 1.0, 300), rng.uniform(0.0, 2.0, 300)):
+            assert allowed_speed_scalar(d, v_h, p) == pytest.approx(float(allowed_speed(d, v_h, p)), abs=1e-12)
+        assert allowed_speed_scalar(math.inf, 0.0, p) == math.inf
+        assert math.isnan(allowed_speed_scalar(math.nan, 0.0, p))
