@@ -51,23 +51,25 @@ class PolledSubscriptions:
         the middleware's ``info`` dict (``source_timestamp``, ``received_timestamp``: ns of
         the system clock)."""
         sub = self.node.create_subscription(msg_type, topic, callback, qos_profile, callback_group=self.group)
-        self._subs.append((sub, with_info))
+        # What a take needs, looked up once: ``Subscription.handle`` and the attribute reads
+        # cost more than the take itself (a tick of ik_node takes from 11 subscriptions).
+        self._subs.append((sub.handle, sub.msg_type, sub.raw, callback, with_info))
         return sub
 
     def take_all(self) -> int:
         """Run the callback of every pending message (at most ``max_per_take`` per
         subscription, oldest first); returns how many were taken."""
         n = 0
-        for sub, with_info in self._subs:
+        for handle, msg_type, raw, callback, with_info in self._subs:
             for _ in range(self.max_per_take):
-                with sub.handle:
-                    got = sub.handle.take_message(sub.msg_type, sub.raw)
+                with handle:             # not destroyed while taking
+                    got = handle.take_message(msg_type, raw)
                 if got is None:
                     break
                 n += 1
                 if with_info:
-                    sub.callback(got[0], got[1])
+                    callback(got[0], got[1])
                 else:
-                    sub.callback(got[0])
+                    callback(got[0])
         self.taken += n
         return n
