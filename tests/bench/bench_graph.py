@@ -5,7 +5,10 @@
   ``assist run TASK --scenario S --json``: over the whole run (with each node's start-up:
   imports, URDF, IK of the start pose) and ``graph.cpu_steady[TASK]`` over the last
   ``STEADY_SHARE`` of each node's life, when the task runs (goal: < 50 %); per node beside it,
-  and the node loops' own figures (rate, period p99, late ticks) from the run's ``loops``.
+  and the node loops' own figures (rate, period p99, late ticks) from the run's ``loops``;
+  ``graph.ik_node_cpu_per_tick``: ik_node's steady CPU per control tick. Each graph also at
+  the rate of its arm (``robot.control_rate_hz`` null: the UR driver's rate of the model's
+  generation, :mod:`assist_common.ur_models`), ``graph.cpu_steady[TASK/S@125Hz]``.
 - ``loop.timer`` vs ``loop.thread``: one process publishing a prebuilt ``JointState`` at 500 Hz
   for a few seconds, once from an rclpy timer under ``rclpy.spin``, once from
   :class:`assist_common.control_loop.ControlLoop`: achieved rate, CPU per tick, period p99,
@@ -33,10 +36,11 @@ CASES = [('feeding', 'no_obstacles'), ('dressing', 'static_45'), ('transport', '
 STEADY_SHARE = 0.6   # the steady figure: the last 60 % of each node's life (start-up excluded)
 
 
-def _graph_cpu(task: str, scenario: str) -> tuple[float, float, dict[str, float], dict]:
-    """(whole-run %, steady %, {node: steady %}, the run's metrics)."""
+def _graph_cpu(task: str, scenario: str, sets: tuple[str, ...] = ()) -> tuple[float, float, dict[str, float], dict]:
+    """(whole-run %, steady %, {node: steady %}, the run's metrics); ``sets``: ``--set K=V``."""
+    extra = [a for kv in sets for a in ('--set', kv)]
     proc = subprocess.Popen([sys.executable, '-m', 'assist_bringup.cli', 'run', task, '--scenario', scenario,
-                             '--json'], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+                             '--json', *extra], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     runner = psutil.Process(proc.pid)
     series: dict[int, tuple[str, list[tuple[float, float]]]] = {}   # pid -> (node, [(t, cpu s)])
     while proc.poll() is None:
@@ -251,6 +255,7 @@ def run():
                     'compared_with': '500 Hz JointState through an executor callback (baseline)'})
         out.append({'name': f'subscription.polled.{key}', 'value': polled[key], 'unit': unit,
                     'compared_with': f'taken by the 500 Hz loop; polled/executor = {ratio:.2f}'})
+    out += [row for task, scenario in CASES for row in _model_rate_case(task, scenario)]
     for task, scenario in CASES:
         probe = _wakeup_start(20.0)      # beside the graph's first 20 s (start-up and task)
         whole, steady, per_node, metrics = _graph_cpu(task, scenario)
@@ -259,6 +264,7 @@ def run():
                     'compared_with': 'whole run incl. each node\'s start-up (all node processes, no recorder)'})
         out.append({'name': f'graph.cpu_steady[{task}/{scenario}]', 'value': steady, 'unit': '% core',
                     'compared_with': 'goal < 50 % of one core; while the task runs (last 60 % of each node\'s life)'})
+        out += _ik_tick_figure(task, scenario, per_node, 500.0)
         for node, pct in sorted(per_node.items()):
             out.append({'name': f'graph.cpu_steady[{task}/{node}]', 'value': pct, 'unit': '% core',
                         'compared_with': 'one node of the graph, while the task runs'})
@@ -274,3 +280,27 @@ def run():
                         f"from task time 0 {loop.get('task_late_ticks_2p', 'n/a')} "
                         f"(largest {loop.get('task_lateness_max_ms', 'n/a')} ms); machine.wakeup[{task}] beside it"})
     return out
+
+
+def _ik_tick_figure(task: str, scenario: str, per_node: dict[str, float], rate_hz: float) -> list[dict]:
+    """ik_node's steady CPU per control tick [ms] (paced by its loop, in the graph)."""
+    if 'ik_node' not in per_node:
+        return []
+    return [{'name': f'graph.ik_node_cpu_per_tick[{task}/{scenario}@{rate_hz:g}Hz]',
+             'value': per_node['ik_node'] / 100.0 / rate_hz * 1e3, 'unit': 'ms',
+             'compared_with': 'ik_node\'s steady CPU over its ticks (paced, in the graph); goal <= 0.35 ms at 500 Hz'}]
+
+
+def _model_rate_case(task: str, scenario: str) -> list[dict]:
+    """The same graph with ``robot.control_rate_hz`` left to the model (null): ik_node and the
+    mock driver at the rate the UR driver runs that arm at (CB3 125 Hz, e-Series 500 Hz)."""
+    from assist_common.params.registry import load_scenario
+    from assist_common.ur_models import driver_rate_hz, generation
+    model = load_scenario(task, scenario).params.robot.model
+    rate = driver_rate_hz(model)
+    whole, steady, per_node, _ = _graph_cpu(task, scenario, ('robot.control_rate_hz=null',))
+    label = f'{task}/{scenario}@{rate:g}Hz'
+    return [{'name': f'graph.cpu_steady[{label}]', 'value': steady, 'unit': '% core',
+             'compared_with': f'at the rate of the task\'s arm, {model} ({generation(model)}); the 500 Hz '
+                              f'figure of the same graph below'},
+            *_ik_tick_figure(task, scenario, per_node, rate)]

@@ -82,6 +82,7 @@ from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import OK, WARN, TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
+from assist_common.ur_models import driver_rate_hz, generation
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel, rotation_matrix
 from assist_robot.robot_markers import arm_markers
@@ -194,7 +195,8 @@ class IKNode(Node):
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
         self._driver_said = self.create_timer(DRIVER_TOPICS_AFTER_S, self._say_driver_topics)
-        self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
+        self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} ({generation(r.model)}, its driver '
+                               f'at {driver_rate_hz(r.model):g} Hz) at {r.base_xyz}, '
                                f'{r.ik_mode} IK at {r.control_rate_hz:g} Hz, person: '
                                f'{", ".join(q.name for q in parts) or "nobody"}'
                                + (' (predicted to the tick)' if self.tracker.predict else '')

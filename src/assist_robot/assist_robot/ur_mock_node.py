@@ -1,7 +1,7 @@
 """ur_mock: a stand-in for the Universal Robots driver with mock hardware.
 
   sub /forward_position_controller/commands  std_msgs/Float64MultiArray (6, UR order), qos.COMMAND
-  pub /joint_states                          sensor_msgs/JointState, ``rate_hz`` (500),
+  pub /joint_states                          sensor_msgs/JointState, ``rate_hz`` (robot.control_rate_hz),
                                              qos.JOINT_STATES (as the joint_state_broadcaster)
   pub /speed_scaling_state_broadcaster/speed_scaling  std_msgs/Float64 (a fraction),
                                              ``state_rate_hz`` (100), qos.SPEED_SCALING
@@ -70,8 +70,9 @@ class URMock(Node):
         self._refusal_log = LogThrottle(1.0)   # refused inputs: one line per 1 s
         self.scenario = declare_task_and_scenario(self)
         p = self.scenario.params
-        self.rate = declare(self, 'rate_hz', 500.0, 1.0, 2000.0,
-                            'rate of /joint_states and of the joint motion [Hz]')
+        self.rate = declare(self, 'rate_hz', p.robot.control_rate_hz, 1.0, 2000.0,
+                            'rate of /joint_states and of the joint motion [Hz]; default: the '
+                            'task\'s robot.control_rate_hz (the model\'s driver rate unless set)')
         tol = declare(self, 'speed_tolerance', 0.5, 0.0, 10.0,
                       'a command may step a joint by (1 + this) x its speed limit x the time since '
                       'the last accepted command (delivery jitter)')

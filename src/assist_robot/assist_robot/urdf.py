@@ -14,6 +14,9 @@ joints (``shoulder_pan_joint`` ... ``wrist_3_joint``) -> ``tool0`` (flange)
   frame and ``tool0`` the DH flange frame. As in UR's descriptions, ``base`` is
   ``base_link`` turned by pi about z for the UR arms (identity for the thesis arms).
 
+Controller generation (:mod:`assist_common.ur_models`): ur3, ur5, ur10 and the thesis arms
+are CB3 (their driver runs at 125 Hz), ur5e is e-Series (500 Hz).
+
 Joint limits: UR's published ones, +-2 pi rad (elbow +-pi, as in UR's e-series
 description), speeds in rad/s (CB3/e-series data sheets). The thesis does not
 give limits for its arms: UR5's are used.

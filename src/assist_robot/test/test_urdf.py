@@ -27,3 +27,8 @@ def test_tree_world_base_tool0_tcp(name):
 def test_unknown_model_is_an_error():
     with pytest.raises(ValueError, match='unknown robot model'):
         robot_urdf('ur42')
+
+
+def test_every_model_built_says_its_generation():
+    from assist_common.ur_models import GENERATIONS
+    assert set(GENERATIONS) == set(MODELS)

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..ur_models import driver_rate_hz
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
@@ -81,6 +83,8 @@ class RobotPlacement(Strict):
     target, orientation free) or ``pose`` (6-D). Below ``min_clearance_m`` between
     the arm and the person the robot holds. ``tool_radius_m``: capsule of the tool
     (tool0 -> tcp) for that clearance. ``ssm``: :class:`SeparationMonitoring`.
+    ``control_rate_hz``: ik_node's loop and the mock driver's; left out, the rate the UR
+    driver runs the model at (:mod:`assist_common.ur_models`: CB3 125 Hz, e-Series 500 Hz).
     """
 
     model: Annotated[str, Field(pattern=r'^(ur3|ur5|ur5e|ur10|thesis_feeding|thesis_transport)$')]
@@ -94,6 +98,22 @@ class RobotPlacement(Strict):
     tool_radius_m: Annotated[float, Field(ge=0.0, le=0.2, allow_inf_nan=False)]
     control_rate_hz: Annotated[float, Field(gt=0.0, le=1000.0, allow_inf_nan=False)]
     ssm: SeparationMonitoring = Field(default_factory=SeparationMonitoring)
+
+    @model_validator(mode='before')
+    @classmethod
+    def _rate_of_the_arm(cls, data):
+        """``control_rate_hz`` left out (or null): the rate the UR driver runs the model's
+        generation at (:func:`assist_common.ur_models.driver_rate_hz`: CB3 125 Hz, e-Series
+        500 Hz)."""
+        if isinstance(data, dict) and data.get('control_rate_hz') is None:
+            model = data.get('model')
+            try:
+                rate = driver_rate_hz(model) if isinstance(model, str) else None
+            except ValueError:
+                rate = None          # the model's own error names the key
+            if rate is not None:
+                data = {**data, 'control_rate_hz': rate}
+        return data
 
 
 class TaskCommon(Strict):

@@ -62,7 +62,7 @@ robot:   # owner: assist_robot (docs/assist_robot.md)
   initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
   min_clearance_m: 0.02
   tool_radius_m: 0.01
-  control_rate_hz: 500.0
+  control_rate_hz: 500.0    # an e-Series driver's rate; null or left out: the model's (ur5: CB3, 125 Hz)
   ssm:                     # speed and separation monitoring of the whole arm (docs/safety.md)
     enabled: true
     reaction_time_s: 0.06    # T_r, s: 30 Hz sensing + transport + control period + the arm's lag

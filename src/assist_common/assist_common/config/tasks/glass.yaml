@@ -49,7 +49,7 @@ robot:   # owner: assist_robot (docs/assist_robot.md)
   initial_joints: [2.61, -0.89, 1.08, -1.76, -1.57, 1.04]
   min_clearance_m: 0.02
   tool_radius_m: 0.04
-  control_rate_hz: 500.0
+  control_rate_hz: 500.0    # an e-Series driver's rate; null or left out: the model's (ur10: CB3, 125 Hz)
   ssm:                     # speed and separation monitoring of the whole arm (docs/safety.md)
     enabled: true
     reaction_time_s: 0.13    # T_r, s: 10 Hz sensing (0.1 s) + transport + control + lag (nobody is monitored here)
