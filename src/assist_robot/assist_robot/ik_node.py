@@ -29,11 +29,12 @@
 The loop is :class:`assist_robot.tracking.IKTracker` (holds, guards, output limits: see
 there), ticked by a :class:`~assist_common.control_loop.ControlLoop` thread at
 ``robot.control_rate_hz``. The loop reads its subscriptions itself at the start of each tick
-(:mod:`assist_common.polled_subscriptions`: no executor wake-up per message), so their
-callbacks run in the loop thread and hand the samples to the tracker before the step: a
-refused sample holds the tick that reads it. The executor runs markers and diagnostics;
-the lock keeps them from reading the tracker in the middle of a tick. While holding it
-keeps commanding the last command (never jumps).
+(:mod:`assist_common.polled_subscriptions`: no executor wake-up per message); their callbacks
+hand the samples to the tracker under a lock, with the node clock read once at the start of
+the tick as their receive time; the executor runs markers and diagnostics.
+While holding it keeps commanding the last command (never jumps). A refused sample holds
+the very next tick: callbacks and the tick share one lock, and the tick computes and
+publishes its command under it, so no command computed before a refusal goes out after it.
 Person poses are refused for a wrong frame, a non-finite position or a quaternion that is
 not unit, whether or not the part's orientation is used. What the person is comes
 only from ``/human/measured/...`` (sizes from the task's person model,
@@ -81,6 +82,7 @@ from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import WARN, TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
+from assist_common.ur_models import driver_rate_hz, generation
 from assist_robot.diff_ik import IKSettings
 from assist_robot.kinematics import RobotModel, rotation_matrix
 from assist_robot.robot_markers import arm_markers
@@ -158,6 +160,7 @@ class IKNode(Node):
         self.backing = 0
         self.ssm_limited = 0
         self._joint_index: tuple[list[str], list[int]] | None = None
+        self._now = 0.0                  # node clock at the start of the tick [s]
 
         self.clock = TaskClock(self, service=False)
         self.graph_stop = GraphStop(self)
@@ -192,7 +195,8 @@ class IKNode(Node):
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
         self._driver_said = self.create_timer(DRIVER_TOPICS_AFTER_S, self._say_driver_topics)
-        self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} at {r.base_xyz}, '
+        self.get_logger().info(f'{task}/{self.scenario.name}: {r.model} ({generation(r.model)}, its driver '
+                               f'at {driver_rate_hz(r.model):g} Hz) at {r.base_xyz}, '
                                f'{r.ik_mode} IK at {r.control_rate_hz:g} Hz, person: '
                                f'{", ".join(q.name for q in parts) or "nobody"}'
                                + (' (predicted to the tick)' if self.tracker.predict else '')
@@ -229,7 +233,7 @@ class IKNode(Node):
             return self._refuse(TARGET, str(exc))
         rot = rotation_matrix(quat)
         with self.lock:
-            ok = self.tracker.set_target(pos, rot, to_seconds(msg.header.stamp), self.now_s())
+            ok = self.tracker.set_target(pos, rot, to_seconds(msg.header.stamp), self._now)
         if not ok:
             self._refused(TARGET)
 
@@ -239,7 +243,7 @@ class IKNode(Node):
         except InputError as exc:
             return self._refuse(TWIST, str(exc))
         with self.lock:
-            ok = self.tracker.set_twist(v, w, to_seconds(msg.header.stamp), self.now_s())
+            ok = self.tracker.set_twist(v, w, to_seconds(msg.header.stamp), self._now)
         if not ok:
             self._refused(TWIST)
 
@@ -256,14 +260,14 @@ class IKNode(Node):
             return self._refuse(JOINTS, f'{len(msg.position)} positions for {len(names)} names')
         q = np.asarray(msg.position, float)[self._joint_index[1]]   # a copy, UR order
         with self.lock:
-            ok = self.tracker.set_joints(q, to_seconds(msg.header.stamp), self.now_s())
+            ok = self.tracker.set_joints(q, to_seconds(msg.header.stamp), self._now)
         if not ok:
             self._refused(JOINTS)
 
     def on_speed_scaling(self, msg: Float64) -> None:
         with self.lock:
             first = not self.tracker.driver.heard_scaling
-            ok = self.tracker.driver.set_speed_scaling(msg.data, self.now_s())
+            ok = self.tracker.driver.set_speed_scaling(msg.data, self._now)
         if not ok:
             self._refusal_log.emit(self.get_logger().warn, f'speed scaling {msg.data!r} refused: '
                                                            f'{self.tracker.driver.guard.last_reject}')
@@ -297,7 +301,7 @@ class IKNode(Node):
                 return self._refuse(part, str(exc))
             rot = rotation_matrix(quat) if oriented else None
             with self.lock:
-                ok = self.tracker.set_person(part, pos, to_seconds(msg.header.stamp), self.now_s(), rot)
+                ok = self.tracker.set_person(part, pos, to_seconds(msg.header.stamp), self._now, rot)
             if not ok:
                 self._refused(part)
         return cb
@@ -311,7 +315,7 @@ class IKNode(Node):
             except InputError as exc:
                 return self._refuse(stream, str(exc))
             with self.lock:
-                ok = self.tracker.set_person_twist(part, v, to_seconds(msg.header.stamp), self.now_s())
+                ok = self.tracker.set_person_twist(part, v, to_seconds(msg.header.stamp), self._now)
             if not ok:
                 self._refused(stream)
         return cb
@@ -323,15 +327,15 @@ class IKNode(Node):
             pts = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z] for q in msg.poses],
                            float).reshape(-1, 3)
             with self.lock:
-                ok = self.tracker.set_person(part, pts, to_seconds(msg.header.stamp), self.now_s())
+                ok = self.tracker.set_person(part, pts, to_seconds(msg.header.stamp), self._now)
             if not ok:
                 self._refused(part)
         return cb
 
     # -- control loop (ControlLoop thread) --------------------------------------------
     def tick(self, dt: float) -> None:
+        now = self._now = self.now_s()   # the inputs' callbacks take it as their receive time
         self.inputs.take_all()       # the inputs' callbacks, in this thread, before the step
-        now = self.now_s()
         stop = self.graph_stop.reason
         with self.lock:              # computed and published before any later refusal lands
             res = self.tracker.tick(now, dt, stop)
