@@ -9,6 +9,10 @@ import pytest
 
 from assist_bringup.graph import process_group
 
+#: [s] how long a child may take to exit on a signal: generous, since a loaded machine may take
+#: seconds to start and unwind an interpreter (the tests assert how it exits, not how fast)
+EXIT_S = 30.0
+SLEEPS = 'import time; print("ready", flush=True); time.sleep(60)'
 IGNORES_SIGINT = ('import signal, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); '
                   'print("ready", flush=True); time.sleep(30)')
 
@@ -29,11 +33,12 @@ def _gone(pid, timeout=5.0):
 
 
 def test_the_child_leads_a_group_of_its_own():
-    proc = process_group.start([sys.executable, '-c', 'import time; time.sleep(30)'])
+    proc = process_group.start([sys.executable, '-c', SLEEPS], stdout=subprocess.PIPE, text=True)
     try:
+        _ready(proc)
         assert os.getpgid(proc.pid) == proc.pid != os.getpgid(0)
     finally:
-        assert process_group.stop(proc, timeout=5.0) == -signal.SIGINT
+        assert process_group.stop(proc, timeout=EXIT_S) == -signal.SIGINT
 
 
 def test_stop_reaches_the_grandchildren():
@@ -41,8 +46,8 @@ def test_stop_reaches_the_grandchildren():
             'print(p.pid, flush=True); p.wait()')
     proc = process_group.start([sys.executable, '-c', code], stdout=subprocess.PIPE, text=True)
     grandchild = int(proc.stdout.readline())
-    process_group.stop(proc, timeout=5.0)
-    assert _gone(grandchild)
+    process_group.stop(proc, timeout=EXIT_S)
+    assert _gone(grandchild, EXIT_S)
 
 
 def test_stop_kills_a_child_that_ignores_sigint_after_the_timeout():
@@ -59,7 +64,7 @@ def test_interrupt_leaves_a_child_running_that_does_not_exit():
     try:
         assert process_group.interrupt(proc, signal.SIGINT, timeout=0.2) is None
         assert proc.poll() is None
-        assert process_group.interrupt(proc, signal.SIGTERM, timeout=5.0) == -signal.SIGTERM
+        assert process_group.interrupt(proc, signal.SIGTERM, timeout=EXIT_S) == -signal.SIGTERM
     finally:
         process_group.stop(proc, timeout=1.0)
 
@@ -74,5 +79,6 @@ def test_an_exited_child_is_no_error():
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
 def test_stop_with_a_given_signal(sig):
-    proc = process_group.start([sys.executable, '-c', 'import time; time.sleep(30)'])
-    assert process_group.stop(proc, timeout=5.0, sig=sig) == -sig
+    proc = process_group.start([sys.executable, '-c', SLEEPS], stdout=subprocess.PIPE, text=True)
+    _ready(proc)
+    assert process_group.stop(proc, timeout=EXIT_S, sig=sig) == -sig

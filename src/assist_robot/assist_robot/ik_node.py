@@ -352,7 +352,7 @@ class IKNode(Node):
                                    f'{topics.REPLAN_FROM} asks the controller to plan on from there')
         if res.q_cmd is None:
             return
-        if res.state == 'holding':
+        if res.state is TaskState.HOLDING:
             self.holds += 1
         if res.ssm is SSMState.BACKING_AWAY:
             self.backing += 1

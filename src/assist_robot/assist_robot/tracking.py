@@ -446,5 +446,5 @@ class IKTracker(TrackerInputs):
             return self._hold(f'clearance {c_next.distance - self._delta:.3f} m to {c_next.part} below '
                               f'{cfg.min_clearance_m} m', person, ssm=ssm, ssm_scale=lam, ssm_part=part, **info)
         self._commit(q_next, pts_next, person, c_next)
-        return TickResult(q_next.copy(), 'running', '', self._less(c_next), err, step.rot_error,
+        return TickResult(q_next.copy(), TaskState.RUNNING, '', self._less(c_next), err, step.rot_error,
                           step.manipulability, step.damping, limited, ssm, lam, part, self._scale)
