@@ -12,7 +12,10 @@ from assist_bringup.graph import process_group
 #: [s] how long a child may take to exit on a signal: generous, since a loaded machine may take
 #: seconds to start and unwind an interpreter (the tests assert how it exits, not how fast)
 EXIT_S = 30.0
-SLEEPS = 'import time; print("ready", flush=True); time.sleep(60)'
+#: a child that sleeps with Python's own SIGINT handler (KeyboardInterrupt), whatever it
+#: inherited: a shell's background job starts with SIGINT ignored, and so would its children
+SLEEPS = ('import signal, time; signal.signal(signal.SIGINT, signal.default_int_handler); '
+          'print("ready", flush=True); time.sleep(60)')
 IGNORES_SIGINT = ('import signal, sys, time; signal.signal(signal.SIGINT, signal.SIG_IGN); '
                   'print("ready", flush=True); time.sleep(30)')
 
@@ -42,7 +45,8 @@ def test_the_child_leads_a_group_of_its_own():
 
 
 def test_stop_reaches_the_grandchildren():
-    code = ('import subprocess, sys; p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"]); '
+    code = ('import signal, subprocess, sys; signal.signal(signal.SIGINT, signal.default_int_handler); '
+            'p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"]); '
             'print(p.pid, flush=True); p.wait()')
     proc = process_group.start([sys.executable, '-c', code], stdout=subprocess.PIPE, text=True)
     grandchild = int(proc.stdout.readline())
