@@ -26,6 +26,16 @@ def _plt():
     return plt
 
 
+def _save(plt, fig, path: Path) -> Path:
+    """Lay out ``fig``, write it to ``path`` (its folder made), close it; the path."""
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def curve_file(name: str) -> str:
     return f"success_vs_{name.replace('.', '-')}.png"
 
@@ -79,12 +89,7 @@ def plot_factor(task: str, dist: Distribution, summary: dict[str, Any], name: st
     ax.legend(fontsize=7, loc='best')
     n_total = sum(e['n'] for e in entries)       # trials where the factor applies
     ax.set_title(title or f'{task}: success vs {name} ({n_total} trials)', fontsize=9)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_hist(task: str, dist: Distribution, rows: list[dict[str, Any]], col: str, unit: str,
@@ -110,12 +115,7 @@ def plot_hist(task: str, dist: Distribution, rows: list[dict[str, Any]], col: st
     ax.set_ylabel('trials')
     ax.set_title(f'{task}: {what}', fontsize=9)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def write_all(task: str, dist: Distribution, summary: dict[str, Any], rows: list[dict[str, Any]],

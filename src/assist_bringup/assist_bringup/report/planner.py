@@ -56,6 +56,19 @@ def _sphere(ax, c, r, color, alpha=0.25):
                     c[2] + r * np.cos(v), color=color, alpha=alpha, linewidth=0)
 
 
+def _finish_3d(fig, ax, path: Path, title: str, lims, view) -> None:
+    """Axes limits ``lims`` = (x, y, z) ranges [m], labels, ``title``, camera ``view`` =
+    (elevation, azimuth) [deg]; then write ``fig`` to ``path`` and close it."""
+    (x0, x1), (y0, y1), (z0, z1) = lims
+    ax.set_xlim(x0, x1), ax.set_ylim(y0, y1), ax.set_zlim(z0, z1)
+    ax.set_xlabel('x [m]'), ax.set_ylabel('y [m]'), ax.set_zlabel('z [m]')
+    ax.set_title(title, fontsize=9)
+    ax.view_init(*view)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
 def _feeding_figure(path: Path, name: str, p, tr) -> None:
     fig = plt.figure(figsize=(5, 4.5))
     ax = fig.add_subplot(projection='3d')
@@ -73,13 +86,8 @@ def _feeding_figure(path: Path, name: str, p, tr) -> None:
         ax.legend(loc='upper left', fontsize=7)
     ax.scatter(*tr['start'], color='green', s=30)
     ax.scatter(*tr['goal'], color='red', s=30)
-    ax.set_xlim(-0.3, 0.3), ax.set_ylim(0.0, 0.8), ax.set_zlim(0.1, 0.8)
-    ax.set_xlabel('x [m]'), ax.set_ylabel('y [m]'), ax.set_zlabel('z [m]')
-    ax.set_title(f'feeding/{name}, Δt = {p.dt} s', fontsize=9)
-    ax.view_init(20, -20)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    _finish_3d(fig, ax, path, f'feeding/{name}, Δt = {p.dt} s',
+               ((-0.3, 0.3), (0.0, 0.8), (0.1, 0.8)), (20, -20))
 
 
 def _dressing_figure(path: Path, name: str, p, tr) -> None:
@@ -99,13 +107,8 @@ def _dressing_figure(path: Path, name: str, p, tr) -> None:
         R = Rotation.from_quat(tr['quat'][i]).as_matrix()
         ring = e[i] + p.ring.radius * (np.outer(np.cos(phi), R[:, 1]) + np.outer(np.sin(phi), R[:, 2]))
         ax.plot(ring[:, 0], ring[:, 1], ring[:, 2], 'r-', lw=0.8)
-    ax.set_xlim(-0.1, 0.6), ax.set_ylim(-0.35, 0.35), ax.set_zlim(-0.2, 0.5)
-    ax.set_xlabel('x [m]'), ax.set_ylabel('y [m]'), ax.set_zlabel('z [m]')
-    ax.set_title(f'dressing/{name}, Δt = {p.dt} s', fontsize=9)
-    ax.view_init(25, -60)
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    _finish_3d(fig, ax, path, f'dressing/{name}, Δt = {p.dt} s',
+               ((-0.1, 0.6), (-0.35, 0.35), (-0.2, 0.5)), (25, -60))
 
 
 def _profiles_figure(out: Path) -> tuple[str, str]:
