@@ -42,7 +42,7 @@ import numpy as np
 from pydantic import ValidationError, field_validator
 
 from assist_common.params.registry import (SCENARIOS, ParamError, _read_yaml, _set_dotted, _validate, _walk,
-                                           check_task, config_dir, scenario_tree)
+                                           check_task, config_dir, dotted_parent, scenario_tree)
 
 from .feeding_hands import FeedingDistribution
 from .specs import Choice, Distribution, Factor, Uniform
@@ -161,14 +161,8 @@ def distribution_model(task: str, tree: Mapping[str, Any], source: str) -> Distr
 
 def key_exists(task: str, base: dict, key: str, source: str, where: str) -> None:
     """ParamError naming ``key`` unless it is a leaf key of the task's scenario tree."""
-    node: Any = base
-    parts = key.split('.')
-    for i, part in enumerate(parts):
-        if not isinstance(node, dict) or part not in node:
-            valid = ', '.join(sorted(node)) if isinstance(node, dict) else '(not a group)'
-            raise ParamError(source, key, f'{where}: unknown {task} scenario key '
-                             f'{".".join(parts[:i + 1])!r}; valid here: {valid}')
-        node = node[part]
+    parent, part = dotted_parent(base, key, source, f'{where}: unknown {task} scenario key', '(not a group)')
+    node = parent[part]
     if isinstance(node, dict):
         raise ParamError(source, key, f'{where}: is a group of parameters; name one of: '
                          + ', '.join(sorted(node)))

@@ -8,12 +8,14 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
 NonNegFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+#: A control loop's rate [Hz], above 0 and at most 2 kHz.
+RateHz = Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
 
 
 class Strict(BaseModel):
@@ -21,6 +23,20 @@ class Strict(BaseModel):
 
     model_config = ConfigDict(extra='forbid', strict=True, allow_inf_nan=False,
                               validate_assignment=True)
+
+
+class SpeedBand(Strict):
+    """The speed band of a field planner: gamma runs from gamma_min to gamma_max [m/s] along
+    the path (eqs. 1.5, 1.25), so gamma_min must lie below gamma_max."""
+
+    gamma_min: PositiveFloat
+    gamma_max: PositiveFloat
+
+    @model_validator(mode='after')
+    def _band_ordered(self) -> 'SpeedBand':
+        if self.gamma_min >= self.gamma_max:
+            raise ValueError(f'gamma_min ({self.gamma_min}) must be below gamma_max ({self.gamma_max})')
+        return self
 
 
 class Sphere(Strict):

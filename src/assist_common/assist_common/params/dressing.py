@@ -5,7 +5,8 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from .base import NonNegFloat, PositiveFloat, RobotPlacement, Strict, TaskCommon, Vec3, Measurement
+from .base import (Measurement, NonNegFloat, PositiveFloat, RateHz, RobotPlacement, SpeedBand, Strict,
+                   TaskCommon, Vec3)
 
 
 class Arm(Strict):
@@ -32,18 +33,16 @@ class Ring(Strict):
     start_offset: Vec3
 
 
-class DressingPlanner(Strict):
+class DressingPlanner(SpeedBand):
     """Double smoothed trapezoid gamma (eqs. 1.25-1.27) and beta towards the axis."""
 
-    gamma_min: PositiveFloat
-    gamma_max: PositiveFloat
     s_a: Annotated[float, Field(gt=0.0, lt=0.5, allow_inf_nan=False)]
     s_c: Annotated[float, Field(ge=0.0, lt=0.5, allow_inf_nan=False)]
     s_d: Annotated[float, Field(gt=0.0, lt=0.5, allow_inf_nan=False)]
     beta_profile: Literal['parabola', 'sigmoid']
     beta_max: PositiveFloat
     theta_beta: PositiveFloat
-    rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
+    rate_hz: RateHz
     input_timeout_s: PositiveFloat
     predict_obstacles: bool = Field(True, description=(
         'use the arm axis predicted to the tick time from its stamp with its velocity'))
@@ -64,8 +63,6 @@ class DressingPlanner(Strict):
 
     @model_validator(mode='after')
     def _design_rules(self) -> 'DressingPlanner':
-        if self.gamma_min >= self.gamma_max:
-            raise ValueError(f'gamma_min ({self.gamma_min}) must be below gamma_max ({self.gamma_max})')
         total = self.s_a + self.s_c + self.s_d
         if abs(total - 0.5) > 1e-9:
             raise ValueError(f's_a + s_c + s_d must be 0.5 (one trapezoid per half), got {total}')

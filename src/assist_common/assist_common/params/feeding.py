@@ -5,7 +5,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from .base import (Finite, Measurement, NonNegFloat, PositiveFloat, RobotPlacement,
+from .base import (Finite, Measurement, NonNegFloat, PositiveFloat, RateHz, RobotPlacement, SpeedBand,
                    Sphere, Strict, TaskCommon, Vec3)
 
 
@@ -51,11 +51,9 @@ class FeedingPath(Strict):
     tolerance_m: PositiveFloat
 
 
-class FeedingPlanner(Strict):
+class FeedingPlanner(SpeedBand):
     """Field parameters (§1.3.2) and the escape loop (eqs. 1.9-1.10)."""
 
-    gamma_min: PositiveFloat
-    gamma_max: PositiveFloat
     s_a: Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False)]
     s_c: Annotated[float, Field(ge=0.0, lt=1.0, allow_inf_nan=False)]
     beta_max: PositiveFloat
@@ -71,7 +69,7 @@ class FeedingPlanner(Strict):
                                     description='m/s; epsilon is capped here (must exceed gamma_max + 2 beta_max)')]
     head_step_fraction: Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False,
                                                description='one step moves at most this fraction of the head clearance')]
-    rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
+    rate_hz: RateHz
     input_timeout_s: PositiveFloat
     use_tracker: bool
     predict_obstacles: bool = Field(True, description=(
@@ -97,8 +95,6 @@ class FeedingPlanner(Strict):
 
     @model_validator(mode='after')
     def _design_rules(self) -> 'FeedingPlanner':
-        if self.gamma_min >= self.gamma_max:
-            raise ValueError(f'gamma_min ({self.gamma_min}) must be below gamma_max ({self.gamma_max})')
         if self.s_a + self.s_c >= 1.0:
             raise ValueError(f's_a + s_c ({self.s_a + self.s_c}) must be below 1 (s_d > 0)')
         if self.eps_cap <= self.gamma_max + 2.0 * self.beta_max:

@@ -101,23 +101,31 @@ def _walk(tree: Mapping, prefix: str = ''):
             yield dotted, value
 
 
-def _set_dotted(tree: dict, dotted: str, value: Any, source: str) -> None:
-    """Replace the value at ``dotted`` in ``tree``; the key must already exist."""
+def dotted_parent(tree: dict, dotted: str, source: str, unknown: str = 'unknown key',
+                  not_group: str = '(not a mapping)') -> tuple[dict, str]:
+    """(the mapping holding the last part of ``dotted``, that part): every part of the key
+    must exist in ``tree``, else a ParamError ``"{unknown} 'a.b'; valid here: ..."`` naming the
+    first missing prefix and the keys beside it (``not_group`` where a value stands instead)."""
     node = tree
     parts = dotted.split('.')
     for i, part in enumerate(parts):
         if not isinstance(node, dict) or part not in node:
-            valid = ', '.join(sorted(node)) if isinstance(node, dict) else '(not a mapping)'
-            raise ParamError(source, dotted, f'unknown key {".".join(parts[:i + 1])!r}; '
+            valid = ', '.join(sorted(node)) if isinstance(node, dict) else not_group
+            raise ParamError(source, dotted, f'{unknown} {".".join(parts[:i + 1])!r}; '
                              f'valid here: {valid}')
-        if i == len(parts) - 1:
-            old = node[part]
-            if isinstance(old, dict) and not isinstance(value, dict):
-                raise ParamError(source, dotted, 'is a group of parameters; set one of: '
-                                 + ', '.join(sorted(old)))
-            node[part] = _merge(old, value, source, dotted) if isinstance(old, dict) else value
-        else:
+        if i < len(parts) - 1:
             node = node[part]
+    return node, parts[-1]
+
+
+def _set_dotted(tree: dict, dotted: str, value: Any, source: str) -> None:
+    """Replace the value at ``dotted`` in ``tree``; the key must already exist."""
+    node, part = dotted_parent(tree, dotted, source)
+    old = node[part]
+    if isinstance(old, dict) and not isinstance(value, dict):
+        raise ParamError(source, dotted, 'is a group of parameters; set one of: '
+                         + ', '.join(sorted(old)))
+    node[part] = _merge(old, value, source, dotted) if isinstance(old, dict) else value
 
 
 def _merge(base: dict, override: Mapping, source: str, prefix: str = '') -> dict:

@@ -5,7 +5,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from .base import NonNegFloat, PositiveFloat, RobotPlacement, Strict, TaskCommon, Vec3
+from .base import NonNegFloat, PositiveFloat, RateHz, RobotPlacement, Strict, TaskCommon, Vec3
 
 
 class Partner(Strict):
@@ -91,7 +91,7 @@ class Imitation(Strict):
     if the error ever exceeds ``tolerance_max_m`` (half the box side by default)."""
 
     mode: Literal['direct', 'kalman']
-    rate_hz: Annotated[float, Field(gt=0.0, le=2000.0, allow_inf_nan=False)]
+    rate_hz: RateHz
     input_timeout_s: PositiveFloat
     settle_s: PositiveFloat
     tolerance_final_m: PositiveFloat
