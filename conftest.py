@@ -67,6 +67,16 @@ def ros_domain(_session_domain_id):
         yield did
 
 
+@pytest.fixture
+def ros_context(ros_domain):
+    """An rclpy context of its own, initialised in the test's ROS domain, shut down after."""
+    import rclpy
+    c = rclpy.Context()
+    rclpy.init(context=c)
+    yield c
+    rclpy.shutdown(context=c)
+
+
 #: The topic and type of :func:`player_bag`'s messages.
 PLAYER_TOPIC = '/test/player_bag'
 

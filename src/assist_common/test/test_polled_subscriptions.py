@@ -5,7 +5,6 @@ import threading
 import time
 
 import pytest
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -18,11 +17,8 @@ DEPTH10 = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=Reli
 
 
 @pytest.fixture
-def ctx(ros_domain):
-    c = rclpy.Context()
-    rclpy.init(context=c)
-    yield c
-    rclpy.shutdown(context=c)
+def ctx(ros_context):
+    return ros_context
 
 
 def _wait_matched(pub, ex):

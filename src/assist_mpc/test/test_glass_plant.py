@@ -22,6 +22,18 @@ def test_integrates_the_nonlinear_model_with_the_command_held():
     assert plant.status().state is TaskState.RUNNING and plant.F == 1.0
 
 
+def _good_commands(plant, t0: float, force: float, n: int) -> list[float]:
+    """``n`` good commands of ``force`` [N] every 2 ms from ``t0`` [s], each followed by a
+    step; the force the plant applied at each."""
+    forces = []
+    for k in range(n):
+        now = t0 + 0.002 * k
+        plant.command(now, force, now)
+        plant.step(now)
+        forces.append(plant.F)
+    return forces
+
+
 def test_a_refused_command_unforces_the_plant_until_three_good_ones():
     plant = GlassPlant(MODEL)
     plant.step(0.0)
@@ -30,12 +42,7 @@ def test_a_refused_command_unforces_the_plant_until_three_good_ones():
     assert plant.command(0.002, 1.0, 0.002)
     assert not plant.command(0.003, math.nan, 0.003)
     assert not plant.command(0.001, 1.0, 0.003)                   # stamp goes back
-    forces = []
-    for k in range(4):
-        now = 0.004 + 0.002 * k
-        plant.command(now, 1.0, now)
-        plant.step(now)
-        forces.append(plant.F)
+    forces = _good_commands(plant, 0.004, 1.0, 4)
     assert forces == [0.0, 0.0, 1.0, 1.0]                          # resumes on the third good one
     assert plant.guard.rejected == 2 and plant.unforced_steps == 2
 
@@ -76,12 +83,7 @@ def test_an_implausible_force_is_refused_not_applied_and_holds_until_three_good_
     assert st.rejected_inputs == 50 and abs(plant.s[2]) < MODEL.theta_max
     assert not plant.command(0.2, -plant.max_force - 0.1, 0.2)     # just beyond, either sign
     assert plant.command(0.2, plant.max_force, 0.2) is True        # the bound itself is plausible
-    forces = []
-    for k in range(3):
-        now = 0.202 + 0.002 * k
-        plant.command(now, 0.5, now)
-        plant.step(now)
-        forces.append(plant.F)
+    forces = _good_commands(plant, 0.202, 0.5, 3)
     assert forces == [0.0, 0.5, 0.5]                               # 3 good in a row: 0.2, 0.202, 0.204
 
 

@@ -84,27 +84,6 @@ def test_detour_reaches_B_past_a_hand_near_B():
     assert ours['success'] and ours['min_clearance_hand_m'] > 0.02
 
 
-@settings(max_examples=15, deadline=None)
-@given(st.floats(-0.25, 0.25), st.floats(0.15, 0.75), st.floats(0.25, 0.8),
-       st.floats(-0.25, 0.25), st.floats(0.15, 0.75), st.floats(0.25, 0.8))
-def test_ours_never_into_a_hand_or_the_head_and_speed_bounded(rx, ry, rz, lx, ly, lz):
-    """Static hands anywhere around A-B (A itself kept outside them): ours never enters a
-    hand or the head, and |u| stays within the bound."""
-    hands = [Obstacle((rx, ry, rz), 0.075), Obstacle((lx, ly, lz), 0.075)]
-    if any(vec3.norm(vec3.sub(A, h.center)) < h.radius + 0.03 for h in hands):
-        return
-    ctrl, _ = _ctrl()
-    bound = ctrl.cfg.speed_bound(2)
-    x, dt = A, 0.02
-    for _ in range(int(20 / dt)):
-        if ctrl.reached(x):
-            break
-        x, u, _ = ctrl.step(x, hands, HEAD, dt)
-        assert vec3.norm(u) <= bound + 1e-12
-        assert vec3.norm(vec3.sub(x, HEAD.center)) - HEAD.radius > 0.0
-        assert min(vec3.norm(vec3.sub(x, h.center)) - h.radius for h in hands) > 0.0
-
-
 # --- the blocked goal -----------------------------------------------------------------
 def test_blocked_goal_holds_off_the_hand_and_resumes_when_it_leaves():
     ctrl, p = _ctrl()

@@ -49,18 +49,42 @@ def test_step_never_jumps_into_head():
         assert vec3.norm(vec3.sub(x, HEAD.center)) > HEAD.radius
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.floats(-0.25, 0.25), st.floats(0.15, 0.75), st.floats(0.25, 0.8),
-       st.floats(-0.25, 0.25), st.floats(0.15, 0.75), st.floats(0.25, 0.8),
-       st.sampled_from([0.1, 0.02]))
-def test_random_static_hands_never_into_head_and_speed_bounded(rx, ry, rz, lx, ly, lz, dt):
-    ctrl = FeedingController(FeedingConfig.from_params(P))
-    hands = [Obstacle((rx, ry, rz), 0.075), Obstacle((lx, ly, lz), 0.075)]
+#: Two hands' centres (x, y, z) [m] anywhere around A-B.
+TWO_HANDS = (st.floats(-0.25, 0.25), st.floats(0.15, 0.75), st.floats(0.25, 0.8)) * 2
+
+
+def _run_among_static_hands(ctrl, x, hands, dt):
+    """Steps from ``x`` among fixed ``hands`` until the goal or 20 s: |u| within the speed
+    bound and X outside the head at every step; the points X passed."""
     bound = ctrl.cfg.speed_bound(2)
-    x = (0.0, 0.7, 0.3)
+    passed = []
     for _ in range(int(20 / dt)):
         if ctrl.reached(x):
             break
         x, u, _ = ctrl.step(x, hands, HEAD, dt)
         assert vec3.norm(u) <= bound + 1e-12
         assert vec3.norm(vec3.sub(x, HEAD.center)) - HEAD.radius > 0.0
+        passed.append(x)
+    return passed
+
+
+@settings(max_examples=40, deadline=None)
+@given(*TWO_HANDS, st.sampled_from([0.1, 0.02]))
+def test_random_static_hands_never_into_head_and_speed_bounded(rx, ry, rz, lx, ly, lz, dt):
+    ctrl = FeedingController(FeedingConfig.from_params(P))
+    hands = [Obstacle((rx, ry, rz), 0.075), Obstacle((lx, ly, lz), 0.075)]
+    _run_among_static_hands(ctrl, (0.0, 0.7, 0.3), hands, dt)
+
+
+@settings(max_examples=15, deadline=None)
+@given(*TWO_HANDS)
+def test_ours_never_into_a_hand_or_the_head_and_speed_bounded(rx, ry, rz, lx, ly, lz):
+    """Static hands anywhere around A-B (A itself kept outside them): ours (the detour and the
+    approach limit) never enters a hand or the head, and |u| stays within the bound."""
+    a = (0.0, 0.7, 0.3)
+    hands = [Obstacle((rx, ry, rz), 0.075), Obstacle((lx, ly, lz), 0.075)]
+    if any(vec3.norm(vec3.sub(a, h.center)) < h.radius + 0.03 for h in hands):
+        return
+    p = load_scenario('feeding', 'no_obstacles', {'planner.detour': True, 'planner.approach_limit': True}).params
+    for x in _run_among_static_hands(FeedingController(FeedingConfig.from_params(p)), a, hands, 0.02):
+        assert min(vec3.norm(vec3.sub(x, h.center)) - h.radius for h in hands) > 0.0
