@@ -64,25 +64,21 @@ class FeedingPlanner(PlannerNode):
 
     # --- inputs -------------------------------------------------------------------
     def _pose_cb(self, part: str):
-        def cb(msg: PoseStamped) -> None:
-            try:
-                pos, _ = check_pose(msg)
-            except InputError as exc:
-                self.refuse(part, str(exc))
-                return
-            self.accept(part, to_seconds(msg.header.stamp), vec3.as_vec(pos))
-        return cb
+        return self._checked_cb(part, check_pose)
 
     def _twist_cb(self, part: str):
-        name = twist_stream(part)
+        return self._checked_cb(twist_stream(part), check_twist)
 
-        def cb(msg: TwistStamped) -> None:
+    def _checked_cb(self, stream: str, check):
+        """A callback that stores the vector ``check(msg)`` returns under ``stream`` at the
+        message's stamp, or refuses the message with the check's reason."""
+        def cb(msg) -> None:
             try:
-                v, _ = check_twist(msg)
+                vec, _ = check(msg)
             except InputError as exc:
-                self.refuse(name, str(exc))
+                self.refuse(stream, str(exc))
                 return
-            self.accept(name, to_seconds(msg.header.stamp), vec3.as_vec(v))
+            self.accept(stream, to_seconds(msg.header.stamp), vec3.as_vec(vec))
         return cb
 
     def _odom(self, msg: Odometry) -> None:
