@@ -20,7 +20,7 @@ the tests read by key).
 from __future__ import annotations
 
 import dataclasses
-from typing import Iterable
+from typing import Callable, Iterable
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
@@ -50,6 +50,14 @@ def task_status_of(st: DiagnosticStatus) -> TaskStatus | None:
 def loop_stopped_reason(error: BaseException) -> str:
     """The one wording of a loop that ended on ``error``."""
     return f'loop stopped: {error!r}'
+
+
+def log_loop_stop(logger) -> Callable[[BaseException], None]:
+    """A ControlLoop ``on_error`` that logs the loop's end at ERROR in the one wording
+    (:func:`loop_stopped_reason`); ``logger`` is a node's ``get_logger()``."""
+    def on_error(error: BaseException) -> None:
+        logger.error(loop_stopped_reason(error))
+    return on_error
 
 
 def loop_health(stats: LoopStats, error: BaseException | None = None) -> tuple[int, str]:

@@ -8,7 +8,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 from assist_common import qos, topics
-from assist_common.diagnostics import (StatusPublisher, diagnostic_status, loop_health, loop_status,
+from assist_common.diagnostics import (StatusPublisher, diagnostic_status, log_loop_stop, loop_health, loop_status,
                                        plain_status, task_status_of, with_loop_error)
 from assist_common.loop_stats import LoopStats
 from assist_common.task_status import ERROR, OK, WARN, TaskState, TaskStatus
@@ -64,6 +64,19 @@ def test_loop_status_is_named_after_the_node_and_carries_the_summary():
     values = {kv.key: kv.value for kv in msg.values}
     assert list(values) == list(st.summary()) and float(values['rate_hz']) == pytest.approx(80.0)
     assert task_status_of(msg) is None
+
+
+def test_log_loop_stop_logs_the_one_wording_at_error():
+    class Logger:
+        def __init__(self):
+            self.errors = []
+
+        def error(self, text):
+            self.errors.append(text)
+
+    log = Logger()
+    log_loop_stop(log)(RuntimeError('x'))
+    assert log.errors == ["loop stopped: RuntimeError('x')"]
 
 
 def test_a_stopped_loop_fails_the_task_keeping_its_figures():

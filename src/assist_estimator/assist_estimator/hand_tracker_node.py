@@ -40,7 +40,7 @@ from rclpy.node import Node
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
+from assist_common.diagnostics import StatusPublisher, log_loop_stop
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
@@ -51,6 +51,7 @@ from assist_common.ros_msgs import InputError, OrientationError, check_pose, hea
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import TaskState, TaskStatus
 from assist_estimator.hand_kalman import HandKalman
+from assist_estimator.hand_limit_params import declare_hand_limits
 from assist_estimator.hand_tracking import POSE, TWIST, HandTracker, HandTrackerConfig
 
 DEFAULT_SCENARIO = 'tremor_q0.1_r10'
@@ -118,14 +119,10 @@ class HandTrackerNode(Node):
         self.frame = declare(self, 'frame_id', 'world', description='frame of inputs and output')
         self.child = declare(self, 'child_frame_id', 'right_hand', description='child frame of the output')
         rate = declare(self, 'rate_hz', 100.0, 1.0, 2000.0, 'publish rate, Hz')
-        cfg = HandTrackerConfig(
-            stale_after_s=declare(self, 'stale_after_s', 0.5, 1e-3, 60.0, 'older samples are refused, s'),
-            max_speed_mps=declare(self, 'hand_max_speed_mps', 2.0, 0.01, 100.0,
-                                  'plausible hand speed: faster jumps are refused, m/s'),
-            jump_tol_m=declare(self, 'hand_jump_tol_m', 0.1, 0.0, 10.0,
-                               'allowed jump on top of speed * dt (noise), m'),
-            box_half_m=declare(self, 'hand_box_half_m', 2.0, 0.1, 1000.0,
-                               'plausible hand positions: |x|, |y|, |z| at most this, m'))
+        stale_after_s = declare(self, 'stale_after_s', 0.5, 1e-3, 60.0, 'older samples are refused, s')
+        max_speed, jump_tol, box_half = declare_hand_limits(self)
+        cfg = HandTrackerConfig(stale_after_s=stale_after_s, max_speed_mps=max_speed, jump_tol_m=jump_tol,
+                                box_half_m=box_half)
         diag_rate = declare(self, 'diagnostics_rate_hz', 5.0, 0.1, 50.0, 'status rate, Hz')
 
         self.core = HandTracker(HandKalman.from_params(self.params), cfg)
@@ -141,15 +138,12 @@ class HandTrackerNode(Node):
             self.polled.create(TwistStamped, self.twist_topic, self.on_twist, qos.STREAM)
         self.pub = self.create_publisher(Odometry, self.estimate_topic, qos.STREAM)
         self.create_timer(1.0 / diag_rate, self.publish_diagnostics)
-        self.loop = ControlLoop(rate, self.tick, name='hand_tracker', on_error=self._loop_error)
+        self.loop = ControlLoop(rate, self.tick, name='hand_tracker', on_error=log_loop_stop(self.get_logger()))
         self.get_logger().info(f'tracking {self.pose_topic} (H {"= I" if self.core.use_twist else "position only"}), '
                                f'q={self.params.q} r={self.params.r}, publishing {self.estimate_topic} at {rate} Hz')
 
     def stop(self) -> None:
         self.loop.stop()
-
-    def _loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(loop_stopped_reason(exc))
 
     def _warn_refused(self, ok: bool) -> None:
         if not ok:

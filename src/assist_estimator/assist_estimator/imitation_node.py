@@ -46,7 +46,7 @@ from rclpy.node import Node
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
+from assist_common.diagnostics import StatusPublisher, log_loop_stop
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
@@ -57,6 +57,7 @@ from assist_common.ros_params import declare_scenario
 from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import TaskState, TaskStatus
+from assist_estimator.hand_limit_params import declare_hand_limits
 from assist_estimator.imitation_loop import ESTIMATE, POSE, TWIST, ImitationConfig, ImitationLoop
 
 
@@ -71,14 +72,10 @@ class ImitationNode(Node):
         pose_topic = declare(self, 'pose_topic', topics.measured('right_hand', 'pose'), description='direct mode input')
         twist_topic = declare(self, 'twist_topic', topics.measured('right_hand', 'twist'),
                               description='direct mode input')
+        lookahead_s = declare(self, 'lookahead_s', 0.0, 0.0, 1.0, 'kalman: predict the hand this far ahead, s')
+        max_speed, jump_tol, box_half = declare_hand_limits(self)
         node_level = dict(
-            lookahead_s=declare(self, 'lookahead_s', 0.0, 0.0, 1.0, 'kalman: predict the hand this far ahead, s'),
-            hand_max_speed_mps=declare(self, 'hand_max_speed_mps', 2.0, 0.01, 100.0,
-                                       'plausible hand speed: faster inputs are refused, m/s'),
-            hand_jump_tol_m=declare(self, 'hand_jump_tol_m', 0.1, 0.0, 10.0,
-                                    'allowed jump on top of speed * dt (noise), m'),
-            hand_box_half_m=declare(self, 'hand_box_half_m', 2.0, 0.1, 1000.0,
-                                    'plausible hand positions: |x|, |y|, |z| at most this, m'),
+            lookahead_s=lookahead_s, hand_max_speed_mps=max_speed, hand_jump_tol_m=jump_tol, hand_box_half_m=box_half,
             resume_speed_mps=declare(self, 'resume_speed_mps', 0.3, 0.01, 5.0,
                                      'largest target speed when ramping back after a hold, m/s'),
             min_travel_m=declare(self, 'min_travel_m', 0.1, 0.0, 100.0,
@@ -107,15 +104,13 @@ class ImitationNode(Node):
         self.replan = ReplanFrom(self.clock_.now())
         self.create_subscription(PoseStamped, topics.REPLAN_FROM, self._on_replan, qos.LATCHED)
         self.create_timer(1.0 / diag_rate, self.publish_diagnostics)
-        self.loop = ControlLoop(p.imitation.rate_hz, self.tick, name='imitation', on_error=self._loop_error)
+        self.loop = ControlLoop(p.imitation.rate_hz, self.tick, name='imitation',
+                                on_error=log_loop_stop(self.get_logger()))
         self.get_logger().info(f'{self.scenario.name}: mode {self.mode}, {p.imitation.rate_hz} Hz, '
                                f'offset {list(p.box.offset)}')
 
     def stop(self) -> None:
         self.loop.stop()
-
-    def _loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(loop_stopped_reason(exc))
 
     # -- inputs (loop thread, from PolledSubscriptions.take_all: check, store) -------
     def _input(self, stream: str, msg, accept) -> None:

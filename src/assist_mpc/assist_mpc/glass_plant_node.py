@@ -25,7 +25,7 @@ from sensor_msgs.msg import JointState
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
+from assist_common.diagnostics import StatusPublisher, log_loop_stop
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
@@ -62,7 +62,7 @@ class GlassPlantNode(Node):
         self.state_msg.name = ['glass_x', 'slosh_theta']
         self.status = StatusPublisher(self, HARDWARE_ID)
         self.create_timer(0.1, self.publish_diag)   # 10 Hz: a hold of a few 100 ms is always seen
-        self.loop = ControlLoop(rate, self.tick, 'glass_plant', on_error=self.on_loop_error)
+        self.loop = ControlLoop(rate, self.tick, 'glass_plant', on_error=log_loop_stop(self.get_logger()))
         self.get_logger().info(f'glass plant at {rate:.0f} Hz, c = {self.model.c:.5f}, '
                                f'theta_max = {self.model.theta_max:.4f} rad')
 
@@ -95,9 +95,6 @@ class GlassPlantNode(Node):
         msg.velocity = [float(s[1]), float(s[3])]
         msg.effort = [float(F), 0.0]
         self.pub.publish(msg)
-
-    def on_loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(loop_stopped_reason(exc))
 
     def publish_diag(self) -> None:
         with self.lock:

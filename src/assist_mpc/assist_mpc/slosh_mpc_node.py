@@ -40,7 +40,7 @@ from sensor_msgs.msg import JointState
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
+from assist_common.diagnostics import StatusPublisher, log_loop_stop
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
@@ -108,7 +108,7 @@ class SloshMpcNode(Node):
         self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
         self.status = StatusPublisher(self, HARDWARE_ID)
         self.create_timer(0.2, self.publish_diag)
-        self.loop = ControlLoop(1.0 / p.dt, self.tick, 'slosh_mpc', on_error=self.on_loop_error)
+        self.loop = ControlLoop(1.0 / p.dt, self.tick, 'slosh_mpc', on_error=log_loop_stop(self.get_logger()))
         self.get_logger().info(f'{self.scenario.name}: MPC N={p.mpc.horizon} M={p.mpc.control_horizon} '
                                f'dt={p.dt} s, reference {p.mpc.reference_mode}, |F| <= {force_limit:.3f} N')
 
@@ -174,9 +174,6 @@ class SloshMpcNode(Node):
             x, v = out.target
             self.pub_target.publish(pose_stamped(now, self.start_x + np.array([x, 0.0, 0.0])))
             self.pub_twist.publish(twist_stamped(now, [v, 0.0, 0.0]))
-
-    def on_loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(loop_stopped_reason(exc))
 
     def publish_diag(self) -> None:
         with self.lock:

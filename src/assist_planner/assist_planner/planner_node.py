@@ -45,7 +45,7 @@ from visualization_msgs.msg import MarkerArray
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
+from assist_common.diagnostics import StatusPublisher, log_loop_stop
 from assist_common.log_throttle import LogThrottle
 from assist_common.input_guard import InputGuard
 from assist_common.param_ranges import declare
@@ -157,8 +157,8 @@ class PlannerNode(Node):
 
     # --- loop -----------------------------------------------------------------------
     def start_loop(self) -> None:
-        self.loop = ControlLoop(self.p.planner.rate_hz, self._tick, self.get_name(), on_error=self._loop_error,
-                                autostart=False)
+        self.loop = ControlLoop(self.p.planner.rate_hz, self._tick, self.get_name(),
+                                on_error=log_loop_stop(self.get_logger()), autostart=False)
         self.loop.start()
 
     def stop(self) -> None:
@@ -193,9 +193,6 @@ class PlannerNode(Node):
         if self.run.ended and self.run.metrics is not None:
             values.update(self.run.metrics)
         self._status = TaskStatus(self.run.state, self.run.reason, self.run.t, self.guard.rejected, values)
-
-    def _loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(loop_stopped_reason(exc))
 
     # --- reporting (executor timer) -------------------------------------------------
     def _report(self) -> None:

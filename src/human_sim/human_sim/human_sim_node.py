@@ -38,7 +38,7 @@ from visualization_msgs.msg import MarkerArray
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
+from assist_common.diagnostics import StatusPublisher, log_loop_stop, loop_stopped_reason
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.params.registry import SCENARIOS, task_of
@@ -89,7 +89,7 @@ class HumanSimNode(Node):
         human = getattr(self.scenario.params, 'human', None)
         self.torso_len = human.torso.length if human is not None else 0.5
         self.status = StatusPublisher(self, 'human_sim')
-        self.loop = ControlLoop(self.truth_rate, self.tick, 'human_sim', on_error=self._loop_failed)
+        self.loop = ControlLoop(self.truth_rate, self.tick, 'human_sim', on_error=log_loop_stop(self.get_logger()))
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.5, self.publish_diagnostics)
         when = f'task starts in {delay:.1f} s' if publish_start else 'task starts on /assist/start'
@@ -99,9 +99,6 @@ class HumanSimNode(Node):
 
     def stop(self) -> None:
         self.loop.stop()
-
-    def _loop_failed(self, exc: BaseException) -> None:
-        self.get_logger().error(loop_stopped_reason(exc))
 
     def _pub(self, topic: str, kind):
         if topic not in self.pubs:
