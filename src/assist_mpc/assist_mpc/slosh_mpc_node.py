@@ -120,33 +120,29 @@ class SloshMpcNode(Node):
 
     # ---- inputs (loop thread, from PolledSubscriptions.take_all: store only) -------------
     def on_pose(self, msg: PoseStamped) -> None:
-        now = self.clock_.now()
-        try:
-            pos, _ = check_pose(msg)
-        except InputError as exc:
-            with self.lock:
-                self.core.reject('reference', str(exc))
-            self._warn(f'reference rejected: {exc}')
-            return
-        with self.lock:
-            ok = self.core.reference(to_seconds(msg.header.stamp), float(pos[0] - self.start_x[0]), now,
-                                     position=pos)
-        if not ok:
-            self._warn(f'reference rejected: {self.core.guard.last_reject}')
+        self._take(msg, check_pose, 'reference', 'reference', lambda stamp, pos, now: self.core.reference(
+            stamp, float(pos[0] - self.start_x[0]), now, position=pos))
 
     def on_twist(self, msg: TwistStamped) -> None:
+        self._take(msg, check_twist, 'twist', 'reference twist',
+                   lambda stamp, v, now: self.core.reference_twist(stamp, float(v[0]), now))
+
+    def _take(self, msg, check, stream: str, label: str, store) -> None:
+        """Check ``msg`` with ``check`` and hand its vector to ``store(stamp, vector, now)``
+        under the lock; a refusal, by the check (counted on ``stream``) or by the core's guard,
+        is warned as ``'{label} rejected: why'``."""
         now = self.clock_.now()
         try:
-            v, _ = check_twist(msg)
+            vec, _ = check(msg)
         except InputError as exc:
             with self.lock:
-                self.core.reject('twist', str(exc))
-            self._warn(f'reference twist rejected: {exc}')
+                self.core.reject(stream, str(exc))
+            self._warn(f'{label} rejected: {exc}')
             return
         with self.lock:
-            ok = self.core.reference_twist(to_seconds(msg.header.stamp), float(v[0]), now)
+            ok = store(to_seconds(msg.header.stamp), vec, now)
         if not ok:
-            self._warn(f'reference twist rejected: {self.core.guard.last_reject}')
+            self._warn(f'{label} rejected: {self.core.guard.last_reject}')
 
     def on_joints(self, msg: JointState) -> None:
         now = self.clock_.now()
