@@ -181,19 +181,19 @@ class ImitationLoop:
 
     def pose(self, stamp: float, position, now: float) -> bool:
         """Direct mode: a measured hand position sampled at ``stamp``."""
-        p = np.asarray(position, float).reshape(3)
-        if not self.guard.accept(POSE, stamp, p, now):
-            return False
-        for s in self.pairer.add_pose(float(stamp), p):
-            self.direct.add_sample(*s)
-        return True
+        return self._direct(POSE, stamp, position, now, self.pairer.add_pose)
 
     def twist(self, stamp: float, velocity, now: float) -> bool:
         """Direct mode: the measured hand velocity of the sample at ``stamp``."""
-        v = np.asarray(velocity, float).reshape(3)
-        if not self.guard.accept(TWIST, stamp, v, now):
+        return self._direct(TWIST, stamp, velocity, now, self.pairer.add_twist)
+
+    def _direct(self, stream: str, stamp: float, vector, now: float, add) -> bool:
+        """``vector`` (3,) of ``stream`` through the guard, then paired by ``add`` into the
+        samples of the direct estimate; False when the guard refuses it."""
+        x = np.asarray(vector, float).reshape(3)
+        if not self.guard.accept(stream, stamp, x, now):
             return False
-        for s in self.pairer.add_twist(float(stamp), v):
+        for s in add(float(stamp), x):
             self.direct.add_sample(*s)
         return True
 
