@@ -40,7 +40,7 @@ from sensor_msgs.msg import JointState
 
 from assist_common import qos, topics
 from assist_common.control_loop import ControlLoop
-from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
+from assist_common.diagnostics import StatusPublisher, log_loop_stop
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
@@ -108,7 +108,7 @@ class SloshMpcNode(Node):
         self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
         self.status = StatusPublisher(self, HARDWARE_ID)
         self.create_timer(0.2, self.publish_diag)
-        self.loop = ControlLoop(1.0 / p.dt, self.tick, 'slosh_mpc', on_error=self.on_loop_error)
+        self.loop = ControlLoop(1.0 / p.dt, self.tick, 'slosh_mpc', on_error=log_loop_stop(self.get_logger()))
         self.get_logger().info(f'{self.scenario.name}: MPC N={p.mpc.horizon} M={p.mpc.control_horizon} '
                                f'dt={p.dt} s, reference {p.mpc.reference_mode}, |F| <= {force_limit:.3f} N')
 
@@ -120,33 +120,29 @@ class SloshMpcNode(Node):
 
     # ---- inputs (loop thread, from PolledSubscriptions.take_all: store only) -------------
     def on_pose(self, msg: PoseStamped) -> None:
-        now = self.clock_.now()
-        try:
-            pos, _ = check_pose(msg)
-        except InputError as exc:
-            with self.lock:
-                self.core.reject('reference', str(exc))
-            self._warn(f'reference rejected: {exc}')
-            return
-        with self.lock:
-            ok = self.core.reference(to_seconds(msg.header.stamp), float(pos[0] - self.start_x[0]), now,
-                                     position=pos)
-        if not ok:
-            self._warn(f'reference rejected: {self.core.guard.last_reject}')
+        self._take(msg, check_pose, 'reference', 'reference', lambda stamp, pos, now: self.core.reference(
+            stamp, float(pos[0] - self.start_x[0]), now, position=pos))
 
     def on_twist(self, msg: TwistStamped) -> None:
+        self._take(msg, check_twist, 'twist', 'reference twist',
+                   lambda stamp, v, now: self.core.reference_twist(stamp, float(v[0]), now))
+
+    def _take(self, msg, check, stream: str, label: str, store) -> None:
+        """Check ``msg`` with ``check`` and hand its vector to ``store(stamp, vector, now)``
+        under the lock; a refusal, by the check (counted on ``stream``) or by the core's guard,
+        is warned as ``'{label} rejected: why'``."""
         now = self.clock_.now()
         try:
-            v, _ = check_twist(msg)
+            vec, _ = check(msg)
         except InputError as exc:
             with self.lock:
-                self.core.reject('twist', str(exc))
-            self._warn(f'reference twist rejected: {exc}')
+                self.core.reject(stream, str(exc))
+            self._warn(f'{label} rejected: {exc}')
             return
         with self.lock:
-            ok = self.core.reference_twist(to_seconds(msg.header.stamp), float(v[0]), now)
+            ok = store(to_seconds(msg.header.stamp), vec, now)
         if not ok:
-            self._warn(f'reference twist rejected: {self.core.guard.last_reject}')
+            self._warn(f'{label} rejected: {self.core.guard.last_reject}')
 
     def on_joints(self, msg: JointState) -> None:
         now = self.clock_.now()
@@ -174,9 +170,6 @@ class SloshMpcNode(Node):
             x, v = out.target
             self.pub_target.publish(pose_stamped(now, self.start_x + np.array([x, 0.0, 0.0])))
             self.pub_twist.publish(twist_stamped(now, [v, 0.0, 0.0]))
-
-    def on_loop_error(self, exc: BaseException) -> None:
-        self.get_logger().error(loop_stopped_reason(exc))
 
     def publish_diag(self) -> None:
         with self.lock:
