@@ -4,6 +4,10 @@
   the recorder node in this process until SIGINT/SIGTERM (like ``ros2 bag record -o DIR``).
 - ``info PATH``: duration, topics, types, counts and rates (like ``ros2 bag info``);
   says when a file was not closed or is damaged. Exit 2 if PATH is not a bag.
+- ``gaps PATH [--topics T...] [--periods K] [--bound S] [--json]``: per topic the largest gap
+  between the messages' header stamps (the publishing loop's own clock) and between their
+  receive times (as recorded), where it starts and how many gaps exceed K periods and S
+  seconds (:mod:`assist_bags.bag.stream_gaps`).
 - ``play PATH [--rate R] [--loop] [--topics T...] [--start-offset S] [--remap FROM:=TO]
   [--clock] [--delay S]``: the player node in this process.
 Bad input (not a bag, corrupt file, unknown type, a filter matching nothing): stderr, exit 2.
@@ -88,6 +92,49 @@ def info(args) -> int:
     print(text)
     if total == 0 and 'Warning:' in text:
         return _err(f'{args.path}: no readable messages (damaged or truncated)')
+    return 0
+
+
+def gaps_table(path, topics=None, k_periods: float = 5.0, bound_s: float = 0.02) -> dict[str, dict]:
+    """``{topic: {'stamp': StreamGaps row or None, 'recorded': StreamGaps row}}``; stamps for
+    messages with a ``header``."""
+    from .bag.decode import decoded_messages
+    from .bag.stream_gaps import stream_gaps
+    out = {}
+    for topic, msgs in sorted(decoded_messages(path, topics).items()):
+        recv = [t for t, _ in msgs]
+        heads = [m.header.stamp for _, m in msgs if hasattr(m, 'header')]
+        stamp = None
+        if heads and len(heads) == len(msgs):
+            stamp = stream_gaps([h.sec + h.nanosec * 1e-9 for h in heads], k_periods, bound_s).row()
+        out[topic] = {'stamp': stamp, 'recorded': stream_gaps(recv, k_periods, bound_s).row()}
+    return out
+
+
+def gaps(args) -> int:
+    import json
+    try:
+        table = gaps_table(args.path, args.topics, args.periods, args.bound)
+    except BagError as exc:
+        return _err(str(exc))
+    if not table:
+        return _err(f'{args.path}: no messages on {" ".join(args.topics or []) or "any topic"}')
+    if args.json:
+        print(json.dumps(table, indent=1))
+        return 0
+    k, b = f'>{args.periods:g}T', f'>{args.bound * 1e3:g}ms'
+    w = max(len(t) for t in table)
+
+    def cells(r):
+        if r is None:
+            return f'{"(no header)":>31}'
+        return f'{r["max_gap_s"] * 1e3:8.1f} @{r["max_gap_at_s"]:7.2f}s {r["over_periods"]:5d} {r["over_bound"]:6d}'
+    print(f'{"topic":<{w}} {"count":>7} {"T ms":>6} | stamps: {"max ms":>8} {"at":>9} {k:>5} {b:>6} '
+          f'| recorded: {"max ms":>8} {"at":>9} {k:>5} {b:>6}')
+    for t, r in table.items():
+        rec = r['recorded']
+        per = r['stamp']['period_s'] if r['stamp'] else rec['period_s']
+        print(f'{t:<{w}} {rec["count"]:>7} {per * 1e3:6.2f} | {cells(r["stamp"])} | {"":>2}{cells(rec)}')
     return 0
 
 
