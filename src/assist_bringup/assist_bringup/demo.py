@@ -5,8 +5,10 @@ task, showing progress, then writes the report and prints a summary table.
 
 ``python -m assist_bringup.demo --repeat N [--no-report]`` plays the four runs N times in a
 row (each run's bag replaces the previous one) and ends with the success count per task, the
-slowest loop rates seen and every loop's ticks more than two periods late (in all, and from
-task time 0 on) - how the live graph's repeatability is measured; every run's metrics go to
+slowest loop rates seen, every loop's ticks more than two periods late (in all, and from
+task time 0 on) and the largest gap of each arm stream in the bags (:data:`STREAMS`, by the
+loop's own stamps and as recorded, ``assist bag gaps``) - how the live graph's repeatability
+is measured; every run's metrics go to
 ``bags/demo_runs.json``. Exit 0 when
 every run produced metrics (and the report was written), 2 otherwise; a task that ran but
 failed is a row of the table, not an error.
@@ -27,6 +29,9 @@ DEMO = [('feeding', 'moving_hand_f2'), ('dressing', 'dynamic_a1'),
         ('transport', 'tremor_q0.1_r10'), ('glass', 'fast')]
 #: Loops whose slowest rate the repeat summary shows.
 WATCHED = ('ik_node', 'ur_mock', 'slosh_mpc', 'glass_plant')
+#: The 500 Hz streams a driver's watchdog and every plot of the arm see, whose gaps the repeat
+#: summary shows (each run's bag, start-up included).
+STREAMS = ('/joint_states', '/forward_position_controller/commands', '/glass/joint_states')
 
 
 def _assist(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
@@ -50,10 +55,35 @@ def _one_pass(root: Path, k: int, n: int, t_start: float) -> list[dict]:
             rows.append({'task': task, 'scenario': scenario, 'success': None})
             continue
         metrics['bag'] = str(bag)
+        metrics['stream_gaps'] = _stream_gaps(bag)
         rows.append(metrics)
         print(f"{'ok' if metrics.get('success') else 'FAILED'} in {time.monotonic() - t0:.1f} s "
               f"(total {time.monotonic() - t_start:.0f} s)", flush=True)
     return rows
+
+
+def _stream_gaps(bag: Path) -> dict:
+    from assist_bags.bag import BagError
+    from assist_bags.bag_commands import gaps_table
+    try:
+        return gaps_table(bag, STREAMS)
+    except BagError:
+        return {}
+
+
+def _largest_gaps(rows: list[dict]) -> dict[str, tuple[float | None, float, int]]:
+    """{stream: (largest stamp gap [s] or None without a header, largest recorded gap [s],
+    runs with a gap over 5 periods in either)}."""
+    out: dict[str, tuple[float | None, float, int]] = {}
+    for r in rows:
+        for topic, g in (r.get('stream_gaps') or {}).items():
+            st, rec = g.get('stamp'), g['recorded']
+            a, b, n = out.get(topic, (None, 0.0, 0))
+            if st is not None:
+                a = max(a or 0.0, st['max_gap_s'])
+            over = rec['over_periods'] > 0 or (st is not None and st['over_periods'] > 0)
+            out[topic] = (a, max(b, rec['max_gap_s']), n + int(over))
+    return out
 
 
 def _slowest(rows: list[dict]) -> dict[str, float]:
@@ -108,6 +138,10 @@ def main(argv: list[str] | None = None) -> int:
             f'{k} {a} ({"no task clock" if b is None else f"{b} after task time 0"}; largest {w:.1f} periods)'
             for k, (a, b, w) in sorted(late.items()))
             or 'none'))
+        gaps = _largest_gaps([r for p in passes for r in p])
+        print('  largest gaps (stamps / recorded; runs with one over 5 periods): ' + (', '.join(
+            f'{t} {"-" if a is None else f"{a * 1e3:.1f}"} / {b * 1e3:.1f} ms ({n})'
+            for t, (a, b, n) in sorted(gaps.items())) or 'no bags'))
         (root / 'bags').mkdir(exist_ok=True)
         (root / 'bags' / 'demo_runs.json').write_text(json.dumps(passes, indent=1))
         all_ok = sum(all(r.get('success') for r in p) for p in passes)

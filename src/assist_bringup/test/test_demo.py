@@ -18,3 +18,18 @@ def test_very_late_ticks_add_up_over_runs_with_the_task_share_and_the_worst():
     assert late['feeding_planner'] == (1, None, 2.5)           # no task-phase figure: unknown, not 0
     assert _slowest(rows) == {'ik_node': 497.5}
     assert _very_late([_run(500.0, 0, 0)]) == {}
+
+
+def _gaps(stamp_ms, rec_ms, over):
+    g = {'max_gap_s': rec_ms * 1e-3, 'over_periods': over}
+    return {'/joint_states': {'stamp': {'max_gap_s': stamp_ms * 1e-3, 'over_periods': over}, 'recorded': g},
+            '/forward_position_controller/commands': {'stamp': None, 'recorded': dict(g, over_periods=0)}}
+
+
+def test_largest_gaps_take_the_worst_run_and_count_the_runs_with_a_stall():
+    from assist_bringup.demo import _largest_gaps
+    rows = [{'stream_gaps': _gaps(8.0, 9.0, 0)}, {'stream_gaps': _gaps(335.0, 336.0, 1)}, {}]
+    g = _largest_gaps(rows)
+    assert g['/joint_states'] == (0.335, 0.336, 1)
+    a, b, n = g['/forward_position_controller/commands']
+    assert a is None and abs(b - 0.336) < 1e-12 and n == 0
