@@ -17,6 +17,8 @@
   control loops start once the constructor has returned. Just before, in a real-time node
   (``ASSIST_RT_PRIORITY`` set), the executor thread goes to ``SCHED_FIFO`` priority 1
   (:func:`~assist_common.control_loop.make_executor_realtime`: why, there).
+- The DDS transport is UDP without Fast DDS's shared memory unless the environment chose
+  otherwise (:mod:`assist_common.middleware`: why, and what counts as a choice).
 - Teardown order: ``node.stop()`` if the node has one (its loop threads), then the
   executor, the node, the context.
 """
@@ -27,6 +29,8 @@ import signal
 import sys
 import threading
 from typing import Callable
+
+from .middleware import transport_env
 
 SPIN_PERIOD_S = 0.1
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -42,6 +46,7 @@ def spin_node(factory: Callable[[], object], args: list[str] | None = None,
     from .control_loop import deferred_start, make_executor_realtime
 
     _apply_priority()
+    os.environ.update(transport_env(os.environ))   # before rclpy.init: rcl and Fast DDS read it there
     stop = threading.Event()
     for s in _SIGNALS:
         signal.signal(s, lambda *_: stop.set())

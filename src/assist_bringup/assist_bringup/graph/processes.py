@@ -2,7 +2,9 @@
 
 - :func:`allocate_domain_id` takes a ``ROS_DOMAIN_ID`` no other run on this machine
   holds (a lock file per id); :func:`isolated_domain` sets it, with localhost-only
-  discovery, for a block.
+  discovery, for a block. :func:`ros_env` is a node's environment: that domain, localhost
+  discovery unless the caller chose, and the transport of :mod:`assist_common.middleware`
+  (UDP, no shared memory).
 - :class:`NodeProcess` starts ``assist node PACKAGE EXE --ros-args ...`` in its own
   process (as ``ros2 run`` would), in its own process group, with its log kept. Its
   ``nice`` (the graph description's) goes to the node as ``ASSIST_NICE`` in the process
@@ -25,6 +27,8 @@ import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
+
+from assist_common.middleware import transport_env
 
 from . import process_group
 
@@ -72,6 +76,7 @@ def ros_env(domain_id: int) -> dict[str, str]:
     env = dict(os.environ)
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.update(transport_env(env))
     env['PYTHONUNBUFFERED'] = '1'
     return env
 

@@ -38,6 +38,7 @@ import yaml
 
 from .description import load_graph
 from assist_common.params.registry import Scenario, flatten, scenario_tree, _walk
+from assist_common.middleware import discovery_label, transport_env
 from assist_common.results import finalize
 from .processes import NodeProcess, allocate_domain_id
 
@@ -138,6 +139,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int
         did = allocate_domain_id()
         os.environ['ROS_DOMAIN_ID'] = str(did)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.update(transport_env(os.environ))
     work = Path(tempfile.mkdtemp(prefix=f'assist-run-{scen.task}-'))
     params_file = _params_file(scen, work)
     extra = ['--params-file', str(params_file)]
@@ -151,7 +153,7 @@ def run(scen: Scenario, bag: str | None = None, as_json: bool = False, view: int
     stop_pub = stop_publisher(listener)
     try:
         _log(f'{scen.task}/{scen.name} on ROS_DOMAIN_ID={did} '
-             f'({os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]} discovery); logs in {work}')
+             f'({discovery_label(os.environ)}); logs in {work}')
         if view is not None:   # `assist view` as a child process for the run (live_view.child)
             from ..live_view.child import ViewProcess
             viewer = ViewProcess(view, did)

@@ -34,7 +34,7 @@ def web_app_url(url: str) -> str:
 def banner(url: str, domain_id: int, discovery: str, throttle_hz: float,
            layout: Path | None = LAYOUT_FILE) -> str:
     lines = [
-        f'assist view: serving {url} (ROS_DOMAIN_ID={domain_id}, {discovery} discovery, '
+        f'assist view: serving {url} (ROS_DOMAIN_ID={domain_id}, {discovery}, '
         f'at most {throttle_hz:g} Hz per channel)',
         f'  Foxglove app: Open connection… → Foxglove WebSocket → WebSocket URL {url} → Open',
         f'  web app: {web_app_url(url)}',

@@ -47,6 +47,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from assist_bags.bag.decode import message_class
+from assist_common.middleware import discovery_label, transport_env
 from assist_bags.bag.msgdefs import message_definition
 from assist_common.control_loop import ControlLoop
 
@@ -254,6 +255,7 @@ def serve(port: int = DEFAULT_PORT, host: str = '127.0.0.1', topics: Iterable[st
         return 2
     _apply_nice()
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.update(transport_env(os.environ))
     stop = threading.Event()
     old = {s: signal.signal(s, lambda *_: stop.set()) for s in (signal.SIGINT, signal.SIGTERM)}
 
@@ -271,7 +273,7 @@ def serve(port: int = DEFAULT_PORT, host: str = '127.0.0.1', topics: Iterable[st
             print(f'assist view: cannot serve on {host}:{port}: {exc}', file=sys.stderr, flush=True)
             return 2
         url = ws_url(host, server.port)
-        print(banner(url, did, os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'], throttle_hz), flush=True)
+        print(banner(url, did, discovery_label(os.environ), throttle_hz), flush=True)
         say = (lambda s: None) if quiet else (lambda s: print(s, flush=True))
         view = LiveView(node, context, TopicFilter(topics), subscriptions, say)
 
