@@ -9,6 +9,10 @@ import threading
 import time
 
 TIMEOUT_S = 120.0          # generous: a loaded 2-core machine
+# The spoon at a fifth of its speed: the task lasts half a minute or more, longer than the stop and the
+# resume may take on a loaded machine (each `assist stop` discovers the graph anew), so that
+# the Ctrl-C still finds it running.
+SLOW = ('--set', 'planner.gamma_max=0.02', '--set', 'planner.gamma_min=0.01')
 
 
 def _assist(*args, env):
@@ -28,7 +32,7 @@ def _wait(cond, timeout=TIMEOUT_S):
 def test_assist_stop_holds_the_graph_resume_goes_on_and_ctrl_c_stops_before_shutting_down():
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
     run = subprocess.Popen([sys.executable, '-m', 'assist_bringup.cli', 'run', 'feeding', '--scenario',
-                            'no_obstacles', '--set', 'time_limit_s=200', '--json'], stdout=subprocess.PIPE,
+                            'no_obstacles', '--set', 'time_limit_s=200', *SLOW, '--json'], stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True, env=env, start_new_session=True)
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(iter(run.stderr.readline, '')), daemon=True)
