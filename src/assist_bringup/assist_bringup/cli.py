@@ -236,11 +236,18 @@ def _sigterm_as_interrupt(*_) -> None:
     raise KeyboardInterrupt
 
 
-def main(argv: list[str] | None = None) -> int:
+def take_signals() -> None:
+    """SIGINT raises KeyboardInterrupt even when the process started with it ignored (a shell's
+    background job, ``cmd &``, and everything it starts), as in the nodes; SIGTERM (kill, a CI
+    timeout, a process manager) unwinds the same way. So `assist run` stops its nodes and
+    recorder in its `finally` (exit 130) however it is stopped; `assist node` installs its own."""
     import signal
-    # SIGTERM (kill, a CI timeout, a process manager) unwinds like Ctrl-C, so `assist run`
-    # stops its nodes and recorder in its `finally` (exit 130); `assist node` installs its own.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
+
+
+def main(argv: list[str] | None = None) -> int:
+    take_signals()
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -2,6 +2,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from assist_bringup.cli import main
 from assist_common.params.registry import SCENARIOS
 
@@ -44,3 +46,19 @@ def test_assist_is_a_command_in_the_venv():
     exe = Path(sys.executable).parent / 'assist'
     out = subprocess.run([str(exe), 'scenarios'], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and 'feeding:' in out.stdout
+
+
+def test_sigint_interrupts_even_when_the_process_started_with_it_ignored():
+    import signal
+    from assist_bringup.cli import take_signals
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)     # what a background job inherits
+        take_signals()
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGINT)
+        with pytest.raises(KeyboardInterrupt):
+            signal.raise_signal(signal.SIGTERM)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
