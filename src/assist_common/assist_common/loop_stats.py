@@ -107,7 +107,10 @@ class LoopStats:
         if self.task_start is not None:
             out['task_late_ticks_2p'] = self.task_late_ticks_2p
             out['task_lateness_max_ms'] = round(self.task_lateness_max * 1e3, 3)
-        for name, a in tuple(self.ages.items()):
+        # dict.copy() is one C call that runs no Python code, so the loop thread cannot add an
+        # input in the middle of it; iterating the items themselves makes a tuple per item,
+        # and an allocation may run the garbage collector and with it other threads.
+        for name, a in self.ages.copy().items():
             arr = np.asarray(tuple(a))
             out[f'age_{name}_p50_ms'] = round(float(np.percentile(arr, 50)) * 1e3, 2)
             out[f'age_{name}_p99_ms'] = round(float(np.percentile(arr, 99)) * 1e3, 2)
