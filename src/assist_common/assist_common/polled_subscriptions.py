@@ -45,12 +45,15 @@ class PolledSubscriptions:
         self._subs: list[tuple[Any, bool]] = []
         self.taken = 0
 
-    def create(self, msg_type, topic: str, callback: Callable[..., None], qos_profile, with_info: bool = False):
+    def create(self, msg_type, topic: str, callback: Callable[..., None], qos_profile, with_info: bool = False,
+               raw: bool = False):
         """A subscription like ``node.create_subscription(msg_type, topic, callback, qos)``,
         read only by :meth:`take_all`. ``with_info``: the callback is ``cb(msg, info)`` with
         the middleware's ``info`` dict (``source_timestamp``, ``received_timestamp``: ns of
-        the system clock)."""
-        sub = self.node.create_subscription(msg_type, topic, callback, qos_profile, callback_group=self.group)
+        the system clock). ``raw``: the callback gets the serialized message (bytes), read
+        with :mod:`assist_common.ros_msgs`' ``read_*`` (no message object built)."""
+        sub = self.node.create_subscription(msg_type, topic, callback, qos_profile, callback_group=self.group,
+                                            raw=raw)
         # What a take needs, looked up once: ``Subscription.handle`` and the attribute reads
         # cost more than the take itself (a tick of ik_node takes from 11 subscriptions).
         self._subs.append((sub.handle, sub.msg_type, sub.raw, callback, with_info))

@@ -1,7 +1,9 @@
 """Conversions between numpy arrays and standard ROS messages, and input checks.
 
 Every node converts through these, so a NaN, a non-unit quaternion or a wrong
-frame is caught the same way everywhere (:func:`check_pose`).
+frame is caught the same way everywhere (:func:`check_pose`). The ``read_*`` functions
+decode serialized messages (subscriptions with ``raw=True``) through :mod:`cdr_view`'s fast
+path, and through ``rclpy.serialization`` where it does not apply.
 """
 from __future__ import annotations
 
@@ -11,7 +13,12 @@ from typing import Sequence
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion, TwistStamped, Vector3
-from std_msgs.msg import Header
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, Header
+
+from . import cdr_view
+from .cdr_view import JointPositions, Stamped
 
 WORLD = 'world'
 
@@ -83,9 +90,15 @@ def check_pose(msg: PoseStamped, frame: str = WORLD, check_orientation: bool = T
                ) -> tuple[np.ndarray, np.ndarray]:
     """(position, quaternion) of a PoseStamped, or :class:`InputError` (checked in this order:
     frame, position, then :class:`OrientationError` for the quaternion)."""
-    if msg.header.frame_id != frame:
-        raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{frame}'")
-    p, q = xyz(msg.pose.position), xyzw(msg.pose.orientation)
+    return check_pose_values(msg.header.frame_id, xyz(msg.pose.position), xyzw(msg.pose.orientation),
+                             frame, check_orientation)
+
+
+def check_pose_values(frame_id: str, p: np.ndarray, q: np.ndarray, frame: str = WORLD,
+                      check_orientation: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`check_pose` on a pose's frame, position and quaternion (x, y, z, w)."""
+    if frame_id != frame:
+        raise InputError(f"frame_id is '{frame_id}', expected '{frame}'")
     if not np.isfinite(p).all():
         raise InputError(f'position is not finite: {p.tolist()}')
     if check_orientation:
@@ -98,9 +111,53 @@ def check_pose(msg: PoseStamped, frame: str = WORLD, check_orientation: bool = T
 
 
 def check_twist(msg: TwistStamped, frame: str = WORLD) -> tuple[np.ndarray, np.ndarray]:
-    if msg.header.frame_id != frame:
-        raise InputError(f"frame_id is '{msg.header.frame_id}', expected '{frame}'")
-    v, w = xyz(msg.twist.linear), xyz(msg.twist.angular)
+    return check_twist_values(msg.header.frame_id, xyz(msg.twist.linear), xyz(msg.twist.angular), frame)
+
+
+def check_twist_values(frame_id: str, v: np.ndarray, w: np.ndarray, frame: str = WORLD
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`check_twist` on a twist's frame, linear [m/s] and angular [rad/s] parts."""
+    if frame_id != frame:
+        raise InputError(f"frame_id is '{frame_id}', expected '{frame}'")
     if not (np.isfinite(v).all() and np.isfinite(w).all()):
         raise InputError(f'twist is not finite: {v.tolist()} {w.tolist()}')
     return v, w
+
+
+# -- serialized messages (a subscription with raw=True): cdr_view's fast path, else rclpy's --
+def read_pose(buf: bytes) -> Stamped:
+    """A serialized PoseStamped as (stamp, frame, [x y z qx qy qz qw])."""
+    got = cdr_view.stamped_doubles(buf, 7)
+    if got is None:
+        m = deserialize_message(buf, PoseStamped)
+        got = Stamped(to_seconds(m.header.stamp), m.header.frame_id,
+                      np.concatenate([xyz(m.pose.position), xyzw(m.pose.orientation)]))
+    return got
+
+
+def read_twist(buf: bytes) -> Stamped:
+    """A serialized TwistStamped as (stamp, frame, [vx vy vz wx wy wz])."""
+    got = cdr_view.stamped_doubles(buf, 6)
+    if got is None:
+        m = deserialize_message(buf, TwistStamped)
+        got = Stamped(to_seconds(m.header.stamp), m.header.frame_id,
+                      np.concatenate([xyz(m.twist.linear), xyz(m.twist.angular)]))
+    return got
+
+
+def read_joint_state(buf: bytes) -> JointPositions:
+    """A serialized JointState as (stamp, frame, names, positions, velocities)."""
+    got = cdr_view.joint_positions(buf)
+    if got is None:
+        m = deserialize_message(buf, JointState)
+        got = JointPositions(to_seconds(m.header.stamp), m.header.frame_id, tuple(m.name),
+                             np.asarray(m.position, float), np.asarray(m.velocity, float))
+    return got
+
+
+def read_float64_array(buf: bytes) -> np.ndarray:
+    """A serialized Float64MultiArray's data (its layout is not used)."""
+    got = cdr_view.float64_array(buf)
+    if got is None:
+        got = np.asarray(deserialize_message(buf, Float64MultiArray).data, float)
+    return got

@@ -45,7 +45,8 @@ from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.polled_subscriptions import PolledSubscriptions
-from assist_common.ros_msgs import InputError, check_pose, check_twist, header, pose_stamped, to_seconds, twist_stamped
+from assist_common.ros_msgs import (InputError, check_pose, check_twist, header, pose_stamped, read_joint_state,
+                                    to_seconds, twist_stamped)
 from assist_common.ros_params import declare_scenario
 from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
@@ -102,7 +103,8 @@ class SloshMpcNode(Node):
         self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
         self.inputs.create(PoseStamped, topics.measured('right_hand', 'pose'), self.on_pose, INPUTS)
         self.inputs.create(TwistStamped, topics.measured('right_hand', 'twist'), self.on_twist, INPUTS)
-        self.inputs.create(JointState, topics.GLASS_JOINT_STATES, self.on_joints, INPUTS)
+        self.inputs.create(JointState, topics.GLASS_JOINT_STATES, self.on_joints, INPUTS,
+                           raw=True)   # 500 Hz, serialized: read_joint_state, no message object
         self.pub_force = self.create_publisher(WrenchStamped, topics.GLASS_FORCE, qos.SETPOINT)
         self.pub_target = self.create_publisher(PoseStamped, topics.EE_TARGET, qos.SETPOINT)
         self.pub_twist = self.create_publisher(TwistStamped, topics.EE_TWIST, qos.SETPOINT)
@@ -144,11 +146,11 @@ class SloshMpcNode(Node):
         if not ok:
             self._warn(f'{label} rejected: {self.core.guard.last_reject}')
 
-    def on_joints(self, msg: JointState) -> None:
+    def on_joints(self, buf: bytes) -> None:
         now = self.clock_.now()
+        m = read_joint_state(buf)
         with self.lock:
-            ok = self.core.glass_joint_state(to_seconds(msg.header.stamp), msg.name, msg.position,
-                                             msg.velocity, now)
+            ok = self.core.glass_joint_state(m.stamp_s, m.names, m.positions, m.velocities, now)
         if not ok:
             self._warn(f'glass joint state rejected: {self.core.guard.last_reject}')
 

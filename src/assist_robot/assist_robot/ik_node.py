@@ -76,7 +76,8 @@ from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
-from assist_common.ros_msgs import WORLD, InputError, check_pose, check_twist, pose_stamped, to_seconds
+from assist_common.ros_msgs import (WORLD, InputError, check_pose_values, check_twist_values, pose_stamped,
+                                    read_joint_state, read_pose, read_twist, to_seconds)
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.stop_listener import GraphStop
 from assist_common.task_clock import TaskClock
@@ -177,21 +178,22 @@ class IKNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, topics.ROBOT_MARKERS, qos.STREAM)
         self.status = StatusPublisher(self, self.robot.name)
         self.inputs = PolledSubscriptions(self)     # read by the control loop, not the executor
-        self.inputs.create(PoseStamped, topics.EE_TARGET, self.on_target, INPUTS)
-        self.inputs.create(TwistStamped, topics.EE_TWIST, self.on_twist, INPUTS)
-        self.inputs.create(JointState, topics.JOINT_STATES, self.on_joints, INPUTS)
+        # the pose, twist and joint streams taken serialized (raw) and read by ros_msgs.read_*
+        self.inputs.create(PoseStamped, topics.EE_TARGET, self.on_target, INPUTS, raw=True)
+        self.inputs.create(TwistStamped, topics.EE_TWIST, self.on_twist, INPUTS, raw=True)
+        self.inputs.create(JointState, topics.JOINT_STATES, self.on_joints, INPUTS, raw=True)
         self.inputs.create(Float64, topics.SPEED_SCALING, self.on_speed_scaling, INPUTS)
         self.inputs.create(Bool, topics.PROGRAM_RUNNING, self.on_program_running, qos.LATCHED)
         for part in parts:
             if part.kind == 'pose':
                 self.inputs.create(PoseStamped, topics.measured(part.name, 'pose'),
-                                   self._on_person_pose(part.name, part.length > 0), INPUTS)
+                                   self._on_person_pose(part.name, part.length > 0), INPUTS, raw=True)
             else:
                 self.inputs.create(Path, topics.measured(part.name, 'path'),
                                    self._on_person_path(part.name), INPUTS)
         for name in self.tracker.twist_parts:
             self.inputs.create(TwistStamped, topics.measured(name, 'twist'),
-                               self._on_person_twist(name), INPUTS)
+                               self._on_person_twist(name), INPUTS, raw=True)
         self.create_timer(0.1, self.publish_markers)
         self.create_timer(0.2, self.publish_diagnostics)
         self._driver_said = self.create_timer(DRIVER_TOPICS_AFTER_S, self._say_driver_topics)
@@ -226,41 +228,44 @@ class IKNode(Node):
         self._refused(name)
 
     # -- inputs (the control loop thread, from PolledSubscriptions.take_all) ------------
-    def on_target(self, msg: PoseStamped) -> None:
+    def on_target(self, buf: bytes) -> None:
+        m = read_pose(buf)
         try:
-            pos, quat = check_pose(msg)
+            pos, quat = check_pose_values(m.frame_id, m.values[:3], m.values[3:])
         except InputError as exc:
             return self._refuse(TARGET, str(exc))
         rot = rotation_matrix(quat)
         with self.lock:
-            ok = self.tracker.set_target(pos, rot, to_seconds(msg.header.stamp), self._now)
+            ok = self.tracker.set_target(pos, rot, m.stamp_s, self._now)
         if not ok:
             self._refused(TARGET)
 
-    def on_twist(self, msg: TwistStamped) -> None:
+    def on_twist(self, buf: bytes) -> None:
+        m = read_twist(buf)
         try:
-            v, w = check_twist(msg)
+            v, w = check_twist_values(m.frame_id, m.values[:3], m.values[3:])
         except InputError as exc:
             return self._refuse(TWIST, str(exc))
         with self.lock:
-            ok = self.tracker.set_twist(v, w, to_seconds(msg.header.stamp), self._now)
+            ok = self.tracker.set_twist(v, w, m.stamp_s, self._now)
         if not ok:
             self._refused(TWIST)
 
-    def on_joints(self, msg: JointState) -> None:
-        names = list(msg.name)
+    def on_joints(self, buf: bytes) -> None:
+        m = read_joint_state(buf)
+        names, position = m.names, m.positions
         if self._joint_index is None or self._joint_index[0] != names:
-            if len(msg.position) != len(names):
-                return self._refuse(JOINTS, f'{len(msg.position)} positions for {len(names)} names')
+            if len(position) != len(names):
+                return self._refuse(JOINTS, f'{len(position)} positions for {len(names)} names')
             missing = [n for n in JOINT_NAMES if n not in names]
             if missing:
                 return self._refuse(JOINTS, f'lacks {", ".join(missing)}')
             self._joint_index = (names, np.array([names.index(n) for n in JOINT_NAMES]))
-        elif len(msg.position) != len(names):
-            return self._refuse(JOINTS, f'{len(msg.position)} positions for {len(names)} names')
-        q = np.asarray(msg.position, float)[self._joint_index[1]]   # a copy, UR order
+        elif len(position) != len(names):
+            return self._refuse(JOINTS, f'{len(position)} positions for {len(names)} names')
+        q = position[self._joint_index[1]]   # a copy, UR order
         with self.lock:
-            ok = self.tracker.set_joints(q, to_seconds(msg.header.stamp), self._now)
+            ok = self.tracker.set_joints(q, m.stamp_s, self._now)
         if not ok:
             self._refused(JOINTS)
 
@@ -294,14 +299,15 @@ class IKNode(Node):
                                    f'commands as at full speed with the program running')
 
     def _on_person_pose(self, part: str, oriented: bool):
-        def cb(msg: PoseStamped) -> None:
+        def cb(buf: bytes) -> None:
+            m = read_pose(buf)
             try:       # every person pose: frame, finite, unit quaternion (used or not)
-                pos, quat = check_pose(msg)
+                pos, quat = check_pose_values(m.frame_id, m.values[:3], m.values[3:])
             except InputError as exc:
                 return self._refuse(part, str(exc))
             rot = rotation_matrix(quat) if oriented else None
             with self.lock:
-                ok = self.tracker.set_person(part, pos, to_seconds(msg.header.stamp), self._now, rot)
+                ok = self.tracker.set_person(part, pos, m.stamp_s, self._now, rot)
             if not ok:
                 self._refused(part)
         return cb
@@ -309,13 +315,14 @@ class IKNode(Node):
     def _on_person_twist(self, part: str):
         stream = person_twist(part)
 
-        def cb(msg: TwistStamped) -> None:
+        def cb(buf: bytes) -> None:
+            m = read_twist(buf)
             try:
-                v, _ = check_twist(msg)
+                v, _ = check_twist_values(m.frame_id, m.values[:3], m.values[3:])
             except InputError as exc:
                 return self._refuse(stream, str(exc))
             with self.lock:
-                ok = self.tracker.set_person_twist(part, v, to_seconds(msg.header.stamp), self._now)
+                ok = self.tracker.set_person_twist(part, v, m.stamp_s, self._now)
             if not ok:
                 self._refused(stream)
         return cb

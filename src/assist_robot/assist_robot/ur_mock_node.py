@@ -52,6 +52,7 @@ from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
+from assist_common.ros_msgs import read_float64_array
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.task_status import TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
@@ -125,7 +126,8 @@ class URMock(Node):
                              ('hand_guide', self._hand_guide)):
             self.create_service(Trigger, f'~/{name}', self._service(name, action))
         self.inputs = PolledSubscriptions(self)     # read by the motion loop, not the executor
-        self.inputs.create(Float64MultiArray, topics.JOINT_COMMANDS, self.on_command, qos.COMMAND)
+        self.inputs.create(Float64MultiArray, topics.JOINT_COMMANDS, self.on_command, qos.COMMAND,
+                           raw=True)     # serialized: read_float64_array, no message object
         self.create_timer(0.5, self.publish_diagnostics)
         self.get_logger().info(f'{task}/{self.scenario.name}: {robot.name} at {p.robot.base_xyz}, '
                                f'q0 = {[round(float(x), 3) for x in q0]}, {self.rate:g} Hz')
@@ -196,7 +198,7 @@ class URMock(Node):
         self.tracker.speed_scale = self.program.speed_scaling if self.program.commands == EXECUTE else 1.0
 
     # -- commands (the motion loop, from PolledSubscriptions.take_all) -----------------
-    def on_command(self, msg: Float64MultiArray) -> None:
+    def on_command(self, buf: bytes) -> None:
         t = time.monotonic()
         if self.program.commands == DROP:
             self.dropped += 1
@@ -204,7 +206,7 @@ class URMock(Node):
         try:
             with self.lock:
                 self.last_command_at = t
-                self.tracker.command(msg.data, t)
+                self.tracker.command(read_float64_array(buf), t)
             self.accepted += 1
             self.last_refused = False
         except CommandError as exc:

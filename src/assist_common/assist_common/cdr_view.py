@@ -1,0 +1,150 @@
+"""Fields read straight from a message's serialized form, for the control loops' input path.
+
+Why: a message taken as a Python object costs its conversion from the middleware's buffer -
+header, strings and arrays each built as Python objects - and in ik_node's 500 Hz loop, with
+the caches cold after each sleep, that conversion was most of the input cost (a JointState
+about 80 us to take and 65 us in its callback per tick, the arm's target pose 60 us).
+Read from the serialized bytes, a sample is a stamp, a frame and a float64 array, with no
+message object in between. Nothing here imports ROS.
+
+The form is the one rmw hands over for a subscription with ``raw=True`` (and that
+``rclpy.serialization.serialize_message`` writes): XCDR version 1, as ROS 2's Fast DDS and
+Cyclone DDS use it (OMG DDS-XTypes 1.3, 7.4.3):
+
+    bytes 0-3   encapsulation: 0x00 0x01 = plain CDR, little-endian (the others: see below)
+    then        the fields in declaration order, each aligned to its own size (4 for uint32
+                and int32, 8 for float64), counted from byte 4;
+                string   = uint32 length including the NUL, the bytes, the NUL;
+                sequence = uint32 count, the elements (padded to their alignment
+                only when there is at least one).
+    std_msgs/Header = int32 sec, uint32 nanosec, string frame_id.
+
+The padding bytes between fields are not specified (rmw leaves whatever was in memory), so
+nothing compares them. Every reader returns None for a form it does not read - another
+encapsulation (big-endian, XCDR2), a buffer too short for the counts it holds, a count that
+does not match what the message type allows - and the caller then decodes with
+``rclpy.serialization``: these readers are a fast path, never the only one. Each is tested
+against that reference on the same bytes (``test/test_cdr_view.py``).
+"""
+from __future__ import annotations
+
+import struct
+from typing import NamedTuple
+
+import numpy as np
+
+_LE_CDR = b'\x00\x01'
+_ORIGIN = 4                  # alignment is counted from the end of the encapsulation header
+_U32 = struct.Struct('<I')
+_STAMP = struct.Struct('<iI')
+#: longest frame_id or joint name read here, bytes (a guard against a corrupt length)
+MAX_STRING = 256
+
+
+class Stamped(NamedTuple):
+    """A stamped message's header and its fixed-size float64 body."""
+    stamp_s: float          # header.stamp as seconds (sec + nanosec * 1e-9)
+    frame_id: str
+    values: np.ndarray      # (n,) float64, a copy
+
+
+class JointPositions(NamedTuple):
+    """A sensor_msgs/JointState's header, names, positions and velocities (effort unread)."""
+    stamp_s: float
+    frame_id: str
+    names: tuple[str, ...]
+    positions: np.ndarray   # float64 copies, each as long as the message has it (not checked
+    velocities: np.ndarray  # against the names here)
+
+
+def _align(offset: int, size: int) -> int:
+    return offset + (-(offset - _ORIGIN) % size)
+
+
+def _string(buf: bytes, offset: int) -> tuple[str, int] | None:
+    """(the string at ``offset`` (aligned to 4 first), the offset after it)."""
+    offset = _align(offset, 4)
+    if offset + 4 > len(buf):
+        return None
+    (n,) = _U32.unpack_from(buf, offset)
+    start, end = offset + 4, offset + 4 + n
+    if n == 0 or n > MAX_STRING or end > len(buf) or buf[end - 1] != 0:
+        return None
+    try:
+        return buf[start:end - 1].decode(), end
+    except UnicodeDecodeError:
+        return None
+
+
+def _header(buf: bytes) -> tuple[float, str, int] | None:
+    if len(buf) < 16 or buf[:2] != _LE_CDR:
+        return None
+    sec, nanosec = _STAMP.unpack_from(buf, 4)
+    frame = _string(buf, 12)
+    if frame is None:
+        return None
+    return sec + nanosec * 1e-9, frame[0], frame[1]
+
+
+def stamped_doubles(buf: bytes, n: int) -> Stamped | None:
+    """A message that is a Header and then ``n`` float64 (geometry_msgs/PoseStamped: n = 7,
+    position x y z then orientation x y z w; geometry_msgs/TwistStamped: n = 6, linear then
+    angular), or None (module doc)."""
+    head = _header(buf)
+    if head is None:
+        return None
+    stamp, frame, offset = head
+    offset = _align(offset, 8)
+    if offset + 8 * n > len(buf):
+        return None
+    return Stamped(stamp, frame, np.frombuffer(buf, '<f8', n, offset).astype(float))
+
+
+def joint_positions(buf: bytes, max_joints: int = 64) -> JointPositions | None:
+    """A sensor_msgs/JointState (header, string[] name, float64[] position, velocity, effort):
+    its stamp, frame, names, positions and velocities, or None (module doc)."""
+    head = _header(buf)
+    if head is None:
+        return None
+    stamp, frame, offset = head
+    offset = _align(offset, 4)
+    if offset + 4 > len(buf):
+        return None
+    (count,) = _U32.unpack_from(buf, offset)
+    offset += 4
+    if count > max_joints:
+        return None
+    names = []
+    for _ in range(count):
+        s = _string(buf, offset)
+        if s is None:
+            return None
+        names.append(s[0])
+        offset = s[1]
+    arrays = []
+    for _ in range(2):                 # position, velocity
+        offset = _align(offset, 4)
+        if offset + 4 > len(buf):
+            return None
+        (k,) = _U32.unpack_from(buf, offset)
+        offset = _align(offset + 4, 8) if k else offset + 4     # an empty sequence: no padding
+        if k > max_joints or offset + 8 * k > len(buf):
+            return None
+        arrays.append(np.frombuffer(buf, '<f8', k, offset).astype(float))
+        offset += 8 * k
+    return JointPositions(stamp, frame, tuple(names), arrays[0], arrays[1])
+
+
+def float64_array(buf: bytes, max_len: int = 1024) -> np.ndarray | None:
+    """A std_msgs/Float64MultiArray with an empty layout (no dimensions, data_offset 0: what
+    ros2_controllers' forward_position_controller is sent) as its data, or None (also for any
+    other layout, which the caller decodes in full)."""
+    if len(buf) < 16 or buf[:2] != _LE_CDR:
+        return None
+    dims, data_offset, k = struct.unpack_from('<III', buf, 4)
+    if dims != 0 or data_offset != 0 or k > max_len:
+        return None
+    offset = _align(16, 8)
+    if offset + 8 * k > len(buf):
+        return None
+    return np.frombuffer(buf, '<f8', k, offset).astype(float)
