@@ -1,11 +1,15 @@
-"""Fields read straight from a message's serialized form, for the control loops' input path.
+"""Fields read straight from a message's serialized form, and two messages written to it, for
+the control loops' inputs and outputs.
 
 Why: a message taken as a Python object costs its conversion from the middleware's buffer -
 header, strings and arrays each built as Python objects - and in ik_node's 500 Hz loop, with
 the caches cold after each sleep, that conversion was most of the input cost (a JointState
 about 80 us to take and 65 us in its callback per tick, the arm's target pose 60 us).
 Read from the serialized bytes, a sample is a stamp, a frame and a float64 array, with no
-message object in between. Nothing here imports ROS.
+message object in between. The same holds on the way out: a 500 Hz command
+(Float64MultiArray) or joint state written as bytes and handed to ``Publisher.publish``, which
+publishes bytes as they are, costs a third less than the message object (about 50 against
+78 us per publish here, paced as the loop is). Nothing here imports ROS.
 
 The form is the one rmw hands over for a subscription with ``raw=True`` (and that
 ``rclpy.serialization.serialize_message`` writes): XCDR version 1, as ROS 2's Fast DDS and
@@ -144,7 +148,63 @@ def float64_array(buf: bytes, max_len: int = 1024) -> np.ndarray | None:
     dims, data_offset, k = struct.unpack_from('<III', buf, 4)
     if dims != 0 or data_offset != 0 or k > max_len:
         return None
-    offset = _align(16, 8)
+    offset = _align(16, 8) if k else 16
     if offset + 8 * k > len(buf):
         return None
     return np.frombuffer(buf, '<f8', k, offset).astype(float)
+
+
+# -- writing ---------------------------------------------------------------------------------
+def _doubles(values, n: int | None = None) -> np.ndarray:
+    v = np.ascontiguousarray(values, dtype='<f8').ravel()
+    if n is not None and v.size != n:
+        raise ValueError(f'{v.size} values, expected {n}')
+    return v
+
+
+def _string_bytes(text: str, offset: int) -> tuple[bytes, int]:
+    """A CDR string at ``offset`` (padding to 4 first) and the offset after it."""
+    pad = -(offset - _ORIGIN) % 4
+    raw = text.encode() + b'\x00'
+    return bytes(pad) + _U32.pack(len(raw)) + raw, offset + pad + 4 + len(raw)
+
+
+def float64_array_bytes(values) -> bytes:
+    """A std_msgs/Float64MultiArray with an empty layout and ``values`` as its data, serialized
+    (what :func:`float64_array` reads)."""
+    v = _doubles(values)
+    pad = bytes(4) if v.size else b''        # the doubles start 8-aligned (byte 20)
+    return _LE_CDR + b'\x00\x00' + struct.pack('<III', 0, 0, v.size) + pad + v.tobytes()
+
+
+class JointStateWriter:
+    """sensor_msgs/JointState messages of fixed joint names and frame, serialized: the part
+    after the stamp up to the positions is laid out once, each message adds its stamp and
+    its arrays (position, velocity, effort: each as many as the names, or effort empty)."""
+
+    def __init__(self, names, frame_id: str = ''):
+        self.names = tuple(names)
+        frame, offset = _string_bytes(frame_id, 12)
+        parts = [frame, bytes(-(offset - _ORIGIN) % 4) + _U32.pack(len(self.names))]
+        offset += -(offset - _ORIGIN) % 4 + 4
+        for name in self.names:
+            b, offset = _string_bytes(name, offset)
+            parts.append(b)
+        self._prefix = b''.join(parts)
+        self._offset = offset                      # where the position count goes
+
+    def _array(self, v: np.ndarray, offset: int) -> tuple[bytes, int]:
+        pad4 = -(offset - _ORIGIN) % 4
+        offset += pad4 + 4
+        pad8 = -(offset - _ORIGIN) % 8 if v.size else 0
+        return bytes(pad4) + _U32.pack(v.size) + bytes(pad8) + v.tobytes(), offset + pad8 + 8 * v.size
+
+    def __call__(self, sec: int, nanosec: int, position, velocity, effort=()) -> bytes:
+        n = len(self.names)
+        out = [_LE_CDR + b'\x00\x00', _STAMP.pack(sec, nanosec), self._prefix]
+        offset = self._offset
+        for values in (_doubles(position, n), _doubles(velocity, n),
+                       _doubles(effort, n if len(effort) else 0)):
+            b, offset = self._array(values, offset)
+            out.append(b)
+        return b''.join(out)

@@ -1,4 +1,4 @@
-"""cdr_view against rclpy's own deserialization of the same bytes, and its refusals."""
+"""cdr_view against rclpy's own (de)serialization of the same messages, and its refusals."""
 import math
 import struct
 
@@ -141,3 +141,30 @@ def test_frame_ids_of_every_padding_length(n):
     m.twist.angular.z = -2.5
     got = cdr_view.stamped_doubles(serialize_message(m), 6)
     assert got.frame_id == 'x' * n and got.values[5] == -2.5
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(FLOATS, max_size=12))
+def test_float64_array_bytes_are_what_rclpy_reads(data):
+    buf = cdr_view.float64_array_bytes(data)
+    assert _same(deserialize_message(buf, Float64MultiArray).data, data)
+    assert _same(cdr_view.float64_array(buf), data)
+
+
+@settings(max_examples=300, deadline=None)
+@given(FRAMES, STAMPS, st.lists(FRAMES, min_size=1, max_size=8), st.data())
+def test_joint_state_writer_bytes_are_what_rclpy_reads(frame, stamp, names, data):
+    n = len(names)
+    pos, vel = (data.draw(st.lists(FLOATS, min_size=n, max_size=n)) for _ in range(2))
+    eff = data.draw(st.sampled_from([[], [0.5] * n]))
+    buf = cdr_view.JointStateWriter(names, frame)(stamp[0], stamp[1], pos, vel, eff)
+    ref = deserialize_message(buf, JointState)
+    assert list(ref.name) == names and ref.header.frame_id == frame
+    assert (ref.header.stamp.sec, ref.header.stamp.nanosec) == stamp
+    assert _same(ref.position, pos) and _same(ref.velocity, vel) and _same(ref.effort, eff)
+
+
+def test_joint_state_writer_refuses_arrays_of_another_length():
+    w = cdr_view.JointStateWriter(['a', 'b'])
+    with pytest.raises(ValueError):
+        w(0, 0, [1.0], [0.0, 0.0])

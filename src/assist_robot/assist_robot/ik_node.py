@@ -70,6 +70,7 @@ from std_msgs.msg import Bool, Float64, Float64MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from assist_common import qos, topics
+from assist_common.cdr_view import float64_array_bytes
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, loop_stopped_reason, plain_status
 from assist_common.log_throttle import LogThrottle
@@ -167,7 +168,6 @@ class IKNode(Node):
         self.graph_stop = GraphStop(self)
         self.replan_pub = self.create_publisher(PoseStamped, topics.REPLAN_FROM, qos.LATCHED)
         self.cmd_pub = self.create_publisher(Float64MultiArray, topics.JOINT_COMMANDS, qos.COMMAND)
-        self.cmd_msg = Float64MultiArray()
         desc = self.create_publisher(String, topics.ROBOT_DESCRIPTION, qos.LATCHED)
         desc.publish(String(data=self.robot.urdf))
         self.clear_pub = self.create_publisher(Float64, topics.ROBOT_CLEARANCE, qos.STREAM)
@@ -348,8 +348,7 @@ class IKNode(Node):
             res = self.tracker.tick(now, dt, stop)
             ages = self.tracker.input_ages(now)
             if res.q_cmd is not None:
-                self.cmd_msg.data = res.q_cmd.tolist()
-                self.cmd_pub.publish(self.cmd_msg)
+                self.cmd_pub.publish(float64_array_bytes(res.q_cmd))   # serialized (cdr_view)
         for name, age in ages.items():
             self.loop.stats.input_age(name, age)
         self.result = res

@@ -52,6 +52,7 @@ from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
+from assist_common.cdr_view import JointStateWriter
 from assist_common.ros_msgs import read_float64_array
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.task_status import TaskState, TaskStatus
@@ -112,9 +113,7 @@ class URMock(Node):
         self.last_refused = False
         self.last_command_at: float | None = None
         self.pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.JOINT_STATES)
-        self.msg = JointState()
-        self.msg.name = list(JOINT_NAMES)
-        self.msg.effort = []
+        self.state_bytes = JointStateWriter(JOINT_NAMES)   # published serialized (cdr_view), no effort
         self.status = StatusPublisher(self, 'ur_mock')
         self.scaling_pub = self.create_publisher(Float64, topics.SPEED_SCALING, qos.SPEED_SCALING)
         self.scaling_msg = Float64()
@@ -235,17 +234,14 @@ class URMock(Node):
                     self.tracker.v[:] = 0.0
                 else:
                     self.tracker.step(min(dt, MAX_DT_S))
-            q = self.tracker.q.tolist()
-            v = self.tracker.v.tolist()
+            q = self.tracker.q.copy()
+            v = self.tracker.v.copy()
             last = self.last_command_at
             scaling = self.program.speed_scaling
         if last is not None:
             self.loop.stats.input_age('command', time.monotonic() - last)
-        msg = self.msg
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.position = q
-        msg.velocity = v
-        self.pub.publish(msg)
+        sec, nanosec = divmod(self.get_clock().now().nanoseconds, 1_000_000_000)
+        self.pub.publish(self.state_bytes(sec, nanosec, q, v))
         self._ticks += 1                     # after /joint_states: its stamp stays next to the motion
         if self._ticks % self._state_every == 0:
             self.scaling_msg.data = float(scaling)
