@@ -1,6 +1,7 @@
-"""What a control loop pays per tick to take its inputs: as message objects (the baseline) or
-serialized and read by :mod:`assist_common.cdr_view` (what ik_node, ur_mock and slosh_mpc do).
+"""What a control loop pays per tick for its messages, as message objects (the baseline) or
+serialized through :mod:`assist_common.cdr_view` (what ik_node, ur_mock and slosh_mpc do).
 
+Inputs (``inputs.take``):
 One process publishes ik_node's heaviest input mix - a ``JointState`` every tick, a target
 ``PoseStamped`` and ``TwistStamped`` every fifth (100 Hz at 500 Hz) - and takes each message on
 two polled subscriptions of the same topic: one hands the callback the message object and
@@ -9,6 +10,11 @@ other hands it the bytes and reads them (``read_pose``, ``read_twist``, ``read_j
 then ``check_pose_values`` ...). Each tick sleeps 2 ms first, as the 500 Hz loop does (cold
 caches), and times both paths in the same tick, in alternating order: the figure is thread
 CPU per tick of each, and their ratio from the same run.
+
+Outputs (``outputs.publish``): ik_node's command (Float64MultiArray, 6) and ur_mock's joint
+state (JointState, 6 joints), published once per paced tick as a message object (the
+baseline) and as bytes written by ``float64_array_bytes`` / ``JointStateWriter``, the two
+ways alternating, to one subscriber that takes them.
 """
 from __future__ import annotations
 
@@ -110,9 +116,68 @@ def _measure(ticks: int = TICKS) -> tuple[float, float, int, int]:
         rclpy.shutdown()
 
 
+def _publish(ticks: int = TICKS) -> tuple[float, float]:
+    import rclpy
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+
+    from assist_common import qos
+    from assist_common.cdr_view import JointStateWriter, float64_array_bytes
+
+    rclpy.init()
+    node = Node('bench_publish')
+    try:
+        cmd_pub = node.create_publisher(Float64MultiArray, '/bench/commands', qos.COMMAND)
+        js_pub = node.create_publisher(JointState, '/bench/joint_states', qos.JOINT_STATES)
+        subs = [node.create_subscription(k, t, lambda m: None, q, raw=True).handle
+                for k, t, q in ((Float64MultiArray, '/bench/commands', qos.COMMAND),
+                                (JointState, '/bench/joint_states', qos.JOINT_STATES))]
+        deadline = time.monotonic() + 10.0
+        while (cmd_pub.get_subscription_count() < 1 or js_pub.get_subscription_count() < 1) \
+                and time.monotonic() < deadline:
+            time.sleep(0.05)
+        q = np.linspace(-1.0, 1.0, 6)
+        cmd, js = Float64MultiArray(), JointState(name=NAMES)
+        writer = JointStateWriter(NAMES)
+
+        def objects():
+            cmd.data = q.tolist()
+            cmd_pub.publish(cmd)
+            js.header.stamp = node.get_clock().now().to_msg()
+            js.position, js.velocity = q.tolist(), q.tolist()
+            js_pub.publish(js)
+
+        def serialized():
+            cmd_pub.publish(float64_array_bytes(q))
+            sec, nanosec = divmod(node.get_clock().now().nanoseconds, 1_000_000_000)
+            js_pub.publish(writer(sec, nanosec, q, q))
+
+        cpu = [0.0, 0.0]
+        for k in range(ticks):
+            time.sleep(0.002)
+            i = k % 2
+            c = time.thread_time()
+            (objects, serialized)[i]()
+            cpu[i] += time.thread_time() - c
+            for h in subs:
+                h.take_message(Float64MultiArray if h is subs[0] else JointState, True)
+        return cpu[0] / (ticks / 2), cpu[1] / (ticks / 2)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+
+
 def run():
     obj, raw, n_obj, n_raw = _measure()
+    pub_obj, pub_raw = _publish()
     return [
+        {'name': 'outputs.publish[objects]', 'value': pub_obj * 1e6, 'unit': 'us',
+         'compared_with': 'per 500 Hz tick: a command (Float64MultiArray, 6) and a joint state '
+                          '(JointState, 6 joints) published as message objects (baseline)'},
+        {'name': 'outputs.publish[serialized]', 'value': pub_raw * 1e6, 'unit': 'us',
+         'compared_with': f'the same written by cdr_view and published as bytes; '
+                          f'serialized/objects = {pub_raw / pub_obj:.2f}'},
         {'name': 'inputs.take[objects]', 'value': obj * 1e6, 'unit': 'us',
          'compared_with': f'per 500 Hz tick: JointState every tick, target pose and twist every fifth, '
                           f'taken as message objects and checked (baseline; {n_obj} messages)'},
