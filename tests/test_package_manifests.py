@@ -20,7 +20,7 @@ PACKAGES = sorted(p.parent.name for p in SRC.glob('*/package.xml'))
 
 #: import name -> rosdep key of the Python libraries the workspace uses.
 ROSDEP = {
-    'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
+    'numpy': 'python3-numpy', 'numba': 'python3-numba', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
     'pydantic': 'python3-pydantic', 'annotated_types': 'python3-annotated-types',
     'matplotlib': 'python3-matplotlib', 'pytest': 'python3-pytest',
     'hypothesis': 'python3-hypothesis', 'pinocchio': 'pinocchio', 'coal': 'coal',

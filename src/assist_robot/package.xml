@@ -15,6 +15,7 @@
   <exec_depend>human_sim</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>pinocchio</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-osqp-pip</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

@@ -8,16 +8,19 @@ the torso cylinder is bounded by the capsule on its axis, a conservative cover):
 
     clearance = min_{i, k} ( dist(S_i, O_k) - r_i - r_k )     [m, negative = overlap]
 
-with dist the closest distance between two segments (clamped closed form,
-vectorised over all pairs). Parts flagged ``tool=False`` are not checked against
-the tool: the dressing ring must be around the arm, the transport box is held
-between gripper and hand.
+with dist the closest distance between two segments (clamped closed form over all pairs:
+:func:`segment_closest`, compiled in :mod:`assist_robot.segment_kernel`, with the numpy
+:func:`segment_closest_reference` it is tested against). Parts flagged ``tool=False``
+are not checked against the tool: the dressing ring must be around the arm, the transport
+box is held between gripper and hand.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from .segment_kernel import segment_closest
 
 _EPS = 1e-12
 
@@ -28,7 +31,7 @@ def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.nda
     return segment_closest(p0, p1, q0, q1)[0]
 
 
-def segment_closest(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
+def segment_closest_reference(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(dist, s, t), each (n, m): closest distances [m] between segments p0[i]-p1[i] (n, 3)
     and q0[k]-q1[k] (m, 3), and where they are: p0 + s (p1 - p0) and q0 + t (q1 - q0),
