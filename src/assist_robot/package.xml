@@ -27,6 +27,7 @@
   <exec_depend>visualization_msgs</exec_depend>
 
   <test_depend>coal</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
