@@ -169,6 +169,15 @@ def _string_bytes(text: str, offset: int) -> tuple[bytes, int]:
     return bytes(pad) + _U32.pack(len(raw)) + raw, offset + pad + 4 + len(raw)
 
 
+def stamped_doubles_bytes(sec: int, nanosec: int, frame_id: str, values) -> bytes:
+    """A message that is a Header and then float64 ``values`` (PoseStamped: 7, TwistStamped:
+    6; the order of :func:`stamped_doubles`), serialized."""
+    frame, offset = _string_bytes(frame_id, 12)
+    pad = -(offset - _ORIGIN) % 8
+    return b''.join((_LE_CDR, b'\x00\x00', _STAMP.pack(sec, nanosec), frame, bytes(pad),
+                     _doubles(values).tobytes()))
+
+
 def float64_array_bytes(values) -> bytes:
     """A std_msgs/Float64MultiArray with an empty layout and ``values`` as its data, serialized
     (what :func:`float64_array` reads)."""

@@ -26,11 +26,17 @@ WORLD = 'world'
 def to_time(seconds: float) -> Time:
     """builtin_interfaces/Time of ``seconds``, rounded to the nanosecond (a fraction that
     rounds up to a whole second carries into ``sec``)."""
+    sec, nanosec = sec_nanosec(seconds)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def sec_nanosec(seconds: float) -> tuple[int, int]:
+    """(sec, nanosec) of :func:`to_time`."""
     whole = math.floor(seconds)
     nanosec = int(round((seconds - whole) * 1e9))   # the fraction is exact; seconds * 1e9 is not
     if nanosec >= 1_000_000_000:                    # (256 ns apart at today's epoch seconds)
         whole, nanosec = whole + 1, nanosec - 1_000_000_000
-    return Time(sec=int(whole), nanosec=nanosec)
+    return int(whole), nanosec
 
 
 def to_seconds(stamp: Time) -> float:
@@ -67,6 +73,16 @@ def twist_stamped(stamp_s: float, linear, angular=(0.0, 0.0, 0.0), frame: str = 
     msg.twist.linear = vector3(linear)
     msg.twist.angular = vector3(angular)
     return msg
+
+
+def pose_stamped_bytes(stamp_s: float, p, q=(0.0, 0.0, 0.0, 1.0), frame: str = WORLD) -> bytes:
+    """:func:`pose_stamped`, serialized (for ``Publisher.publish``: no message object)."""
+    return cdr_view.stamped_doubles_bytes(*sec_nanosec(stamp_s), frame, (*p, *q))
+
+
+def twist_stamped_bytes(stamp_s: float, linear, angular=(0.0, 0.0, 0.0), frame: str = WORLD) -> bytes:
+    """:func:`twist_stamped`, serialized."""
+    return cdr_view.stamped_doubles_bytes(*sec_nanosec(stamp_s), frame, (*linear, *angular))
 
 
 def xyz(msg) -> np.ndarray:

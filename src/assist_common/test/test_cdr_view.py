@@ -12,7 +12,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from assist_common import cdr_view
-from assist_common.ros_msgs import read_float64_array, read_joint_state, read_pose, read_twist, to_seconds
+from assist_common.ros_msgs import (pose_stamped, pose_stamped_bytes, read_float64_array, read_joint_state, read_pose,
+                                    read_twist, to_seconds, twist_stamped, twist_stamped_bytes)
 
 FRAMES = st.text(alphabet='abcdefghijklmnopqrstuvwxyz_/0123456789', max_size=40)
 FLOATS = st.floats(allow_nan=True, allow_infinity=True, width=64)
@@ -168,3 +169,20 @@ def test_joint_state_writer_refuses_arrays_of_another_length():
     w = cdr_view.JointStateWriter(['a', 'b'])
     with pytest.raises(ValueError):
         w(0, 0, [1.0], [0.0, 0.0])
+
+
+@settings(max_examples=300, deadline=None)
+@given(FRAMES, st.floats(-1e9, 2e9, allow_nan=False), st.lists(FLOATS, min_size=7, max_size=7))
+def test_pose_and_twist_bytes_are_the_messages_rclpy_serializes(frame, stamp, v):
+    """The same bytes as rclpy's serialization of pose_stamped / twist_stamped, padding aside:
+    compared as the messages rclpy reads back."""
+    got = deserialize_message(pose_stamped_bytes(stamp, v[:3], v[3:], frame), PoseStamped)
+    ref = pose_stamped(stamp, v[:3], v[3:], frame)
+    assert got.header == ref.header
+    assert _same([got.pose.position.x, got.pose.position.y, got.pose.position.z, got.pose.orientation.x,
+                  got.pose.orientation.y, got.pose.orientation.z, got.pose.orientation.w], v)
+    tw = deserialize_message(twist_stamped_bytes(stamp, v[:3], v[3:6], frame), TwistStamped)
+    ref = twist_stamped(stamp, v[:3], v[3:6], frame)
+    assert tw.header == ref.header
+    assert _same([tw.twist.linear.x, tw.twist.linear.y, tw.twist.linear.z, tw.twist.angular.x,
+                  tw.twist.angular.y, tw.twist.angular.z], v[:6])

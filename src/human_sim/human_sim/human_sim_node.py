@@ -42,7 +42,7 @@ from assist_common.diagnostics import StatusPublisher, log_loop_stop, loop_stopp
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import declare
 from assist_common.params.registry import SCENARIOS, task_of
-from assist_common.ros_msgs import WORLD, header, pose_stamped, twist_stamped
+from assist_common.ros_msgs import WORLD, header, pose_stamped, pose_stamped_bytes, twist_stamped_bytes
 from assist_common.ros_params import declare_scenario
 from assist_common.task_clock import TaskClock
 from assist_common.task_status import TaskState, TaskStatus
@@ -114,10 +114,10 @@ class HumanSimNode(Node):
             self._pub(f'{prefix}/{name}/path', Path)
 
     def publish(self, prefix: str, snap: Snapshot, stamp: float) -> None:
-        for name, (p, q) in snap.poses.items():
-            self._pub(f'{prefix}/{name}/pose', PoseStamped).publish(pose_stamped(stamp, p, q))
+        for name, (p, q) in snap.poses.items():     # serialized (cdr_view): no message objects
+            self._pub(f'{prefix}/{name}/pose', PoseStamped).publish(pose_stamped_bytes(stamp, p, q))
         for name, v in snap.twists.items():
-            self._pub(f'{prefix}/{name}/twist', TwistStamped).publish(twist_stamped(stamp, v))
+            self._pub(f'{prefix}/{name}/twist', TwistStamped).publish(twist_stamped_bytes(stamp, v))
         for name, pts in snap.paths.items():
             msg = Path(header=header(stamp))
             msg.poses = [pose_stamped(stamp, p) for p in pts]
