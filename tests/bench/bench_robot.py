@@ -14,8 +14,9 @@ from assist_common.params.registry import load_scenario
 from assist_robot import scene_sim, task_geometry
 from assist_robot.diff_ik import DiffIK, IKSettings
 from assist_robot.kinematics import RobotModel
-from assist_robot.clearance import arm_clearance
+from assist_robot.clearance import arm_clearance, segment_closest_reference
 from assist_robot.placement import initial_configuration
+from assist_robot.segment_kernel import segment_closest
 from assist_robot.separation import SSMParams
 from assist_robot.task_geometry import PersonPart
 from assist_robot.tracking import IKTracker, TrackerConfig
@@ -110,8 +111,23 @@ def run():
         t_cl = min(timeit.repeat(lambda: arm_clearance(robot.capsule_points(q), robot.link_radius,
                                                        p.robot.tool_radius_m, person),
                                  number=n, repeat=3)) / n
+        t_ref = min(timeit.repeat(lambda: ik.step_reference(q, tp, tr, 0.002), number=n, repeat=3)) / n
+        pts = robot.capsule_points(q)
+        t_seg = min(timeit.repeat(lambda: segment_closest(pts[:-1], pts[1:], person.a, person.b),
+                                  number=n, repeat=3)) / n
+        t_seg_ref = min(timeit.repeat(lambda: segment_closest_reference(pts[:-1], pts[1:], person.a, person.b),
+                                      number=n, repeat=3)) / n
         out.append({'name': f'robot.ik_step[{task}/{p.robot.model}/{p.robot.ik_mode}]', 'value': t_ik * 1e6,
-                    'unit': 'us', 'compared_with': 'goal: < 50 us'})
+                    'unit': 'us', 'compared_with': f'goal: < 50 us; the compiled step (dls_kernel) against '
+                                                   f'its numpy reference: {t_ik / t_ref:.2f}'})
+        out.append({'name': f'robot.ik_step_reference[{task}/{p.robot.model}/{p.robot.ik_mode}]',
+                    'value': t_ref * 1e6, 'unit': 'us', 'compared_with': 'DiffIK.step_reference (numpy, LAPACK)'})
+        if len(person):
+            out.append({'name': f'robot.segment_closest[{task}/{len(person)} parts]', 'value': t_seg * 1e6,
+                        'unit': 'us', 'compared_with': f'8 arm segments x the parts, compiled (segment_kernel); '
+                                                       f'against the numpy reference: {t_seg / t_seg_ref:.3f}'})
+            out.append({'name': f'robot.segment_closest_reference[{task}/{len(person)} parts]',
+                        'value': t_seg_ref * 1e6, 'unit': 'us', 'compared_with': 'clearance.segment_closest_reference'})
         out.append({'name': f'robot.clearance[{task}/{len(person)} parts]', 'value': t_cl * 1e6,
                     'unit': 'us', 'compared_with': 'goal: < 100 us (incl. FK of the chain)'})
     hot = _tracker_ticks(PACED_TICKS, 0.0)

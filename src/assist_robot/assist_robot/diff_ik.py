@@ -30,6 +30,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import lapack
 
+from .dls_kernel import INFO, Q_NEXT, QD, dls_step
 from .kinematics import RobotModel
 
 
@@ -98,9 +99,36 @@ class DiffIK:
         self.lower = np.asarray(robot.limits.lower, float)
         self.upper = np.asarray(robot.limits.upper, float)
         self.vmax = np.asarray(robot.limits.velocity, float)
+        self._limits = np.array([self.vmax, self.lower, self.upper])   # dls_kernel's VMAX, LOWER, UPPER
 
     def step(self, q, p_target, r_target=None, dt: float = 0.002, v_ff=None, w_ff=None,
              gain: float | None = None, limit_velocity: bool = True) -> IKStep:
+        """One step (module doc): Pinocchio's Jacobian, pose and log3, then the compiled
+        :func:`assist_robot.dls_kernel.dls_step`; :meth:`step_reference` is the same in numpy."""
+        s = self.s
+        q = np.asarray(q, float)
+        jac = self.robot.jacobian(q)
+        m = self.robot.data.oMf[self.robot.tcp_id]
+        position_only = s.position_only or r_target is None
+        err, ff = np.zeros(6), np.zeros(6)
+        err[:3] = p_target
+        err[:3] -= m.translation
+        if not position_only:
+            err[3:] = pin.log3(np.asarray(r_target, float) @ m.rotation.T)
+            if w_ff is not None:
+                ff[3:] = w_ff
+        if v_ff is not None:
+            ff[:3] = v_ff
+        params = np.array((dt, s.gain if gain is None else gain, s.max_lin_speed, s.max_ang_speed, s.eps,
+                           s.lambda_max, position_only, limit_velocity), float)
+        out = np.empty((3, 6))
+        dls_step(q, jac, err, ff, params, self._limits, out)
+        pos_error, rot_error, manip, sigma_min, damping, limited = out[INFO].tolist()
+        return IKStep(out[Q_NEXT], out[QD], pos_error, rot_error, manip, sigma_min, damping, limited != 0.0)
+
+    def step_reference(self, q, p_target, r_target=None, dt: float = 0.002, v_ff=None, w_ff=None,
+                       gain: float | None = None, limit_velocity: bool = True) -> IKStep:
+        """:meth:`step` in numpy and LAPACK calls (the reference the kernel is tested against)."""
         s = self.s
         q = np.asarray(q, float)
         jac = self.robot.jacobian(q)
