@@ -24,5 +24,8 @@ if __name__ == '__main__':   # worker processes spawned from here (dask) re-impo
     sys.exit(main())
 PY
 chmod +x .venv/bin/assist
+# The compiled kernels (numba) are compiled once here, into their packages' __pycache__, so
+# that no node start or test waits the ~10 s it takes; later processes load them in ~0.1 s.
+.venv/bin/python -c 'import assist_robot.diff_ik, assist_robot.clearance'
 touch .venv/.ready
 echo "venv ready in $(( $(date +%s) - start )) s: $top/.venv"
