@@ -13,6 +13,9 @@ RUN grep -vE '^(ros-jazzy-|colcon-)' requirements.txt > req-noros.txt \
     && pip3 install --break-system-packages --no-cache-dir -r req-noros.txt
 COPY src/ src/
 RUN source /opt/ros/jazzy/setup.bash && colcon build --base-paths src
+# compile the numba kernels once into the image (else the first node start waits ~10 s for it)
+RUN source /opt/ros/jazzy/setup.bash && source install/setup.bash \
+    && python3 -c 'import assist_robot.diff_ik, assist_robot.clearance'
 RUN echo 'source /ws/install/setup.bash' >> /root/.bashrc
 ENTRYPOINT ["/bin/bash", "-c", "source /opt/ros/jazzy/setup.bash && source /ws/install/setup.bash && exec \"$@\"", "--"]
 CMD ["ros2", "launch", "assist_bringup", "feeding.launch.py", "scenario:=moving_hand_f2"]
