@@ -167,6 +167,19 @@ def test_target_stream_drives_mock_ur_and_clearance_stop():
                         and bool(mock_diag)
                         and int({kv.key: kv.value for kv in mock_diag[-1].values}['rejected']) >= 1)
             assert _until(refused, 30), (_ik_state(lis), _statuses(lis, 'ur_mock')[-1:])
+            # Bytes that are no message of the type (a foreign publisher's garbage): refused the
+            # same way, said in the status, and neither loop stops.
+            garbage = b'\x00\x01\x00\x00\xff\xff\xff\xff'
+
+            def garbage_refused():
+                pub.publish(garbage)
+                bad.publish(garbage)
+                state, _ = _ik_state(lis)
+                mock_diag = _statuses(lis, 'ur_mock')
+                mock_values = {kv.key: kv.value for kv in mock_diag[-1].values} if mock_diag else {}
+                return ('not a valid PoseStamped' in state.get('last_rejected', '')
+                        and 'not a valid Float64MultiArray' in mock_values.get('last_rejected', ''))
+            assert _until(garbage_refused, 30), (_ik_state(lis), _statuses(lis, 'ur_mock')[-1:])
             assert mock.alive() and ik.alive()
 
 

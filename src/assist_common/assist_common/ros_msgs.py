@@ -141,11 +141,19 @@ def check_twist_values(frame_id: str, v: np.ndarray, w: np.ndarray, frame: str =
 
 
 # -- serialized messages (a subscription with raw=True): cdr_view's fast path, else rclpy's --
+# Each raises InputError for bytes that are not such a message (the sample is refused).
+def _deserialize(buf: bytes, kind):
+    try:
+        return deserialize_message(buf, kind)
+    except RuntimeError as exc:          # rclpy's RMWError (a RuntimeError): Fast CDR refused them
+        raise InputError(f'not a valid {kind.__name__} ({len(buf)} bytes): {exc}') from None
+
+
 def read_pose(buf: bytes) -> Stamped:
     """A serialized PoseStamped as (stamp, frame, [x y z qx qy qz qw])."""
     got = cdr_view.stamped_doubles(buf, 7)
     if got is None:
-        m = deserialize_message(buf, PoseStamped)
+        m = _deserialize(buf, PoseStamped)
         got = Stamped(to_seconds(m.header.stamp), m.header.frame_id,
                       np.concatenate([xyz(m.pose.position), xyzw(m.pose.orientation)]))
     return got
@@ -155,7 +163,7 @@ def read_twist(buf: bytes) -> Stamped:
     """A serialized TwistStamped as (stamp, frame, [vx vy vz wx wy wz])."""
     got = cdr_view.stamped_doubles(buf, 6)
     if got is None:
-        m = deserialize_message(buf, TwistStamped)
+        m = _deserialize(buf, TwistStamped)
         got = Stamped(to_seconds(m.header.stamp), m.header.frame_id,
                       np.concatenate([xyz(m.twist.linear), xyz(m.twist.angular)]))
     return got
@@ -165,7 +173,7 @@ def read_joint_state(buf: bytes) -> JointPositions:
     """A serialized JointState as (stamp, frame, names, positions, velocities)."""
     got = cdr_view.joint_positions(buf)
     if got is None:
-        m = deserialize_message(buf, JointState)
+        m = _deserialize(buf, JointState)
         got = JointPositions(to_seconds(m.header.stamp), m.header.frame_id, tuple(m.name),
                              np.asarray(m.position, float), np.asarray(m.velocity, float))
     return got
@@ -175,5 +183,5 @@ def read_float64_array(buf: bytes) -> np.ndarray:
     """A serialized Float64MultiArray's data (its layout is not used)."""
     got = cdr_view.float64_array(buf)
     if got is None:
-        got = np.asarray(deserialize_message(buf, Float64MultiArray).data, float)
+        got = np.asarray(_deserialize(buf, Float64MultiArray).data, float)
     return got

@@ -12,8 +12,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from assist_common import cdr_view
-from assist_common.ros_msgs import (pose_stamped, pose_stamped_bytes, read_float64_array, read_joint_state, read_pose,
-                                    read_twist, to_seconds, twist_stamped, twist_stamped_bytes)
+from assist_common.ros_msgs import (InputError, pose_stamped, pose_stamped_bytes, read_float64_array, read_joint_state,
+                                    read_pose, read_twist, to_seconds, twist_stamped, twist_stamped_bytes)
 
 FRAMES = st.text(alphabet='abcdefghijklmnopqrstuvwxyz_/0123456789', max_size=40)
 FLOATS = st.floats(allow_nan=True, allow_infinity=True, width=64)
@@ -186,3 +186,11 @@ def test_pose_and_twist_bytes_are_the_messages_rclpy_serializes(frame, stamp, v)
     assert tw.header == ref.header
     assert _same([tw.twist.linear.x, tw.twist.linear.y, tw.twist.linear.z, tw.twist.angular.x,
                   tw.twist.angular.y, tw.twist.angular.z], v[:6])
+
+
+@pytest.mark.parametrize('read', [read_pose, read_twist, read_joint_state, read_float64_array])
+def test_bytes_that_are_no_such_message_raise_input_error(read):
+    """Neither the fast path nor rclpy reads them: InputError, which refuses the sample."""
+    for buf in (b'', b'\x00\x01\x00\x00\xff\xff\xff\xff', b'\x00\x01\x00\x00' + b'\x05\x00\x00\x00' * 3):
+        with pytest.raises(InputError, match='not a valid'):
+            read(buf)

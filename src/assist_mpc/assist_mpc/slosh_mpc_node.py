@@ -148,7 +148,12 @@ class SloshMpcNode(Node):
 
     def on_joints(self, buf: bytes) -> None:
         now = self.clock_.now()
-        m = read_joint_state(buf)
+        try:
+            m = read_joint_state(buf)
+        except InputError as exc:
+            with self.lock:
+                self.core.reject('glass', str(exc))
+            return self._warn(f'glass joint state rejected: {exc}')
         with self.lock:
             ok = self.core.glass_joint_state(m.stamp_s, m.names, m.positions, m.velocities, now)
         if not ok:

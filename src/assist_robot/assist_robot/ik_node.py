@@ -229,8 +229,8 @@ class IKNode(Node):
 
     # -- inputs (the control loop thread, from PolledSubscriptions.take_all) ------------
     def on_target(self, buf: bytes) -> None:
-        m = read_pose(buf)
         try:
+            m = read_pose(buf)
             pos, quat = check_pose_values(m.frame_id, m.values[:3], m.values[3:])
         except InputError as exc:
             return self._refuse(TARGET, str(exc))
@@ -241,8 +241,8 @@ class IKNode(Node):
             self._refused(TARGET)
 
     def on_twist(self, buf: bytes) -> None:
-        m = read_twist(buf)
         try:
+            m = read_twist(buf)
             v, w = check_twist_values(m.frame_id, m.values[:3], m.values[3:])
         except InputError as exc:
             return self._refuse(TWIST, str(exc))
@@ -252,7 +252,10 @@ class IKNode(Node):
             self._refused(TWIST)
 
     def on_joints(self, buf: bytes) -> None:
-        m = read_joint_state(buf)
+        try:
+            m = read_joint_state(buf)
+        except InputError as exc:
+            return self._refuse(JOINTS, str(exc))
         names, position = m.names, m.positions
         if self._joint_index is None or self._joint_index[0] != names:
             if len(position) != len(names):
@@ -300,8 +303,8 @@ class IKNode(Node):
 
     def _on_person_pose(self, part: str, oriented: bool):
         def cb(buf: bytes) -> None:
-            m = read_pose(buf)
             try:       # every person pose: frame, finite, unit quaternion (used or not)
+                m = read_pose(buf)
                 pos, quat = check_pose_values(m.frame_id, m.values[:3], m.values[3:])
             except InputError as exc:
                 return self._refuse(part, str(exc))
@@ -316,8 +319,8 @@ class IKNode(Node):
         stream = person_twist(part)
 
         def cb(buf: bytes) -> None:
-            m = read_twist(buf)
             try:
+                m = read_twist(buf)
                 v, _ = check_twist_values(m.frame_id, m.values[:3], m.values[3:])
             except InputError as exc:
                 return self._refuse(stream, str(exc))

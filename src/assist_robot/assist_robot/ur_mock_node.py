@@ -53,7 +53,7 @@ from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
 from assist_common.cdr_view import JointStateWriter
-from assist_common.ros_msgs import read_float64_array
+from assist_common.ros_msgs import InputError, read_float64_array
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.task_status import TaskState, TaskStatus
 from assist_common.ur_joints import JOINT_NAMES
@@ -203,12 +203,13 @@ class URMock(Node):
             self.dropped += 1
             return
         try:
+            q_cmd = read_float64_array(buf)
             with self.lock:
                 self.last_command_at = t
-                self.tracker.command(read_float64_array(buf), t)
+                self.tracker.command(q_cmd, t)
             self.accepted += 1
             self.last_refused = False
-        except CommandError as exc:
+        except (CommandError, InputError) as exc:
             self.rejected += 1
             self.last_reason = str(exc)
             self.last_refused = True
