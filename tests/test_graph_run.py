@@ -87,6 +87,7 @@ def test_two_runs_at_once_do_not_hear_each_other(tmp_path):
         results = {t: f.result() for t, f in futs.items()}
     for t, out in results.items():
         assert out.returncode in (0, 1), out.stderr[-3000:]
+        assert out.stdout.strip(), (t, out.returncode, out.stderr[-3000:])   # the metrics line
     domains = {t: json.loads(results[t].stdout.strip().splitlines()[-1])['domain_id'] for t in pair}
     assert domains['feeding'] != domains['dressing']
     for task in pair:
