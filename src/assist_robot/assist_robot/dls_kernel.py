@@ -16,7 +16,7 @@ one compiled call instead of some thirty numpy and LAPACK calls on 3- and 6-vect
 70 us on this machine, twice that in a 500 Hz tick that starts with cold caches). The
 singular values come from numpy's SVD (LAPACK gesdd, as the reference), the solve from LU
 (the reference: Cholesky), so the two agree to round-off (``test/test_dls_kernel.py``).
-Compiled when the module is imported (numba's cache: about 0.3 s in a later process).
+Compiled when the module is imported (from numba's cache in a later process: about 0.1 s).
 """
 from __future__ import annotations
 

@@ -46,13 +46,13 @@ from std_msgs.msg import Bool, Float64, Float64MultiArray
 from std_srvs.srv import Trigger
 
 from assist_common import qos, topics
+from assist_common.cdr_view import JointStateWriter
 from assist_common.control_loop import ControlLoop
 from assist_common.diagnostics import StatusPublisher, loop_stopped_reason
 from assist_common.log_throttle import LogThrottle
 from assist_common.node_main import spin_node
 from assist_common.param_ranges import ParameterRefused, declare
 from assist_common.polled_subscriptions import PolledSubscriptions
-from assist_common.cdr_view import JointStateWriter
 from assist_common.ros_msgs import InputError, read_float64_array
 from assist_common.ros_params import declare_task_and_scenario
 from assist_common.task_status import TaskState, TaskStatus

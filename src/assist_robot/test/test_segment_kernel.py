@@ -15,7 +15,10 @@ def _check(p0, p1, q0, q1):
     d, s, t = segment_closest(p0, p1, q0, q1)
     d_ref, s_ref, t_ref = segment_closest_reference(p0, p1, q0, q1)
     assert d.shape == d_ref.shape == s.shape == t.shape
-    np.testing.assert_allclose(d, d_ref, atol=1e-7)
+    # the reference expands |r + s d1 - t d2|² into dot products: near contact its distance is
+    # the square root of that sum's round-off, sqrt(16 eps |r|²) ~ 1.2e-7 m for coordinates up to
+    # 2 m (the kernel's own closest points are checked at 1e-9 m below)
+    np.testing.assert_allclose(d, d_ref, atol=3e-7)
     # the closest points may differ where they are not unique (parallel segments); the
     # distance between them does not: both parameter pairs give the same distance
     pa = p0[:, None] + s[..., None] * (p1 - p0)[:, None]
