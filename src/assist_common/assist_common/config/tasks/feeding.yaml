@@ -54,10 +54,10 @@ planner:
   hand_filter_r: 0.000025  # measurement variance (5 mm)^2
 robot:   # owner: assist_robot (docs/assist_robot.md)
   model: ur5
-  base_xyz: [0.3, 0.44, 0.3]
+  base_xyz: [0.6, 0.44, 0.3]     # beside the table, outside the box the hands move in (docs/assist_robot.md)
   base_rpy: [0.0, 0.0, 0.0]
-  tcp_xyz: [0.0, 0.0, 0.1]
-  tcp_rpy: [-1.570796, -0.785398, 0.0]   # spoon frame: with the target's identity orientation the wrist stays clear of the head
+  tcp_xyz: [0.0, 0.0, 0.2]     # a 20 cm spoon holder on the flange
+  tcp_rpy: [-1.570796, 1.570796, 0.0]    # spoon frame: at the target's identity orientation the holder points along +x, the wrist on the arm's side of the path
   ik_mode: pose
   initial_joints: [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
   min_clearance_m: 0.02
