@@ -32,7 +32,13 @@ the thesis's loop exactly):
   min(γ, ‖H − X‖ / 0.5 s); :attr:`FeedingController.block` says by which hand;
 - approach limit (:mod:`assist_planner.approach_limit`): the component of u toward each
   hand and the head is capped at max(d − ``robot.min_clearance_m``, 0) / ``approach_tau_s``
-  (d its surface distance), after every other term.
+  (d its surface distance), after every other term;
+- the tool body (:mod:`assist_planner.tool_body`, ``planner.tool_body``): the hands are
+  seen by the body rigid with the spoon (holder and flange), not by X alone: β of eq. 1.21,
+  the escape direction and the approach limit use each hand shifted to the body's nearest
+  point (:meth:`~assist_planner.tool_body.ToolBody.as_seen_by_x`), and the detour plans X
+  around each hand's keep-out in X's space (the body's capsules, as spheres). The head
+  (ε, the step fraction) and the blocked goal stay of X: the holder points away from them.
 
 Thesis values come from config/tasks/feeding.yaml through :meth:`FeedingConfig.from_params`:
 ``planner.beta_max`` max_β = 0.2 m/s (eq. 1.14), ``planner.theta_beta`` θ_β = 44 1/m
@@ -50,6 +56,7 @@ from .approach_limit import limit_approach
 from .escape_loop import EscapeLoop, escape_direction
 from .goal_block import GoalBlock
 from .profiles import beta_bump, epsilon, gamma_trapezoid
+from .tool_body import ToolBody
 from .vec3 import Vec
 
 
@@ -88,6 +95,7 @@ class FeedingConfig:
     clearance_m: float = 0.02           # [m] robot.min_clearance_m: blocked goal, approach stop
     approach_limit: bool = False
     approach_tau_s: float = 0.25        # [s]
+    body: ToolBody | None = None        # None: the spoon is a point (the thesis)
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':
@@ -98,7 +106,7 @@ class FeedingConfig:
                    pl.w_eps, pl.eps_cap, pl.escape_r, pl.escape_k * pl.escape_ref_dt,
                    pl.escape_gain * pl.gamma_max, pl.escape_max_s, pl.head_step_fraction,
                    pl.detour, pl.keepout_margin_m, pl.detour_replan_s, p.robot.min_clearance_m,
-                   pl.approach_limit, pl.approach_tau_s)
+                   pl.approach_limit, pl.approach_tau_s, ToolBody.from_params(pl))
 
     def speed_bound(self, n_hands: int) -> float:
         """Largest |u| the controller can command [m/s]: γ_max + n β_max + ε_cap + escape
@@ -209,6 +217,8 @@ class FeedingController:
         attractor, cap = None, math.inf
         if c.detour:
             attractor, cap = self._attractor(x, hands, head, dt)
+        if c.body is not None:
+            hands = [self._seen_by_body(x, h) for h in hands]
         u, info = self.fields(x, hands, head, attractor, cap)
         if c.detour:
             info.blocked = self.block.blocked
@@ -240,14 +250,23 @@ class FeedingController:
         self.last_speed = vec3.norm(u)
         return u, info
 
-    # --- ours: detour, blocked goal, progress floor ----------------------------------------
+    # --- ours: detour, blocked goal, progress floor, tool body -------------------------------
+    def _seen_by_body(self, x: Vec, h: Obstacle) -> Obstacle:
+        center, radius = self.cfg.body.as_seen_by_x(x, h.center, h.radius)
+        return Obstacle(center, radius, h.velocity)
+
     def keep_outs(self, hands: Sequence[Obstacle], head: Obstacle) -> list[detour_mod.KeepOut]:
-        """The planning keep-out spheres: hands (radius + margin + speed × re-plan period)
-        and the head (radius + margin) [m]."""
+        """The planning keep-out spheres in X's space: hands (radius + margin + speed ×
+        re-plan period; with the tool body its capsules around each hand, as spheres) and the
+        head (radius + margin) [m]."""
         c = self.cfg
-        out = [detour_mod.KeepOut(h.center, h.radius + c.keepout_margin_m
-                                  + (vec3.norm(h.velocity) * c.detour_replan_s if h.velocity else 0.0))
-               for h in hands]
+        out = []
+        for h in hands:
+            rho = h.radius + c.keepout_margin_m + (vec3.norm(h.velocity) * c.detour_replan_s if h.velocity else 0.0)
+            if c.body is None:
+                out.append(detour_mod.KeepOut(h.center, rho))
+            else:
+                out.extend(detour_mod.KeepOut(p, r) for p, r in c.body.keep_out_spheres(h.center, rho))
         out.append(detour_mod.KeepOut(head.center, head.radius + c.keepout_margin_m))
         return out
 

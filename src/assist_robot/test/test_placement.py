@@ -66,3 +66,18 @@ def test_person_parts_are_the_scripted_person_s_capsules(task):
         a, b = parts[1].capsule(np.array(t.base_center) + [0.0, 0.0, 0.5 * t.length], np.eye(3))
         np.testing.assert_allclose(a, t.base_center)
         np.testing.assert_allclose(b, np.array(t.base_center) + [0.0, 0.0, t.length])
+
+
+@pytest.mark.parametrize('name', SCENARIOS['feeding'])
+def test_feeding_planners_tool_body_is_the_arms(name):
+    """planner.tool_body_points_m / radii_m (what the feeding planner keeps off the hands)
+    are the arm's own: tcp -> tool0 -> wrist-3 joint at the planner's identity orientation,
+    the holder's and the flange link's radii."""
+    from assist_robot.urdf import LINK_RADIUS
+    p = load_scenario(name=name, task='feeding').params
+    robot = RobotModel.for_task('feeding', p)
+    q, ok = initial_configuration('feeding', p, robot)
+    pts = robot.capsule_points(q)
+    arm = [pts[8] - pts[8], pts[7] - pts[8], pts[6] - pts[8]]
+    np.testing.assert_allclose(np.asarray(p.planner.tool_body_points_m), arm, atol=1e-3)
+    assert p.planner.tool_body_radii_m == [p.robot.tool_radius_m, LINK_RADIUS[p.robot.model]]

@@ -86,6 +86,15 @@ class FeedingPlanner(SpeedBand):
         '(surface distance - robot.min_clearance_m) / approach_tau_s'))
     approach_tau_s: Annotated[float, Field(0.25, gt=0.0, le=10.0, allow_inf_nan=False, description=(
         's; time constant of the approach limit'))]
+    tool_body: bool = Field(False, description=(
+        'ours: the field, the approach limit and the detour act on the part of the arm rigid with '
+        'the spoon (tool_body_points_m, tool_body_radii_m), not on the spoon point alone'))
+    tool_body_points_m: Annotated[list[Vec3], Field(min_length=2, max_length=8, description=(
+        'm; the polyline rigid with the spoon at the planner\'s identity orientation, from the '
+        'spoon point (0, 0, 0) through tool0 to the wrist-3 joint, in world axes'))] = [
+        [0.0, 0.0, 0.0], [0.2, 0.0, 0.0], [0.2823, 0.0, 0.0]]
+    tool_body_radii_m: Annotated[list[NonNegFloat], Field(min_length=1, max_length=7, description=(
+        'm; the radius of each segment of tool_body_points_m'))] = [0.01, 0.06]
     hand_filter: Literal['none', 'kalman'] = Field('none', description=(
         'the hands as measured (none) or through a constant-velocity Kalman filter (kalman)'))
     hand_filter_q: Annotated[float, Field(0.1, ge=0.0, le=100.0, allow_inf_nan=False, description=(
@@ -102,6 +111,11 @@ class FeedingPlanner(SpeedBand):
                              f'({self.gamma_max + 2.0 * self.beta_max}), or both hands could push X into the head')
         if self.escape_gain * self.gamma_max <= self.escape_r * self.gamma_min:
             raise ValueError('escape speed escape_gain*gamma_max must exceed the stall speed escape_r*gamma_min')
+        if len(self.tool_body_radii_m) != len(self.tool_body_points_m) - 1:
+            raise ValueError(f'tool_body_radii_m needs one radius per segment of tool_body_points_m '
+                             f'({len(self.tool_body_points_m) - 1}), got {len(self.tool_body_radii_m)}')
+        if any(c != 0.0 for c in self.tool_body_points_m[0]):
+            raise ValueError(f'tool_body_points_m starts at the spoon point [0, 0, 0], got {self.tool_body_points_m[0]}')
         return self
 
 

@@ -49,6 +49,9 @@ planner:
   detour_replan_s: 0.1     # s: the detour path is planned again at least this often
   approach_limit: false    # ours: velocity toward a hand/head capped at (d - robot.min_clearance_m) / approach_tau_s
   approach_tau_s: 0.25     # s
+  tool_body: false         # ours: field, approach limit and detour act on the part of the arm rigid with the spoon
+  tool_body_points_m: [[0.0, 0.0, 0.0], [0.2, 0.0, 0.0], [0.2823, 0.0, 0.0]]  # m: spoon -> tool0 -> wrist 3 (robot.tcp_xyz, the UR5's d6), world axes
+  tool_body_radii_m: [0.01, 0.06]   # m: the holder (robot.tool_radius_m) and the flange link (the UR5's link radius)
   hand_filter: none        # none | kalman: the hands through a constant-velocity Kalman filter
   hand_filter_q: 0.1       # m^2/s^3: acceleration noise density of the filter's model
   hand_filter_r: 0.000025  # measurement variance (5 mm)^2
