@@ -4,7 +4,7 @@ import time
 import timeit
 
 from assist_common.params.registry import SCENARIOS, load_scenario
-from assist_planner import dressing_sim, feeding_sim
+from assist_planner import detour, dressing_sim, feeding_sim
 from assist_planner.arm_axis import ArmAxis
 from assist_planner.dressing_controller import DressingConfig, DressingController
 from assist_planner.feeding_controller import FeedingConfig, FeedingController, Obstacle
@@ -27,6 +27,15 @@ def run():
     us = _best(lambda: ctrl.step(x, hands, head, 0.01))
     out.append({'name': 'planner.feeding_step[two hands]', 'value': us, 'unit': 'us',
                 'compared_with': f'goal 20 us; ratio {us / 20:.2f}'})
+    a, b = tuple(p.path.start), tuple(p.path.goal)
+    for body in (False, True):
+        c = FeedingController(FeedingConfig.from_params(load_scenario('feeding', 'two_hands', {
+            'planner.detour': True, 'planner.tool_body': body}).params))
+        keep = c.keep_outs(hands, head)
+        us = _best(lambda: detour.plan(a, b, keep), 50)
+        label = 'tool body: 6-7 spheres per hand' if body else 'spoon point: one sphere per hand'
+        out.append({'name': f'planner.detour_plan[two hands, {label}]', 'value': us, 'unit': 'us',
+                    'compared_with': f'{len(keep)} keep-outs; at most one plan per detour_replan_s (0.1 s)'})
     dp = load_scenario('dressing', 'static_45').params
     dc = DressingController(DressingConfig.from_params(dp))
     pts = HumanSim.for_task('dressing', dp).truth(0).paths['arm_axis']

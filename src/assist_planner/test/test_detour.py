@@ -1,7 +1,5 @@
 """Ours beside the thesis's loop: the detour around a hand on A-B, the blocked goal, the
 approach limit, the hand filter."""
-import math
-import time
 
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -52,17 +50,6 @@ def test_plan_from_inside_a_margin_does_not_go_deeper():
     assert vec3.dot(first, vec3.unit(vec3.sub(hand, x))) <= 1e-6      # not toward the hand
     for a, b in zip(path[1:], path[2:]):
         assert detour.segment_distance(a, b, hand) >= 0.125 - 1e-9
-
-
-def test_plan_is_fast():
-    keep = [detour.KeepOut((0.0, 0.44, 0.45), 0.155), detour.KeepOut((0.05, 0.3, 0.55), 0.125),
-            detour.KeepOut(HEAD.center, 0.15)]
-    best = math.inf
-    for _ in range(30):
-        t0 = time.perf_counter()
-        detour.plan(A, B, keep)
-        best = min(best, time.perf_counter() - t0)
-    assert best < 0.005        # ~0.4 ms on an idle core here; the fastest of 30 ignores a loaded machine
 
 
 def test_detour_gets_around_a_hand_on_AB_where_the_field_stalls():
