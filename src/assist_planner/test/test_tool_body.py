@@ -40,7 +40,8 @@ def test_task_body_is_the_holder_then_the_flange():
 def test_the_shifted_sphere_gives_x_the_bodys_distance(x, c):
     cs, rs = BODY.as_seen_by_x(x, c, 0.075)
     seen = vec3.norm(vec3.sub(x, cs)) - rs
-    assert seen == pytest.approx(_surface(x, np.array(c), 0.075), abs=2e-4)
+    sampled = _surface(x, np.array(c), 0.075)    # an upper bound, within half a sample step (0.25 mm)
+    assert sampled - 3e-4 <= seen <= sampled + 1e-9
 
 
 @settings(max_examples=60, deadline=None)
