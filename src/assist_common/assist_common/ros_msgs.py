@@ -149,9 +149,9 @@ def _deserialize(buf: bytes, kind):
         raise InputError(f'not a valid {kind.__name__} ({len(buf)} bytes): {exc}') from None
 
 
-def _read_stamped(buf: bytes, kind, values_of) -> Stamped:
-    """A Header-and-float64s message: cdr_view's reading, else rclpy's (``values_of(msg)``)."""
-    got = cdr_view.stamped_doubles(buf, 7 if kind is PoseStamped else 6)
+def _read_stamped(buf: bytes, kind, n: int, values_of) -> Stamped:
+    """A Header and ``n`` float64s: cdr_view's reading, else rclpy's (``values_of(msg)``)."""
+    got = cdr_view.stamped_doubles(buf, n)
     if got is None:
         m = _deserialize(buf, kind)
         got = Stamped(to_seconds(m.header.stamp), m.header.frame_id, values_of(m))
@@ -160,13 +160,13 @@ def _read_stamped(buf: bytes, kind, values_of) -> Stamped:
 
 def read_pose(buf: bytes) -> Stamped:
     """A serialized PoseStamped as (stamp, frame, [x y z qx qy qz qw])."""
-    return _read_stamped(buf, PoseStamped,
+    return _read_stamped(buf, PoseStamped, 7,
                          lambda m: np.concatenate([xyz(m.pose.position), xyzw(m.pose.orientation)]))
 
 
 def read_twist(buf: bytes) -> Stamped:
     """A serialized TwistStamped as (stamp, frame, [vx vy vz wx wy wz])."""
-    return _read_stamped(buf, TwistStamped, lambda m: np.concatenate([xyz(m.twist.linear), xyz(m.twist.angular)]))
+    return _read_stamped(buf, TwistStamped, 6, lambda m: np.concatenate([xyz(m.twist.linear), xyz(m.twist.angular)]))
 
 
 def read_joint_state(buf: bytes) -> JointPositions:

@@ -31,7 +31,6 @@ from typing import Sequence
 
 import numpy as np
 
-from assist_common.clamp import clamp
 
 from . import vec3
 from .vec3 import Vec
@@ -53,10 +52,7 @@ class KeepOut:
 
 def segment_distance(p0: Vec, p1: Vec, c: Vec) -> float:
     """Distance from point c to segment [p0, p1] [m]."""
-    d = vec3.sub(p1, p0)
-    dd = vec3.dot(d, d)
-    t = 0.0 if dd == 0.0 else clamp(vec3.dot(vec3.sub(c, p0), d) / dd, 0.0, 1.0)
-    return vec3.norm(vec3.sub(c, (p0[0] + t * d[0], p0[1] + t * d[1], p0[2] + t * d[2])))
+    return vec3.norm(vec3.sub(c, vec3.closest_on_segment(p0, p1, c)))
 
 
 def inside(p: Vec, k: KeepOut) -> bool:

@@ -70,11 +70,7 @@ class ToolBody:
         ``c``, with X at ``x``, and the radius of its segment [m]."""
         best, best_s, best_r = x, math.inf, self.radii[0]
         for i, r in enumerate(self.radii):
-            a = vec3.add(x, self.offsets[i])
-            d = vec3.sub(self.offsets[i + 1], self.offsets[i])
-            dd = vec3.dot(d, d)
-            t = 0.0 if dd == 0.0 else min(max(vec3.dot(vec3.sub(c, a), d) / dd, 0.0), 1.0)
-            p = (a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2])
+            p = vec3.closest_on_segment(vec3.add(x, self.offsets[i]), vec3.add(x, self.offsets[i + 1]), c)
             surface = vec3.norm(vec3.sub(p, c)) - r
             if surface < best_s:
                 best, best_s, best_r = p, surface, r
@@ -100,6 +96,5 @@ class ToolBody:
             big = math.sqrt(rho * rho + 0.25 * delta * delta)
             for k in range(n + 1):
                 w = k / n
-                out.append(((a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])),
-                            big if length > 0.0 else rho))
+                out.append(((a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])), big))
         return out

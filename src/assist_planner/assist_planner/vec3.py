@@ -42,6 +42,15 @@ def unit(a: Vec, fallback: Vec = ZERO) -> Vec:
     return (a[0] / n, a[1] / n, a[2] / n)
 
 
+def closest_on_segment(a: Vec, b: Vec, c: Vec) -> Vec:
+    """The point of segment [a, b] nearest to c: a + t (b − a), t the projection clamped to [0, 1]."""
+    d = (b[0] - a[0], b[1] - a[1], b[2] - a[2])
+    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    t = 0.0 if dd == 0.0 else ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) / dd
+    t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+    return (a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2])
+
+
 def as_vec(v) -> Vec:
     return (float(v[0]), float(v[1]), float(v[2]))
 

@@ -78,6 +78,6 @@ def test_feeding_planners_tool_body_is_the_arms(name):
     robot = RobotModel.for_task('feeding', p)
     q, ok = initial_configuration('feeding', p, robot)
     pts = robot.capsule_points(q)
-    arm = [pts[8] - pts[8], pts[7] - pts[8], pts[6] - pts[8]]
+    arm = [np.zeros(3), pts[7] - pts[8], pts[6] - pts[8]]
     np.testing.assert_allclose(np.asarray(p.planner.tool_body_points_m), arm, atol=1e-3)
     assert p.planner.tool_body_radii_m == [p.robot.tool_radius_m, LINK_RADIUS[p.robot.model]]
