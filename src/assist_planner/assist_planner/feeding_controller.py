@@ -96,6 +96,8 @@ class FeedingConfig:
     approach_limit: bool = False
     approach_tau_s: float = 0.25        # [s]
     body: ToolBody | None = None        # None: the spoon is a point (the thesis)
+    hold_standoff_m: float = 0.01       # [m] the hold point beyond the blocking hand's keep-out
+    entry_speed: float = 0.05           # [m/s] the progress floor into a contested free goal (≤ γ_min: none)
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':
@@ -106,15 +108,16 @@ class FeedingConfig:
                    pl.w_eps, pl.eps_cap, pl.escape_r, pl.escape_k * pl.escape_ref_dt,
                    pl.escape_gain * pl.gamma_max, pl.escape_max_s, pl.head_step_fraction,
                    pl.detour, pl.keepout_margin_m, pl.detour_replan_s, p.robot.min_clearance_m,
-                   pl.approach_limit, pl.approach_tau_s, ToolBody.from_params(pl))
+                   pl.approach_limit, pl.approach_tau_s, ToolBody.from_params(pl),
+                   pl.hold_standoff_m, pl.entry_speed_mps)
 
     def speed_bound(self, n_hands: int) -> float:
         """Largest |u| the controller can command [m/s]: γ_max + n β_max + ε_cap + escape
-        (n β_max is the worst case of eq. 1.17: n hands pushing the same way), + γ_min with
-        the detour's progress floor (it replaces u's part along v by at most γ_min, so |u|
-        grows by at most that; the approach limit only removes)."""
+        (n β_max is the worst case of eq. 1.17: n hands pushing the same way), + the floor with
+        the detour's progress floor (it replaces u's part along v by at most max(γ_min, the
+        entry speed), so |u| grows by at most that; the approach limit only removes)."""
         return (self.gamma_max + n_hands * self.beta_max + self.eps_cap + self.escape_speed
-                + (self.gamma_min if self.detour else 0.0))
+                + (max(self.gamma_min, self.entry_speed) if self.detour else 0.0))
 
 
 @dataclass
@@ -144,7 +147,7 @@ class FeedingController:
         self.ab = vec3.norm(vec3.sub(cfg.start, cfg.goal))
         self.escape = EscapeLoop(cfg.escape_r * cfg.gamma_min, cfg.escape_wait_s, cfg.gamma_min,
                                  cfg.escape_speed, cfg.escape_max_s)
-        self.block = GoalBlock(cfg.clearance_m, 0.01, cfg.keepout_margin_m)
+        self.block = GoalBlock(cfg.clearance_m, 0.01, cfg.hold_standoff_m)
         self.reset()
 
     def reset(self) -> None:
@@ -217,6 +220,7 @@ class FeedingController:
         attractor, cap = None, math.inf
         if c.detour:
             attractor, cap = self._attractor(x, hands, head, dt)
+        near_goal = hands
         if c.body is not None:
             hands = [self._seen_by_body(x, h) for h in hands]
         u, info = self.fields(x, hands, head, attractor, cap)
@@ -237,7 +241,10 @@ class FeedingController:
             u = vec3.add(u, esc)                            # + u_esc of eq. 1.10
             info.escaping = True
         if c.detour:
-            u = self._progress_floor(x, u, attractor, min(c.gamma_min, cap))
+            floor = min(c.gamma_min, cap)
+            if c.entry_speed > floor and self._entry_open(x, near_goal, hands):
+                floor = c.entry_speed
+            u = self._progress_floor(x, u, attractor, floor)
         if c.approach_limit:
             near = [(h.center, h.radius) for h in hands] + [(head.center, head.radius)]
             u, info.approach_cut = limit_approach(x, u, near, c.clearance_m, c.approach_tau_s)
@@ -298,6 +305,25 @@ class FeedingController:
         return {'blocked_s': b.blocked_s, 'blocked_episodes': b.episodes, 'blocked_at_end': b.blocked,
                 'blocked_reason': b.reason(hand_names[b.by]) if b.blocked else None,
                 'detour_s': self.detour_s, 'detour_plans': self.plans}
+
+    def _entry_open(self, x: Vec, hands: Sequence[Obstacle], seen: Sequence[Obstacle]) -> bool:
+        """Whether the goal is free but contested (module doc: entry): not blocked, a hand's
+        surface within ``keepout_margin_m`` of its keep-out around B, and no hand closing on
+        X faster than β_max / 2 (``seen``: the hands as the tool body sees them, else
+        ``hands``)."""
+        c = self.cfg
+        if self.block.blocked or not hands:
+            return False
+        near = any(vec3.norm(vec3.sub(c.goal, h.center)) - h.radius < c.clearance_m + c.keepout_margin_m
+                   for h in hands)
+        if not near:
+            return False
+        for h in seen:
+            if h.velocity is not None:
+                dv = vec3.sub(x, h.center)
+                if vec3.dot(h.velocity, dv) > 0.5 * c.beta_max * vec3.norm(dv):
+                    return False
+        return True
 
     @staticmethod
     def _progress_floor(x: Vec, u: Vec, attractor: Vec, floor: float) -> Vec:

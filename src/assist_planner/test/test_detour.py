@@ -167,3 +167,38 @@ def test_slow_hand_on_the_path_is_passed_beyond_the_planning_margin():
 
 
 # --- the hand filter ------------------------------------------------------------------
+
+
+def test_spoon_gets_into_the_free_windows_of_a_hand_oscillating_through_the_goal():
+    """A hand swinging ±5 cm through B's keep-out, free near one end of its swing for ~2 s of
+    each 5.3 s: waiting 5 cm back and creeping in at γ_min (the field's β of the hand 3–5 cm
+    away cancels γ there) never reaches B; waiting 1 cm beyond the keep-out and entering at the
+    entry speed while the hand recedes does, and never closer than the clearance margin."""
+    over = {**OURS, 'dt': 0.01, 'time_limit_s': 30.0, 'planner.tool_body': True,
+            'human.left_hand.center': [0.035, 0.153, 0.534],
+            'human.left_hand.motion.kind': 'sine_z', 'human.left_hand.motion.amplitude_m': 0.051,
+            'human.left_hand.motion.frequency': 1.18}
+    for standoff, entry, ok in ((0.05, 0.0, False), (0.01, 0.05, True)):
+        p = load_scenario('feeding', 'no_obstacles',
+                          {**over, 'planner.hold_standoff_m': standoff, 'planner.entry_speed_mps': entry}).params
+        m = feeding_sim.simulate(p).metrics
+        assert m['blocked_episodes'] >= 1 and not m['collision']
+        assert m['success'] is ok, (standoff, entry, m['final_distance_m'])
+        assert m['min_clearance_hand_m'] > p.robot.min_clearance_m
+
+
+def test_entry_floor_yields_to_a_hand_closing_on_the_spoon():
+    """Beside a free goal a hand hovers near, the floor along v is the entry speed while the hand
+    recedes; a hand closing on X faster than β_max / 2 gets back the field's retreat (γ_min)."""
+    ctrl, p = _ctrl(**{'planner.entry_speed_mps': 0.05})
+    x = (0.0, 0.24, 0.56)                                 # 7 cm short of B
+    c = (0.0, 0.18, 0.6 + 0.075 + 0.03)                   # the hand's surface 3 cm above B
+    along = []
+    for vz in (0.15, -0.15):                              # receding from X, then closing on it
+        ctrl.reset()
+        hand = Obstacle(c, 0.075, (0.0, 0.0, vz))
+        u, info = ctrl.velocity(x, [hand], HEAD, 0.01)
+        assert not info.blocked
+        along.append(vec3.dot(u, vec3.unit(vec3.sub(B, x))))
+    assert along[0] == pytest.approx(0.05, abs=1e-9)
+    assert along[1] < 0.05 - 1e-3

@@ -81,6 +81,13 @@ class FeedingPlanner(SpeedBand):
         'm; the detour keeps this far beyond the hands\' and the head\'s radii'))]
     detour_replan_s: Annotated[float, Field(0.1, gt=0.0, le=5.0, allow_inf_nan=False, description=(
         's; the detour path is planned again at least this often'))]
+    hold_standoff_m: Annotated[float, Field(0.01, ge=0.0, le=0.5, allow_inf_nan=False, description=(
+        'm; with the detour, the spoon waits at a blocked goal this far beyond the blocking hand\'s '
+        'keep-out (radius + robot.min_clearance_m)'))]
+    entry_speed_mps: Annotated[float, Field(0.05, ge=0.0, le=0.5, allow_inf_nan=False, description=(
+        'm/s; with the detour, the floor on progress toward a free goal while a hand is within '
+        'keepout_margin_m of its keep-out and none closes on the spoon faster than beta_max / 2 '
+        '(at most gamma_min: the floor stays gamma_min)'))]
     approach_limit: bool = Field(False, description=(
         'ours: cap the velocity toward each hand and the head at '
         '(surface distance - robot.min_clearance_m) / approach_tau_s'))
