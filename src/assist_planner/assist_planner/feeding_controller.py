@@ -60,7 +60,7 @@ from typing import Sequence
 
 from . import detour as detour_mod
 from . import vec3
-from .approach_limit import limit_approach
+from .approach_limit import approach_speed, limit_approach
 from .escape_loop import EscapeLoop, escape_direction
 from .goal_block import GoalBlock
 from .profiles import beta_bump, epsilon, gamma_trapezoid
@@ -228,7 +228,6 @@ class FeedingController:
         attractor, cap = None, math.inf
         if c.detour:
             attractor, cap = self._attractor(x, hands, head, dt)
-        near_goal = hands
         if c.body is not None:
             hands = [self._seen_by_body(x, h) for h in hands]
         u, info = self.fields(x, hands, head, attractor, cap)
@@ -250,7 +249,7 @@ class FeedingController:
             info.escaping = True
         if c.detour:
             floor = min(c.gamma_min, cap)
-            if c.entry_speed > floor and self._entry_open(x, near_goal, hands):
+            if c.entry_speed > floor and self._entry_open(x, hands):
                 floor = c.entry_speed
             u = self._progress_floor(x, u, attractor, floor)
         if c.approach_limit:
@@ -314,24 +313,16 @@ class FeedingController:
                 'blocked_reason': b.reason(hand_names[b.by]) if b.blocked else None,
                 'detour_s': self.detour_s, 'detour_plans': self.plans}
 
-    def _entry_open(self, x: Vec, hands: Sequence[Obstacle], seen: Sequence[Obstacle]) -> bool:
-        """Whether the goal is free but contested (module doc: entry): not blocked, a hand's
-        surface within ``keepout_margin_m`` of its keep-out around B, and no hand closing on
-        X faster than β_max / 2 (``seen``: the hands as the tool body sees them, else
-        ``hands``)."""
+    def _entry_open(self, x: Vec, hands: Sequence[Obstacle]) -> bool:
+        """Whether the goal is free but contested (module doc: entry): not blocked, the nearest
+        hand's surface within ``keepout_margin_m`` of its keep-out around B (the gap
+        :attr:`block` measured this step), and no hand (as the tool body sees it) closing on
+        X faster than β_max / 2."""
         c = self.cfg
-        if self.block.blocked or not hands:
+        if not hands or self.block.blocked or self.block.gap >= c.clearance_m + c.keepout_margin_m:
             return False
-        near = any(vec3.norm(vec3.sub(c.goal, h.center)) - h.radius < c.clearance_m + c.keepout_margin_m
+        return all(h.velocity is None or approach_speed(h.center, h.velocity, x) <= 0.5 * c.beta_max
                    for h in hands)
-        if not near:
-            return False
-        for h in seen:
-            if h.velocity is not None:
-                dv = vec3.sub(x, h.center)
-                if vec3.dot(h.velocity, dv) > 0.5 * c.beta_max * vec3.norm(dv):
-                    return False
-        return True
 
     @staticmethod
     def _progress_floor(x: Vec, u: Vec, attractor: Vec, floor: float) -> Vec:
