@@ -241,6 +241,11 @@ class PointTrack:
         """Posterior standard deviation of one coordinate of each point (n,) [m]."""
         return np.sqrt(np.maximum(self.P[:, 0, 0], 0.0))
 
+    @property
+    def velocity_std_mps(self) -> np.ndarray:
+        """Posterior standard deviation of one velocity coordinate of each point (n,) [m/s]."""
+        return np.sqrt(np.maximum(self.P[:, 1, 1], 0.0))
+
     def position_std_at(self, now: float) -> np.ndarray:
         """Standard deviation (n,) [m] of one coordinate of each point predicted to ``now``:
         √(P_pp + 2τ P_pv + τ² P_vv) (the process noise over τ left out: the bound of the
@@ -263,6 +268,10 @@ class RawTrack:
 
     def position_std_at(self, now: float) -> np.ndarray:
         return self.position_std_m
+
+    @property
+    def velocity_std_mps(self) -> np.ndarray:
+        return np.zeros(self.n)      # a measured velocity, or none: taken as it is
 
     @property
     def started(self) -> bool:
@@ -335,6 +344,10 @@ class PersonState:
         estimated (predicted to ``now`` when given and prediction is on)."""
         tr = self.tracks[name]
         return tr.position_std_at(now) if now is not None and self.predict else tr.position_std_m
+
+    def velocity_std_mps(self, name: str) -> np.ndarray:
+        """Standard deviation (n,) [m/s] of one velocity coordinate of each point of ``name``."""
+        return self.tracks[name].velocity_std_mps
 
     def reset(self) -> None:
         for tr in self.tracks.values():

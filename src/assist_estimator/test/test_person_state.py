@@ -155,3 +155,29 @@ def test_a_hinged_part_starts_with_a_speed_prior_in_proportion_to_the_distance_f
     tr = PointTrack(3, TrackConfig(accel_psd=0.1, initial_speed_std_mps=0.5, root_psd_fraction=0.01), root=2)
     tr.update(0.0, pts)
     assert np.sqrt(tr.P[:, 1, 1]) == pytest.approx([0.5, 0.25, 0.05])
+
+
+def test_the_velocity_spread_is_the_raw_pairs_at_the_second_sample_and_shrinks_with_more():
+    """With the 2 m/s prior the second sample's velocity std is that of the difference of two
+    noisy samples, √2 σ / Δt per coordinate; later samples shrink it; the measured spread of
+    the estimates agrees with it; the raw view has none."""
+    sigma, dt = 0.004, 1.0 / 30.0
+    cfg = TrackConfig(noise_std_m=sigma, accel_psd=0.1)
+    tr = PointTrack(1, cfg)
+    tr.update(0.0, np.zeros((1, 3)))
+    tr.update(dt, np.zeros((1, 3)))
+    assert tr.velocity_std_mps[0] == pytest.approx(np.sqrt(2.0) * sigma / dt, rel=0.02)
+    for k in range(2, 10):
+        tr.update(k * dt, np.zeros((1, 3)))
+    assert tr.velocity_std_mps[0] < 0.5 * np.sqrt(2.0) * sigma / dt
+    rng = np.random.default_rng(5)
+    v2 = []
+    for _ in range(2000):
+        t2 = PointTrack(1, cfg)
+        t2.update(0.0, rng.normal(0.0, sigma, (1, 3)))
+        t2.update(dt, rng.normal(0.0, sigma, (1, 3)))
+        v2.append(t2.v[0])
+    assert np.std(v2) == pytest.approx(t2.velocity_std_mps[0], rel=0.1)
+    state = PersonState({'hand': 1}, cfg, filtered=False)
+    state.update('hand', 0.0, np.zeros(3))
+    assert state.velocity_std_mps('hand') == pytest.approx([0.0])

@@ -36,6 +36,20 @@ Beyond the thesis (each a parameter; all off is the thesis's loop exactly):
   equilibrium overshoot d_eq beyond D where γ_min along the tangent balances β's pull back
   (β(d_eq) = γ_min; for β_2: d_eq = x_max √(γ_min/β_max) = 6.7 mm with the thesis's values),
   so the end stays reachable.
+- ``confidence_sigma`` k_c (``planner.confidence_sigma``): the estimate of the axis is only
+  as good as its standard deviation, and acting on its noise moves the ring away from the
+  true axis as readily as towards it. With σ_T [m] the per-coordinate standard deviation of
+  T as estimated and predicted to the tick (interpolated along T's piece from A, B, C, D's;
+  the prediction's part τ² P_vv dominates while a track is young: the velocity of two noisy
+  samples carried over the latency), the corrections act on the part of the distance beyond
+  it, d_c = max(‖X − T‖ − k_c σ_T, 0): β(d_c), and the pull scaled by d_c / ‖X − T‖; the
+  fed-forward V_T is shrunk by k_c of its own spread, V_T · max(0, 1 − k_c √3 σ_V / ‖V_T‖)
+  (σ_V [m/s] per coordinate, √3 σ_V the spread of its norm). γ along the tangent is left
+  alone. So the ring follows the axis as fast as it is known: at a track's start (the second
+  sample's velocity is the difference of two noisy samples, √2 σ / Δt per coordinate) the
+  ring waits for the next samples instead of leaping up to 1 m/s at a predicted axis several
+  centimetres off, and on a converged track (σ_T of a millimetre or two) the loop is the
+  one above. k_c = 0: the estimate as if exact.
 """
 from __future__ import annotations
 
@@ -46,6 +60,8 @@ from . import vec3
 from .arm_axis import ArmAxis, Closest
 from .profiles import beta_parabola, beta_sigmoid_attract, gamma_double_trapezoid
 from .vec3 import Vec
+
+SQRT3 = math.sqrt(3.0)
 
 
 @dataclass(frozen=True)
@@ -62,13 +78,14 @@ class DressingConfig:
     feed_forward: bool = False      # + V_T, the arm's velocity at T (module doc)
     axis_gain: float = 0.0          # k [1/s] of the linear pull k (T − X) (module doc)
     end_margin_sigma: float = 0.0   # k of the end margin m = min(k σ_D, m_max) (module doc)
+    confidence_sigma: float = 0.0   # k_c of the confidence dead zone and shrinkage (module doc)
 
     @classmethod
     def from_params(cls, p) -> 'DressingConfig':
         pl = p.planner
         return cls(pl.gamma_min, pl.gamma_max, pl.s_a, pl.s_c, pl.s_d, pl.beta_profile == 'parabola',
                    pl.beta_max, pl.theta_beta, p.ring.radius - p.arm.radius, pl.feed_forward_arm,
-                   pl.axis_gain, pl.end_margin_sigma)
+                   pl.axis_gain, pl.end_margin_sigma, pl.confidence_sigma)
 
     @property
     def speed_bound(self) -> float:
@@ -108,19 +125,29 @@ class DressingController:
             return beta_parabola(x, c.beta_max, c.x_max)               # β_2, eq. 1.29
         return beta_sigmoid_attract(x, c.beta_max, c.theta_beta)       # β_1, eq. 1.28
 
-    def velocity(self, x: Vec, axis: ArmAxis, axis_velocity=None, dt: float = 0.0) -> tuple[Vec, DressingInfo]:
+    def velocity(self, x: Vec, axis: ArmAxis, axis_velocity=None, dt: float = 0.0,
+                 uncertainty=None) -> tuple[Vec, DressingInfo]:
         """u of eq. 1.33 at X for ``axis``; with ``feed_forward`` and ``axis_velocity`` (the
         (4, 3) velocities of A, B, C, D [m/s]) plus the arm's velocity at T; ``dt`` [s], the
-        step u will be integrated over, caps the axis pull (module doc; 0: no cap)."""
+        step u will be integrated over, caps the axis pull (module doc; 0: no cap);
+        ``uncertainty``: (position std (4,) [m], velocity std (4,) [m/s]) of A, B, C, D per
+        coordinate, for the confidence terms (module doc; None: known exactly)."""
         c = self.cfg
         cl = axis.closest(x)
+        sig_p = sig_v = 0.0
+        if c.confidence_sigma > 0.0 and uncertainty is not None:
+            lo, f = _piece(axis, cl.arc_length)
+            ps, vs = uncertainty
+            sig_p = c.confidence_sigma * (ps[lo] + f * (ps[lo + 1] - ps[lo]))
+            sig_v = c.confidence_sigma * SQRT3 * (vs[lo] + f * (vs[lo + 1] - vs[lo]))
         s = cl.arc_length / axis.length                 # eq. 1.24 (arc length A→T / length)
         s = 0.0 if s < 0.0 else (1.0 if s > 1.0 else s)
         gam = gamma_double_trapezoid(s, c.gamma_min, c.gamma_max, c.s_a, c.s_c, c.s_d)
         v = cl.tangent
         ux, uy, uz = v[0] * gam, v[1] * gam, v[2] * gam     # v γ(s) of eq. 1.33
         d = cl.distance                                     # x = ‖T − X‖, eq. 1.30
-        bet = self.beta(d)
+        d_c = d - sig_p if d > sig_p else 0.0               # the part of d beyond the axis's uncertainty
+        bet = self.beta(d_c)
         if d > 0.0:
             k = bet / d                                     # + w β(‖X − T‖) of eq. 1.33
             T = cl.point
@@ -130,12 +157,17 @@ class DressingController:
             uz += rz * k
             if c.axis_gain > 0.0:                           # + k_a (T − X)⊥, never past the axis
                 ka = c.axis_gain if dt <= 0.0 else min(c.axis_gain, max(1.0 / dt - k, 0.0))
+                ka *= d_c / d
                 along = rx * v[0] + ry * v[1] + rz * v[2]
                 ux += ka * (rx - along * v[0])
                 uy += ka * (ry - along * v[1])
                 uz += ka * (rz - along * v[2])
         if c.feed_forward and axis_velocity is not None:
             vt = velocity_at(axis, cl.arc_length, axis_velocity)
+            if sig_v > 0.0:                                 # shrunk by its uncertainty
+                n = math.sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2])
+                g = 1.0 - sig_v / n if n > sig_v else 0.0
+                vt = (vt[0] * g, vt[1] * g, vt[2] * g)
             ux, uy, uz = ux + vt[0], uy + vt[1], uz + vt[2]
         return (ux, uy, uz), DressingInfo(s, cl, gam, bet)
 
@@ -150,8 +182,9 @@ class DressingController:
             return True
         return vec3.dot(vec3.sub(x, axis.D), axis.u2) >= m
 
-    def step(self, x: Vec, axis: ArmAxis, dt: float, axis_velocity=None) -> tuple[Vec, Vec, DressingInfo]:
-        u, info = self.velocity(x, axis, axis_velocity, dt)
+    def step(self, x: Vec, axis: ArmAxis, dt: float, axis_velocity=None,
+             uncertainty=None) -> tuple[Vec, Vec, DressingInfo]:
+        u, info = self.velocity(x, axis, axis_velocity, dt, uncertainty)
         return (x[0] + u[0] * dt, x[1] + u[1] * dt, x[2] + u[2] * dt), u, info   # eq. 1.34
 
 

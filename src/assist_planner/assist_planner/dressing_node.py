@@ -16,8 +16,9 @@ Every accepted axis goes into the planner's person state
 (:func:`~assist_planner.planner_inputs.person_state`, the same as `assist sim`'s): with
 ``planner.filter_person`` the points filtered with their velocities, with
 ``planner.predict_obstacles`` predicted to the tick time; with ``planner.feed_forward_arm``
-the arm's velocity at T is added to u, and the task ends once the ring has passed the
-estimated shoulder by ``planner.end_margin_sigma`` standard deviations
+the arm's velocity at T is added to u, the ring corrects towards the estimated axis only by
+what exceeds ``planner.confidence_sigma`` standard deviations of it, and the task ends once the
+ring has passed the estimated shoulder by ``planner.end_margin_sigma`` standard deviations
 (:class:`DressingController`). The logs behind the status metrics hold the axis as the
 planner used it.
 """
@@ -78,12 +79,13 @@ class DressingPlanner(PlannerNode):
         view = self.state.at(ARM_AXIS, now)
         if view is None:
             return None
-        return view[0], view[1], float(self.state.position_std_m(ARM_AXIS, now)[3])
+        std = self.state.position_std_m(ARM_AXIS, now)
+        return view[0], view[1], float(std[3]), (std, self.state.velocity_std_mps(ARM_AXIS))
 
     def advance(self, tick: Tick, inputs):
-        pts, vel, sigma = inputs
+        pts, vel, sigma, uncertainty = inputs
         axis = ArmAxis.from_points(pts)
-        u, info = self.ctrl.velocity(self.x, axis, vel, tick.dt)
+        u, info = self.ctrl.velocity(self.x, axis, vel, tick.dt, uncertainty)
         self.rot = ring_rotation(info.closest.tangent, self.rot)
         self.run.record(tick.t, x=self.x, u=self.u, arm=pts)
         if self.ctrl.done(info, self.x, axis, sigma):

@@ -68,7 +68,7 @@ def simulate(params) -> SimResult:
     for k in range(n_max):
         t = k * dt
         pts = pts0 if static else human.truth(t).paths['arm_axis']
-        vel, sigma = None, 0.0
+        vel, sigma, unc = None, 0.0, None
         if feed is None:             # the thesis: the truth, no age
             if not static:
                 axis = ArmAxis.from_points(pts)
@@ -87,8 +87,9 @@ def simulate(params) -> SimResult:
                 tps.append(cl.point), tans.append(cl.tangent), ss.append(cl.arc_length / axis.length)
                 continue
             axis = ArmAxis.from_points(view[0])
-            vel, sigma = view[1], float(state.position_std_m(ARM_AXIS, t)[3])
-        x_new, u, info = ctrl.step(x, axis, dt, vel)
+            std = state.position_std_m(ARM_AXIS, t)
+            vel, sigma, unc = view[1], float(std[3]), (std, state.velocity_std_mps(ARM_AXIS))
+        x_new, u, info = ctrl.step(x, axis, dt, vel, unc)
         ts.append(t)
         xs.append(x)
         arms.append(pts)

@@ -113,3 +113,34 @@ def test_with_the_axis_pull_the_end_stays_reachable():
             break
     assert ctrl.done(info, x, AXIS, sigma_d=0.001)
     assert vec3.dot(vec3.sub(x, AXIS.D), AXIS.u2) >= 0.002
+
+
+def test_the_corrections_act_only_beyond_the_axis_uncertainty():
+    """k_c = 1: an offset within one σ_T of the estimated axis is not corrected (γ alone);
+    beyond it β and the pull act on the excess; with σ = 0 it is the loop without it."""
+    ctrl = _ours(axis_gain=15.0, confidence_sigma=1.0)
+    x = vec3.add(AXIS.point_at(0.1), (0.0, 0.02, 0.0))                  # 2 cm off the axis
+    exact, info = _ours(axis_gain=15.0).velocity(x, AXIS)
+    along = vec3.scale(info.closest.tangent, info.gamma)
+    within, _ = ctrl.velocity(x, AXIS, uncertainty=(np.full(4, 0.025), np.zeros(4)))
+    np.testing.assert_allclose(within, along, atol=1e-12)
+    beyond, _ = ctrl.velocity(x, AXIS, uncertainty=(np.full(4, 0.01), np.zeros(4)))
+    pull_exact = vec3.norm(vec3.sub(exact, along))
+    pull = vec3.norm(vec3.sub(beyond, along))
+    d_c = 0.01                                                          # 2 cm less 1 σ
+    assert pull == pytest.approx(222.222 * d_c ** 2 + 15.0 * d_c, rel=1e-3)
+    assert pull < pull_exact
+    known, _ = ctrl.velocity(x, AXIS, uncertainty=(np.zeros(4), np.zeros(4)))
+    np.testing.assert_allclose(known, exact, atol=1e-12)
+
+
+def test_the_fed_forward_arm_velocity_is_shrunk_by_its_spread():
+    v = np.full((4, 3), [0.0, 0.0, 0.3])
+    x = AXIS.point_at(0.1)
+    ctrl = _ours(feed_forward=True, confidence_sigma=1.0)
+    u0, info = _ours(feed_forward=False).velocity(x, AXIS, v)
+    spread = 0.1 / np.sqrt(3.0)                                         # √3 σ_V = 0.1 m/s
+    u, _ = ctrl.velocity(x, AXIS, v, uncertainty=(np.zeros(4), np.full(4, spread)))
+    np.testing.assert_allclose(np.subtract(u, u0), [0.0, 0.0, 0.2], atol=1e-12)
+    unknown, _ = ctrl.velocity(x, AXIS, v, uncertainty=(np.zeros(4), np.full(4, 1.0)))
+    np.testing.assert_allclose(unknown, u0, atol=1e-12)                 # spread above the speed: none

@@ -68,3 +68,22 @@ def test_dressing_ours_keeps_a_fast_noisy_delayed_arm_inside_the_ring_where_the_
     assert thesis['collision']
     assert ours['success'] and not ours['collision'] and ours['max_axis_distance_m'] < 0.02
     assert ours['final_distance_DT_m'] <= 0.001
+
+
+def test_dressing_ours_does_not_leap_at_the_noise_of_a_young_track():
+    """A slow swing (a = 0.47 rad/s: the forearm's tip at about 0.07 m/s) seen at 30 Hz, 80 ms
+    late, with 3.7 mm of noise, over its first second, 20 noise seeds: acting on the estimate
+    as if exact, the ring leaps at the first samples' noisy velocity (up to 1.5 m/s); acting
+    only beyond one σ of it, the ring moves at less than half that, and never leaves the gap."""
+    over = {'measurement.in_sim': True, 'dt': 0.01, 'arm.elbow_angle_deg': 63.5, 'arm.shoulder_rate': 0.47,
+            'measurement.rate_hz': 29.5, 'measurement.latency_s': 0.08, 'measurement.noise_std_m': 0.0037,
+            'time_limit_s': 1.0}
+
+    def runs(k: float):
+        out = [dressing_sim.simulate(load_scenario('dressing', 'dynamic_a0', {
+            **over, 'seed': seed, 'planner.confidence_sigma': k}).params).metrics for seed in range(20)]
+        return sorted(m['peak_speed_mps'] for m in out), max(m['max_axis_distance_m'] for m in out)
+    exact_speeds, _ = runs(0.0)
+    speeds, worst = runs(1.0)
+    assert speeds[10] < 0.5 * exact_speeds[10]
+    assert worst < 0.03

@@ -60,6 +60,10 @@ class DressingPlanner(SpeedBand):
     end_margin_sigma: Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False, description=(
         'the task ends when the ring has passed the shoulder by this many standard deviations of '
         'the estimated shoulder (capped at half the equilibrium overshoot); 0: when s reaches 1'))] = 2.0
+    confidence_sigma: Annotated[float, Field(ge=0.0, le=10.0, allow_inf_nan=False, description=(
+        'k: the ring corrects towards the estimated axis only beyond k standard deviations of its '
+        'estimate at T, and feeds forward the arm\'s velocity less k of its standard deviations; '
+        '0: the estimate as if exact'))] = 0.0
 
     @model_validator(mode='after')
     def _design_rules(self) -> 'DressingPlanner':
@@ -72,7 +76,8 @@ class DressingPlanner(SpeedBand):
 #: The planner overrides that make the thesis's loop exactly: the newest measured axis as is,
 #: the ring pulled by γ and β only, done when s reaches 1.
 THESIS_LOOP = {'planner.predict_obstacles': False, 'planner.filter_person': False,
-               'planner.feed_forward_arm': False, 'planner.axis_gain': 0.0, 'planner.end_margin_sigma': 0.0}
+               'planner.feed_forward_arm': False, 'planner.axis_gain': 0.0, 'planner.end_margin_sigma': 0.0,
+               'planner.confidence_sigma': 0.0}
 
 
 class DressingParams(TaskCommon):

@@ -4,8 +4,9 @@ description: >-
   10-60 Hz with 0-100 ms latency, noise and random losses. Compared: `thesis`, the thesis's loop
   (the newest measured axis as is, the ring pulled by gamma and beta only, done when s reaches 1),
   against `ours` (the axis points filtered with their velocities and predicted to the tick time,
-  the arm's velocity at T fed forward, a linear pull towards the axis on top of beta, done once the
-  ring has passed the estimated shoulder); gamma and beta are the thesis's in both.
+  the arm's velocity at T fed forward, a linear pull towards the axis on top of beta, both acting
+  only beyond one standard deviation of the estimate, done once the ring has passed the estimated
+  shoulder); gamma and beta are the thesis's in both.
 scenario: dynamic_a0                      # alpha 45 deg, X0 = A; both varied below
 set:
   measurement.in_sim: true                # the sim's planner sees sampled, delayed, noisy measurements of the arm
@@ -26,12 +27,14 @@ compare:
       planner.feed_forward_arm: false
       planner.axis_gain: 0.0
       planner.end_margin_sigma: 0.0
+      planner.confidence_sigma: 0.0
     ours:                                          # filtered, predicted, fed forward, past the shoulder
       planner.predict_obstacles: true
       planner.filter_person: true
       planner.feed_forward_arm: true
       planner.axis_gain: 15.0
       planner.end_margin_sigma: 2.0
+      planner.confidence_sigma: 1.0
 bins: 5
 curves: [arm.shoulder_rate, measurement.latency_s, measurement.rate_hz, arm.elbow_angle_deg]
 report_trials: 200

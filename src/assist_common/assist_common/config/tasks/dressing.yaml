@@ -32,6 +32,7 @@ planner:
   feed_forward_arm: true        # the arm's own velocity at T added to u (the thesis adds none)
   axis_gain: 15.0               # 1/s, linear pull towards the axis on top of beta (0: beta alone, the thesis)
   end_margin_sigma: 2.0         # done once the ring passed the shoulder by 2 sigma of its estimate (0: s = 1)
+  confidence_sigma: 1.0         # corrections towards the estimated axis only beyond 1 sigma of it (0: as if exact; chosen from assist eval)
 measurement:
   rate_hz: 30.0
   noise_std_m: 0.0              # m, white noise on every measured axis point
