@@ -84,7 +84,9 @@ def test_a_hand_on_the_arms_upper_link_is_a_contact_though_the_spoon_never_touch
     assert not row['error'] and not row['planned_collision']      # the spoon's path never meets it
     assert row['collision'] and not row['success'] and row['arm_clearance_m'] < 0
     assert row['contact'] == 'person' and row['contact_with'].endswith('left_hand')
+    assert row['contact_onset_s'] == 0.0                           # touching from the first tick
     assert row['cause'] == 'contact_at_start' and row['solvable'] is False
     free = worker.run_trial('feeding', Trial(0, 0, None, 'no_obstacles', 0, {}, {}))
     assert free['success'] and free['contact'] == '' and free['cause'] == '' and free['solvable']
+    assert free['contact_onset_s'] is None
     assert free['arm_clearance_m'] > 0 and free['arm_final_error_m'] < 0.01

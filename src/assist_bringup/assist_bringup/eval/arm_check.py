@@ -31,7 +31,7 @@ from . import causes, contacts
 TASKS = ('feeding', 'dressing')
 #: Table columns this adds (after the task's metrics).
 COLUMNS = ('planned_collision', 'arm_clearance_m', 'arm_held_s', 'arm_final_error_m', 'contact',
-           'contact_with', 'contact_robot_speed_mps', 'contact_person_speed_mps', 'robot_contact',
+           'contact_with', 'contact_onset_s', 'contact_robot_speed_mps', 'contact_person_speed_mps', 'robot_contact',
            'solvable', 'goal_blocked', 'stale_s', 'cause')
 
 
@@ -137,6 +137,7 @@ def check(task: str, params, result, rate_hz: float = DEFAULT_RATE_HZ) -> dict[s
         'arm_final_error_m': _plain(err),
         'contact': contacts.kind_of(found),
         'contact_with': '' if first is None else f'{first.robot}–{first.part}',
+        'contact_onset_s': None if first is None else first.t,
         'contact_robot_speed_mps': None if first is None else first.robot_speed,
         'contact_person_speed_mps': None if first is None else first.person_speed,
         'robot_contact': any(c.kind == 'robot' for c in found),
