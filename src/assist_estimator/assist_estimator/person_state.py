@@ -28,7 +28,11 @@ from the root by ω̇ r, so point i gets q_i = q · max((r_i / r_max)², w_root)
 the first sample (a limb's lengths do not change), w_root = ``root_psd_fraction`` for the
 root itself (it moves too, with the torso, but slowly). With one q for every point the
 root would inherit the tip's process noise, and its velocity noise times the prediction
-horizon would move the shoulder by millimetres with every sample.
+horizon would move the shoulder by millimetres with every sample. w_root = 0.001 (the
+dressing's q_root = 10⁻⁴ m²/s³: a seated person's shoulder drifts by millimetres per second,
+its velocity changing by about 1 cm/s over a second): at 0.01 the shoulder's estimate wandered
+±3 mm per coordinate at 5 mm noise and ended the ring short of the true shoulder; 0.001 and
+0.0001 gave the same `assist eval` success on 300 scenes, the larger is kept.
 The first sample (and the first after ``lost_after_s`` without one) starts the track at the
 measurement with zero velocity and the prior std v₀ = ``initial_speed_std_mps`` (default
 ``max_speed_mps``) per coordinate; in a hinged part point i starts with
@@ -76,7 +80,7 @@ class TrackConfig:
     max_horizon_s: float = 0.5       # prediction never reaches further ahead [s]
     lost_after_s: float = 0.5        # no sample for this long: the next one restarts [s]
     velocity_std_mps: float = 0.005  # σ_v of a measured velocity [m/s] (0: exact, floored at 1e-5)
-    root_psd_fraction: float = 0.01  # w_root: the root's share of q in a hinged part
+    root_psd_fraction: float = 0.001  # w_root: the root's share of q in a hinged part
     initial_speed_std_mps: float | None = None   # v₀ of a starting track [m/s]; None: max_speed_mps
 
     def __post_init__(self) -> None:

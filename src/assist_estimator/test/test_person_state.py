@@ -181,3 +181,24 @@ def test_the_velocity_spread_is_the_raw_pairs_at_the_second_sample_and_shrinks_w
     state = PersonState({'hand': 1}, cfg, filtered=False)
     state.update('hand', 0.0, np.zeros(3))
     assert state.velocity_std_mps('hand') == pytest.approx([0.0])
+
+
+def test_a_still_shoulder_is_estimated_within_half_the_noise():
+    """The dressing arm axis hinged at a shoulder that does not move, seen at 30 Hz with 5 mm
+    of noise while the forearm swings: over 7 s the shoulder's estimate (predicted 80 ms ahead,
+    as the planner uses it) stays within half the noise per coordinate (RMS; 0.6 of it with
+    the root at a hundredth of the tip's process noise)."""
+    rng = np.random.default_rng(11)
+    sigma, dt = 0.005, 1.0 / 30.0
+    tr = PointTrack(4, TrackConfig(noise_std_m=sigma, accel_psd=0.1), root=3)
+    D = np.array([0.0, 0.2, 1.1])
+    errs = []
+    for k in range(210):
+        t = k * dt
+        a = 0.26 * np.sin(1.5 * t)
+        tip = D + 0.55 * np.array([np.cos(a), 0.0, -np.sin(a)])
+        pts = np.stack([tip, 0.6 * tip + 0.4 * D, 0.3 * tip + 0.7 * D, D])
+        assert tr.update(t, pts + sigma * rng.standard_normal(pts.shape))
+        if t > 2.0:
+            errs.append(tr.at(t + 0.08)[0][3] - D)
+    assert np.sqrt(np.mean(np.square(errs))) < sigma / 2.0
