@@ -106,6 +106,8 @@ class FeedingConfig:
     body: ToolBody | None = None        # None: the spoon is a point (the thesis)
     hold_standoff_m: float = 0.01       # [m] the hold point beyond the blocking hand's keep-out
     entry_speed: float = 0.05           # [m/s] the progress floor into a contested free goal (≤ γ_min: none)
+    entry_memory_s: float = 0.0         # [s] a free goal stays contested this long after it was blocked
+    hold_follow: bool = False           # the hold point followed at the entry speed (not γ)
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':
@@ -117,7 +119,7 @@ class FeedingConfig:
                    pl.escape_gain * pl.gamma_max, pl.escape_max_s, pl.head_step_fraction,
                    pl.detour, pl.keepout_margin_m, pl.detour_replan_s, p.robot.min_clearance_m,
                    pl.approach_limit, pl.approach_tau_s, ToolBody.from_params(pl),
-                   pl.hold_standoff_m, pl.entry_speed_mps)
+                   pl.hold_standoff_m, pl.entry_speed_mps, pl.entry_memory_s, pl.hold_follow)
 
     def speed_bound(self, n_hands: int) -> float:
         """Largest |u| the controller can command [m/s]: γ_max + n β_max + ε_cap + escape
@@ -251,6 +253,8 @@ class FeedingController:
             floor = min(c.gamma_min, cap)
             if c.entry_speed > floor and self._entry_open(x, hands):
                 floor = c.entry_speed
+            elif c.hold_follow and self.block.blocked and self._not_closing(x, hands, attractor):
+                floor = min(c.entry_speed, cap)
             u = self._progress_floor(x, u, attractor, floor)
         if c.approach_limit:
             near = [(h.center, h.radius) for h in hands] + [(head.center, head.radius)]
@@ -319,10 +323,25 @@ class FeedingController:
         :attr:`block` measured this step), and no hand (as the tool body sees it) closing on
         X faster than β_max / 2."""
         c = self.cfg
-        if not hands or self.block.blocked or self.block.gap >= c.clearance_m + c.keepout_margin_m:
+        if not hands or self.block.blocked:
             return False
-        return all(h.velocity is None or approach_speed(h.center, h.velocity, x) <= 0.5 * c.beta_max
-                   for h in hands)
+        if self.block.gap >= c.clearance_m + c.keepout_margin_m and not self.block.free_s < c.entry_memory_s:
+            return False
+        return self._not_closing(x, hands, c.goal)
+
+    def _not_closing(self, x: Vec, hands: Sequence[Obstacle], target: Vec) -> bool:
+        """No hand (as the tool body sees it) closes on X faster than β_max / 2, unless it is so
+        far that at its closing speed v it reaches X's keep-out (radius + ``clearance_m``) only
+        after X, at the entry speed, has reached ``target``: gap > v · ‖target − X‖ / v_entry."""
+        c = self.cfg
+        t_goal = vec3.norm(vec3.sub(target, x)) / c.entry_speed if c.entry_speed > 0.0 else math.inf
+        for h in hands:
+            if h.velocity is None:
+                continue
+            v = approach_speed(h.center, h.velocity, x)
+            if v > 0.5 * c.beta_max and vec3.norm(vec3.sub(x, h.center)) - h.radius - c.clearance_m <= v * t_goal:
+                return False
+        return True
 
     @staticmethod
     def _progress_floor(x: Vec, u: Vec, attractor: Vec, floor: float) -> Vec:

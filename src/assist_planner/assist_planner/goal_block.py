@@ -17,10 +17,13 @@ the point nearest B at m + s from the hand's surface, on the ray from the hand t
 as the hand moves off B, H moves onto B, so the spoon is as close as the standoff allows
 when B frees (B itself when C_j = B: then H = X, it holds where it is). The fields'
 repulsion keeps acting while it waits, so it stays off a hand that comes toward it.
-:attr:`blocked_s` sums the time spent blocked [s].
+:attr:`blocked_s` sums the time spent blocked [s]; :attr:`free_s` is the time since B was last
+blocked [s] (inf before the first block): a goal a hand blocked a moment ago is likely to be
+blocked again (a hand swinging through it), which the controller's entry uses.
 """
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 from . import vec3
@@ -28,7 +31,7 @@ from .vec3 import Vec
 
 
 class GoalBlock:
-    __slots__ = ('margin', 'release', 'standoff', 'blocked', 'by', 'gap', 'blocked_s', 'episodes')
+    __slots__ = ('margin', 'release', 'standoff', 'blocked', 'by', 'gap', 'blocked_s', 'episodes', 'free_s')
 
     def __init__(self, margin_m: float, release_m: float, standoff_m: float):
         self.margin, self.release, self.standoff = float(margin_m), float(release_m), float(standoff_m)
@@ -40,12 +43,14 @@ class GoalBlock:
         self.gap = 0.0                    # ‖B − C_j‖ − R_j of the blocking hand [m]
         self.blocked_s = 0.0
         self.episodes = 0
+        self.free_s = math.inf            # time since B was last blocked [s] (inf: never)
 
     def update(self, goal: Vec, hands: Sequence[tuple[Vec, float]], dt: float) -> bool:
         """Update with the hands (centre, radius) of this step; returns whether B is blocked."""
         gaps = [vec3.norm(vec3.sub(goal, c)) - r for c, r in hands]
         if not gaps:
             self.blocked, self.by = False, None
+            self.free_s += dt
             return False
         j = min(range(len(gaps)), key=gaps.__getitem__)
         limit = self.margin + (self.release if self.blocked else 0.0)
@@ -54,8 +59,11 @@ class GoalBlock:
         self.by, self.gap = (j, gaps[j]) if self.blocked else (None, gaps[j])
         if self.blocked:
             self.blocked_s += dt
+            self.free_s = 0.0
             if not was:
                 self.episodes += 1
+        else:
+            self.free_s += dt
         return self.blocked
 
     def hold_point(self, x: Vec, goal: Vec, center: Vec, radius: float) -> Vec:

@@ -1,6 +1,8 @@
 """Ours beside the thesis's loop: the detour around a hand on A-B, the blocked goal, the
 approach limit, the hand filter."""
 
+import math
+
 import pytest
 from hypothesis import given, settings, strategies as st
 
@@ -202,3 +204,83 @@ def test_entry_floor_yields_to_a_hand_closing_on_the_spoon():
         along.append(vec3.dot(u, vec3.unit(vec3.sub(B, x))))
     assert along[0] == pytest.approx(0.05, abs=1e-9)
     assert along[1] < 0.05 - 1e-3
+
+
+# --- a goal blocked a moment ago, the hold point followed -------------------------------
+
+
+def test_goal_block_counts_the_time_since_the_goal_was_last_blocked():
+    from assist_planner.goal_block import GoalBlock
+    blk = GoalBlock(0.02, 0.01, 0.01)
+    assert blk.free_s == math.inf                      # never blocked
+    blk.update(B, [(B, 0.075)], 0.01)
+    assert blk.blocked and blk.free_s == 0.0
+    for _ in range(50):
+        blk.update(B, [((0.0, 0.18, 1.0), 0.075)], 0.01)
+    assert not blk.blocked and blk.free_s == pytest.approx(0.5)
+    blk.reset()
+    assert blk.free_s == math.inf
+
+
+def _along_goal(ctrl, x, hands):
+    u, info = ctrl.velocity(x, hands, HEAD, 0.01)
+    assert not info.blocked
+    return vec3.dot(u, vec3.unit(vec3.sub(B, x)))
+
+
+def test_a_goal_blocked_a_moment_ago_is_entered_at_the_entry_speed():
+    """A hand that blocked B and swung 40 cm away leaves B free and far from contested in
+    space; for ``entry_memory_s`` after the block the spoon 3 cm short of B still enters at the
+    entry speed (the thesis's γ there is about γ_min), also while the hand comes back, if it is
+    too far to reach the spoon's keep-out before the spoon reaches B; after that, γ again."""
+    far = (0.0, 0.18, 1.0)                              # 40 cm above B
+    x = (0.0, 0.21, 0.6)
+    for memory in (0.0, 1.0):
+        ctrl, p = _ctrl(**{'planner.entry_memory_s': memory, 'planner.entry_speed_mps': 0.1})
+        ctrl.block.update(B, [(B, 0.075)], 0.01)           # blocked a tick ago
+        along = _along_goal(ctrl, x, [Obstacle(far, 0.075, (0.0, 0.0, -0.15))])   # coming back
+        if memory == 0.0:
+            assert along < 0.05
+            continue
+        assert along == pytest.approx(0.1, abs=1e-9)
+        for _ in range(100):                            # 1 s later: the memory is over
+            ctrl.velocity(x, [Obstacle(far, 0.075, (0.0, 0.0, 0.0))], HEAD, 0.01)
+        assert _along_goal(ctrl, x, [Obstacle(far, 0.075, (0.0, 0.0, 0.0))]) < 0.05
+
+
+def test_the_hold_point_is_followed_at_the_entry_speed():
+    """While B is blocked the spoon heads for the hold point at min(entry speed, distance /
+    0.5 s) with ``hold_follow`` (the thesis's γ near B, γ_min, without), unless a hand closes
+    on it."""
+    hand = Obstacle((0.0, 0.18, 0.6 + 0.09), 0.075, (0.0, 0.0, 0.0))   # 9 cm above B: blocked
+    x = (0.0, 0.18 + 0.03, 0.6 - 0.03)                                # 4 cm from B, 3 cm from H
+    speeds = []
+    for follow in (False, True):
+        ctrl, p = _ctrl(**{'planner.hold_follow': follow, 'planner.entry_speed_mps': 0.1})
+        u, info = ctrl.velocity(x, [hand], HEAD, 0.01)
+        assert info.blocked
+        speeds.append(vec3.dot(u, vec3.unit(vec3.sub(info.waypoint, x))))
+    assert speeds[1] > speeds[0] + 0.02
+    ctrl, p = _ctrl(**{'planner.hold_follow': True, 'planner.entry_speed_mps': 0.1})
+    closing = Obstacle(hand.center, hand.radius, (0.0, 0.15, -0.15))
+    u, info = ctrl.velocity(x, [closing], HEAD, 0.01)
+    assert vec3.dot(u, vec3.unit(vec3.sub(info.waypoint, x))) < speeds[1] - 0.02
+
+
+def test_spoon_gets_in_between_two_hands_swinging_through_the_goal():
+    """Two hands swinging ±27.5 cm through B at 0.29 m/s peak (the truth, no sensing error):
+    the free windows are 1-3 s. Remembering that a hand blocked B (contested for
+    ``entry_memory_s`` after), following the hold point and entering at 0.1 m/s gets the spoon
+    in; without, it is pushed back each time and ends short after 20 s."""
+    over = {**OURS, 'planner.tool_body': True, 'dt': 0.01, 'time_limit_s': 20.0,
+            'human.right_hand.center': [-0.055, 0.16, 0.42], 'human.left_hand.center': [0.097, 0.15, 0.472]}
+    for side in ('right', 'left'):
+        over.update({f'human.{side}_hand.motion.kind': 'sine_z', f'human.{side}_hand.motion.amplitude_m': 0.275,
+                     f'human.{side}_hand.motion.frequency': 1.06})
+    runs = {}
+    for name, opts in (('without', {'planner.entry_memory_s': 0.0, 'planner.hold_follow': False}),
+                       ('with', {'planner.entry_memory_s': 5.0, 'planner.hold_follow': True})):
+        p = load_scenario('feeding', 'no_obstacles', {**over, **opts, 'planner.entry_speed_mps': 0.1}).params
+        runs[name] = feeding_sim.simulate(p).metrics
+    assert not runs['without']['success'] and runs['without']['blocked_episodes'] >= 4
+    assert runs['with']['success'] and not runs['with']['collision']

@@ -84,10 +84,17 @@ class FeedingPlanner(SpeedBand):
     hold_standoff_m: Annotated[float, Field(0.01, ge=0.0, le=0.5, allow_inf_nan=False, description=(
         'm; with the detour, the spoon waits at a blocked goal this far beyond the blocking hand\'s '
         'keep-out (radius + robot.min_clearance_m)'))]
-    entry_speed_mps: Annotated[float, Field(0.05, ge=0.0, le=0.5, allow_inf_nan=False, description=(
-        'm/s; with the detour, the floor on progress toward a free goal while a hand is within '
-        'keepout_margin_m of its keep-out and none closes on the spoon faster than beta_max / 2 '
+    entry_speed_mps: Annotated[float, Field(0.1, ge=0.0, le=0.5, allow_inf_nan=False, description=(
+        'm/s; with the detour, the floor on progress toward a contested free goal (a hand within '
+        'keepout_margin_m of its keep-out, or one blocked it less than entry_memory_s ago) while '
+        'no hand closes on the spoon faster than beta_max / 2 from near enough to reach it first '
         '(at most gamma_min: the floor stays gamma_min)'))]
+    entry_memory_s: Annotated[float, Field(5.0, ge=0.0, le=60.0, allow_inf_nan=False, description=(
+        's; with the detour, a free goal counts as contested (entry_speed_mps) for this long after '
+        'a hand last blocked it'))]
+    hold_follow: bool = Field(True, description=(
+        'with the detour, the hold point at a blocked goal is followed at up to entry_speed_mps '
+        '(not the thesis\'s gamma near B) while no hand closes on the spoon faster than beta_max / 2'))
     approach_limit: bool = Field(False, description=(
         'ours: cap the velocity toward each hand and the head at '
         '(surface distance - robot.min_clearance_m) / approach_tau_s'))

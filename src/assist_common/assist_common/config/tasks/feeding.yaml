@@ -48,7 +48,9 @@ planner:
   keepout_margin_m: 0.05   # m: the detour keeps this far beyond the hands' and head's radii
   detour_replan_s: 0.1     # s: the detour path is planned again at least this often
   hold_standoff_m: 0.01    # m: at a blocked goal the spoon waits this far beyond the hand's keep-out
-  entry_speed_mps: 0.05    # m/s: floor on progress into a free goal a hand hovers near (<= gamma_min: none)
+  entry_speed_mps: 0.1     # m/s: floor on progress into a contested free goal (<= gamma_min: none)
+  entry_memory_s: 5.0      # s: a free goal stays contested this long after a hand blocked it
+  hold_follow: true        # the hold point at a blocked goal followed at up to entry_speed_mps, not gamma
   approach_limit: false    # ours: velocity toward a hand/head capped at (d - robot.min_clearance_m) / approach_tau_s
   approach_tau_s: 0.25     # s
   tool_body: false         # ours: field, approach limit and detour act on the part of the arm rigid with the spoon
