@@ -30,14 +30,17 @@ the thesis's loop exactly):
   (radius + ``robot.min_clearance_m``) the attractor is the hold point nearest B at
   ``hold_standoff_m`` beyond that keep-out, approached at
   min(γ, ‖H − X‖ / 0.5 s); :attr:`FeedingController.block` says by which hand;
-- entry into a contested goal: while B is free but a hand's surface is within
-  ``keepout_margin_m`` of its keep-out around B (a hand hovering near the mouth, e.g.
-  swinging through B's keep-out and out again), the progress floor is ``entry_speed_mps``
-  instead of γ_min, unless a hand closes on X faster than β_max / 2 (then the field's
-  retreat keeps its full weight). Near B the thesis's γ is γ_min and β of a hand 3–5 cm
-  away exceeds it, so without this the spoon creeps in at γ_min and a window of 1–2 s
-  between two passes of the hand is too short; the approach limit still caps the motion
-  toward every hand;
+- entry into a contested goal: while B is free but contested - a hand's surface within
+  ``keepout_margin_m`` of its keep-out around B (a hand hovering near the mouth), or a hand
+  blocked B less than ``entry_memory_s`` ago (a hand swinging through B's keep-out and out
+  again, wherever it is now) - the progress floor is ``entry_speed_mps`` instead of γ_min,
+  unless a hand closes on X faster than β_max / 2 from near enough to reach X's keep-out
+  before X, at the entry speed, reaches B (then the field's retreat keeps its full weight).
+  Near B the thesis's γ is γ_min and β of a hand 3–5 cm away exceeds it, so without this
+  the spoon creeps in at γ_min and a window of 1–2 s between two passes of the hand is too
+  short; the approach limit still caps the motion toward every hand. With ``hold_follow``
+  the hold point of a blocked goal is followed the same way (floor min(``entry_speed_mps``,
+  ‖H − X‖ / 0.5 s)), so the spoon is next to B when it frees;
 - approach limit (:mod:`assist_planner.approach_limit`): the component of u toward each
   hand and the head is capped at max(d − ``robot.min_clearance_m``, 0) / ``approach_tau_s``
   (d its surface distance), after every other term;
