@@ -80,17 +80,20 @@ def test_blocked_goal_holds_off_the_hand_and_resumes_when_it_leaves():
     on_b = Obstacle((0.0, 0.2, 0.56), 0.075)            # B 4.5 cm inside its surface
     away = Obstacle((0.35, 0.0, 0.2), 0.075)
     x, dt, t = A, 0.01, 0.0
-    states = []
+    states, trail = [], []
     while t < 15.0:                                     # the hand sits on B
         x, u, info = ctrl.step(x, [on_b, other], HEAD, dt)
         states.append(info.blocked)
+        trail.append(x)
         gap = vec3.norm(vec3.sub(x, on_b.center)) - on_b.radius
         assert gap > p.robot.min_clearance_m
         t += dt
     assert all(states[1:]) and ctrl.block.blocked and not ctrl.reached(x)
     assert 'blocked' in ctrl.block.reason('right_hand') and 'right_hand' in ctrl.block.reason('right_hand')
     assert ctrl.block.blocked_s == pytest.approx(15.0, abs=0.02)
-    assert vec3.norm(u) < 0.005                          # it holds: no creeping toward B
+    last = trail[-100:]                                 # it holds: no creeping toward B in the last second
+    assert max(vec3.norm(vec3.sub(q, last[0])) for q in last) < 0.002
+    assert vec3.norm(vec3.sub(B, last[-1])) >= vec3.norm(vec3.sub(B, last[0])) - 0.001
     while t < 30.0 and not ctrl.reached(x):             # the hand leaves
         x, u, info = ctrl.step(x, [away, other], HEAD, dt)
         t += dt
