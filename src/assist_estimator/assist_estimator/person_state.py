@@ -33,6 +33,21 @@ dressing's q_root = 10⁻⁴ m²/s³: a seated person's shoulder drifts by milli
 its velocity changing by about 1 cm/s over a second): at 0.01 the shoulder's estimate wandered
 ±3 mm per coordinate at 5 mm noise and ended the ring short of the true shoulder; 0.001 and
 0.0001 gave the same `assist eval` success on 300 scenes, the larger is kept.
+A limb that keeps its shape (``rigid_limb``, the default: the dressing arm while the person
+holds the elbow) moves its points with one angular velocity ω about the root, v_i = v_root +
+ω × r_i, r_i = p_i − p_root. After every sample the track fits that ω to the points' filtered
+velocities by weighted least squares (weights 1/σ_v,i², the posterior variances):
+
+    ω = A⁺ Σ_i w_i (r_i × (v_i − v_root)),   A = Σ_i w_i (|r_i|² I − r_i r_iᵀ),
+
+and the consumers see v_i = v_root + ω × r_i, of per-coordinate variance
+(|r_i|² tr A⁺ − r_iᵀ A⁺ r_i) / 3 + σ²_v,root (at most the point's own): the noise that no rotation
+explains (along each radius, and each point's own) is gone. At the second sample of a young track,
+the difference of two noisy samples, this is where most of the velocity noise is. The fit stands
+only while it explains the velocities: when the residual Σ_i w_i |v_i − v_root − ω × r_i|² exceeds
+the 99.9 % quantile of χ² with 3 (n − 1) − rank A degrees of freedom (an elbow that bends, a hand
+that turns), each point keeps its own velocity. The filter itself runs on the points' own
+estimates; the fit is a view of them.
 The first sample (and the first after ``lost_after_s`` without one) starts the track at the
 measurement with zero velocity and the prior std v₀ = ``initial_speed_std_mps`` (default
 ``max_speed_mps``) per coordinate; in a hinged part point i starts with
@@ -82,6 +97,7 @@ class TrackConfig:
     velocity_std_mps: float = 0.005  # σ_v of a measured velocity [m/s] (0: exact, floored at 1e-5)
     root_psd_fraction: float = 0.001  # w_root: the root's share of q in a hinged part
     initial_speed_std_mps: float | None = None   # v₀ of a starting track [m/s]; None: max_speed_mps
+    rigid_limb: bool = True          # a hinged part's velocities as the rotation about its root that fits them
 
     def __post_init__(self) -> None:
         for name in ('noise_std_m', 'accel_psd', 'velocity_std_mps', 'root_psd_fraction'):
@@ -114,12 +130,21 @@ def horizon(stamp: float | None, now: float, max_horizon_s: float) -> float:
 _MIN_VAR = 1e-10
 
 
+def chi2_999(dof: int) -> float:
+    """The 99.9 % quantile of χ² with ``dof`` degrees of freedom, by Wilson and Hilferty's
+    cube approximation k (1 − 2/(9k) + z √(2/(9k)))³, z = 3.0902 (at most 3 % above the exact
+    value, 1 % from 6 degrees of freedom up; scipy is not imported here, see the module doc)."""
+    k = float(dof)
+    c = 2.0 / (9.0 * k)
+    return k * (1.0 - c + 3.0902 * math.sqrt(c)) ** 3
+
+
 class PointTrack:
     """n points filtered together (one sample carries all of them: a hand, or the four
     arm-axis points A, B, C, D of one camera frame); ``root``: the index of the point the
     part is hinged at (None: every point gets q)."""
 
-    __slots__ = ('cfg', 'n', 'root', 'p', 'v', 'P', 'q', 'stamp', '_r', '_rv', 'samples')
+    __slots__ = ('cfg', 'n', 'root', 'p', 'v', 'P', 'q', 'stamp', '_r', '_rv', 'samples', '_vv', '_vvar', 'rigid')
 
     def __init__(self, n_points: int, config: TrackConfig, root: int | None = None):
         if int(n_points) < 1:
@@ -135,14 +160,44 @@ class PointTrack:
         self.q = np.full(self.n, config.accel_psd)   # [m²/s³] per point
         self.stamp: float | None = None       # [s] of the newest fused sample
         self.samples = 0                      # fused since the (re)start
+        self._vv: np.ndarray | None = None    # (n, 3) [m/s] the velocities the consumers see
+        self._vvar = np.zeros(self.n)         # (n,) [(m/s)²] their per-coordinate variance
+        self.rigid = False                    # the newest fit of a rigid limb stands
 
     @property
     def started(self) -> bool:
         return self.stamp is not None
 
     def reset(self) -> None:
-        self.p = self.v = self.stamp = None
+        self.p = self.v = self.stamp = self._vv = None
         self.samples = 0
+        self.rigid = False
+
+    def _view(self) -> None:
+        """The velocities the consumers see and their variances (module doc: rigid limb)."""
+        var = np.maximum(self.P[:, 1, 1], 0.0)
+        self._vv, self._vvar, self.rigid = self.v, var, False
+        k = self.root
+        if k is None or not self.cfg.rigid_limb or self.n < 2:
+            return
+        r = self.p - self.p[k]
+        dv = self.v - self.v[k]
+        w = 1.0 / np.maximum(var, _MIN_VAR)
+        w[k] = 0.0
+        rr = np.einsum('ij,ij->i', r, r)
+        A = float(w @ rr) * np.eye(3) - (r * w[:, None]).T @ r
+        Ai = np.linalg.pinv(A, rcond=1e-9, hermitian=True)
+        rank = int(np.linalg.matrix_rank(A, tol=1e-9 * max(float(np.abs(A).max()), 1e-300)))
+        omega = Ai @ (w @ np.cross(r, dv))
+        fit = np.cross(omega, r)
+        e = dv - fit
+        dof = 3 * (self.n - 1) - rank
+        if dof > 0 and float(w @ np.einsum('ij,ij->i', e, e)) > chi2_999(dof):
+            return
+        vvar = (rr * np.trace(Ai) - np.einsum('ij,jk,ik->i', r, Ai, r)) / 3.0 + var[k]
+        self._vv = self.v[k] + fit
+        self._vvar = np.minimum(np.maximum(vvar, 0.0), var)
+        self.rigid = True
 
     def _start(self, stamp: float, z: np.ndarray, zv: np.ndarray | None) -> None:
         self.p = z.copy()
@@ -157,6 +212,7 @@ class PointTrack:
             if zv is None:
                 self.P[:, 1, 1] = v0 * w
         self.stamp, self.samples = float(stamp), 1
+        self._view()
 
     def _bounded(self, v: np.ndarray) -> np.ndarray:
         speed = np.sqrt(np.einsum('ij,ij->i', v, v))[:, None]
@@ -227,6 +283,7 @@ class PointTrack:
         self.v = self._bounded(self.v)
         self.stamp = float(stamp)
         self.samples += 1
+        self._view()
 
     def horizon(self, now: float) -> float:
         """τ = min(max(now − stamp, 0), max_horizon_s) [s] (0 before any sample)."""
@@ -238,7 +295,12 @@ class PointTrack:
         if self.stamp is None:
             return None
         tau = self.horizon(now)
-        return (self.p + self.v * tau if tau else self.p), self.v
+        return (self.p + self._vv * tau if tau else self.p), self._vv
+
+    @property
+    def velocity(self) -> np.ndarray | None:
+        """(n, 3) [m/s] the velocities as :meth:`at` gives them (None before a sample)."""
+        return self._vv
 
     @property
     def position_std_m(self) -> np.ndarray:
@@ -247,8 +309,9 @@ class PointTrack:
 
     @property
     def velocity_std_mps(self) -> np.ndarray:
-        """Posterior standard deviation of one velocity coordinate of each point (n,) [m/s]."""
-        return np.sqrt(np.maximum(self.P[:, 1, 1], 0.0))
+        """Standard deviation of one velocity coordinate of each point (n,) [m/s], as the
+        consumers see the velocities (:meth:`at`; a rigid limb's fit, module doc)."""
+        return np.sqrt(self._vvar)
 
     def position_std_at(self, now: float) -> np.ndarray:
         """Standard deviation (n,) [m] of one coordinate of each point predicted to ``now``:
@@ -256,7 +319,9 @@ class PointTrack:
         estimate's own error, not of the motion to come)."""
         tau = self.horizon(now)
         P = self.P
-        return np.sqrt(np.maximum(P[:, 0, 0] + 2.0 * tau * P[:, 0, 1] + tau * tau * P[:, 1, 1], 0.0))
+        vvar = self._vvar                  # the velocity's as seen; P_pv scaled with its std
+        pv = P[:, 0, 1] * np.sqrt(vvar / np.maximum(P[:, 1, 1], _MIN_VAR))
+        return np.sqrt(np.maximum(P[:, 0, 0] + 2.0 * tau * pv + tau * tau * vvar, 0.0))
 
 
 class RawTrack:
@@ -272,6 +337,11 @@ class RawTrack:
 
     def position_std_at(self, now: float) -> np.ndarray:
         return self.position_std_m
+
+    @property
+    def velocity(self) -> np.ndarray | None:
+        """(n, 3) [m/s] the newest sample's measured velocity (None: none)."""
+        return self.v
 
     @property
     def velocity_std_mps(self) -> np.ndarray:

@@ -202,3 +202,92 @@ def test_a_still_shoulder_is_estimated_within_half_the_noise():
         if t > 2.0:
             errs.append(tr.at(t + 0.08)[0][3] - D)
     assert np.sqrt(np.mean(np.square(errs))) < sigma / 2.0
+
+
+def _bent_arm(omega_vec, D=np.array([0.0, 0.2, 1.1])):
+    """A, B, C, D of an arm bent 45° at the elbow, turning rigidly about the shoulder D with
+    the angular velocity ``omega_vec`` [rad/s]: (positions (4, 3), velocities (4, 3)) at t."""
+    C0 = D + np.array([0.30, 0.0, 0.0])
+    A0 = C0 + 0.28 * np.array([np.cos(np.pi / 4), 0.0, -np.sin(np.pi / 4)])
+    B0 = C0 + 0.4 * (A0 - C0)
+    r0 = np.stack([A0, B0, C0, D]) - D
+    w = np.asarray(omega_vec, float)
+
+    def at(t):
+        from scipy.spatial.transform import Rotation
+        R = Rotation.from_rotvec(w * t).as_matrix()
+        r = r0 @ R.T
+        return D + r, np.cross(w, r)
+    return at
+
+
+def _young_tip_velocities(rigid, seeds=1500, sigma=0.004, rate=20.0, samples=3):
+    arm = _bent_arm([0.0, 0.4, 0.5])
+    cfg = TrackConfig(noise_std_m=sigma, accel_psd=0.1, rigid_limb=rigid)
+    rng = np.random.default_rng(2)
+    errs, stds = [], []
+    for _ in range(seeds):
+        tr = PointTrack(4, cfg, root=3)
+        for k in range(samples):
+            p, v = arm(k / rate)
+            tr.update(k / rate, p + sigma * rng.standard_normal(p.shape))
+        errs.append(tr.at(tr.stamp)[1][0] - v[0])
+        stds.append(tr.velocity_std_mps[0])
+    return np.array(errs), float(np.mean(stds))
+
+
+def test_a_rigid_limb_sees_the_velocity_of_a_young_track_with_less_noise_and_says_so():
+    """An arm turning about the shoulder, three noisy samples at 20 Hz: the tip's velocity as
+    the rotation that fits all points scatters by less than the tip's own estimate (measured:
+    0.75 of it; most along the arm's plane, least across it, where every point's motion says
+    the same), the std the track reports for it shrinks too and stays above the measured
+    scatter (conservative, as the filter's own is), and the fit adds no bias."""
+    own, own_std = _young_tip_velocities(False)
+    fit, fit_std = _young_tip_velocities(True)
+    assert fit.std(axis=0).mean() < 0.8 * own.std(axis=0).mean()
+    assert fit_std < 0.9 * own_std
+    assert fit.std(axis=0).max() < fit_std
+    assert np.abs(fit.mean(axis=0)).max() < 0.2 * fit_std
+
+
+def test_a_bending_elbow_is_not_taken_for_a_rigid_limb():
+    """The upper arm still and the forearm turning about the elbow at 1.5 rad/s: no rotation
+    about the shoulder explains that, the fit fails its χ² test and every point keeps its own
+    velocity; the same arm turning as one is fitted."""
+    sigma, rate = 0.002, 30.0
+    D, C = np.array([0.0, 0.2, 1.1]), np.array([0.3, 0.2, 1.1])
+    rng = np.random.default_rng(4)
+    tr = PointTrack(4, TrackConfig(noise_std_m=sigma, accel_psd=0.1), root=3)
+    for k in range(60):
+        t = k / rate
+        a = 1.5 * t
+        A = C + 0.28 * np.array([np.cos(a), 0.0, -np.sin(a)])
+        pts = np.stack([A, C + 0.4 * (A - C), C, D])
+        tr.update(t, pts + sigma * rng.standard_normal(pts.shape))
+    assert not tr.rigid
+    np.testing.assert_array_equal(tr.at(tr.stamp)[1], tr.v)
+    arm = _bent_arm([0.0, 1.0, 0.5])
+    tr = PointTrack(4, TrackConfig(noise_std_m=sigma, accel_psd=0.1), root=3)
+    for k in range(60):
+        p, v = arm(k / rate)
+        tr.update(k / rate, p + sigma * rng.standard_normal(p.shape))
+    assert tr.rigid
+    assert np.abs(tr.at(tr.stamp)[1] - v).max() < 0.05
+
+
+def test_a_straight_limb_is_fitted_without_its_own_axis():
+    """A straight arm (the points on one line) leaves the spin about its own axis unknown; the
+    fit still gives every point the velocity of the swing, finite and near the truth."""
+    D = np.array([0.0, 0.2, 1.1])
+    r = np.outer([0.6, 0.35, 0.3, 0.0], [1.0, 0.0, 0.0])
+    w = np.array([0.0, 0.8, 0.0])
+    tr = PointTrack(4, TrackConfig(noise_std_m=0.0005, accel_psd=0.1), root=3)
+    for k in range(40):
+        t = k / 30.0
+        from scipy.spatial.transform import Rotation
+        rk = r @ Rotation.from_rotvec(w * t).as_matrix().T
+        tr.update(t, D + rk)
+    v = np.cross(w, rk)
+    got = tr.at(tr.stamp)[1]
+    assert tr.rigid and np.all(np.isfinite(got)) and np.all(np.isfinite(tr.velocity_std_mps))
+    assert np.abs(got - v).max() < 0.02

@@ -69,13 +69,14 @@ def person_state(parts: dict[str, int], planner, measurement, bounds: Plausibili
     """The planner's view of the person (:mod:`assist_estimator.person_state`): each part's
     points filtered with their velocities (``planner.filter_person``; the filter's σ is the
     sensor's ``measurement.noise_std_m``, its process noise ``planner.person_accel_psd``, a
-    starting track's speed prior ``planner.person_speed_prior_mps``) or
+    starting track's speed prior ``planner.person_speed_prior_mps``, a hinged part's velocities
+    fitted as one rotation with ``planner.rigid_arm``) or
     kept as measured, and predicted to the tick time with ``planner.predict_obstacles``, at
     most ``planner.input_timeout_s`` ahead (an older part holds the tick anyway)."""
     cfg = TrackConfig(noise_std_m=measurement.noise_std_m, accel_psd=planner.person_accel_psd,
                       max_speed_mps=bounds.max_speed_mps, max_horizon_s=planner.input_timeout_s,
                       lost_after_s=planner.input_timeout_s,
-                      initial_speed_std_mps=planner.person_speed_prior_mps)
+                      initial_speed_std_mps=planner.person_speed_prior_mps, rigid_limb=planner.rigid_arm)
     return PersonState(parts, cfg, filtered=planner.filter_person, predict=planner.predict_obstacles)
 
 

@@ -9,7 +9,9 @@ between). Each capsule end e is a tracked point:
 - 'pose' parts (hands, head, torso): the two ends of the part's capsule (from its measured
   pose), one :class:`~assist_estimator.person_state.PointTrack` of two points;
 - 'path' parts (the dressing arm axis A, B, C, D): the polyline's points, one track hinged at
-  its last point (the shoulder); capsule i joins points i and i + 1.
+  its last point (the shoulder); capsule i joins points i and i + 1; with ``rigid_limb`` its
+  velocities are the one rotation about the shoulder that fits them, while it does (the
+  planner's ``rigid_arm``: the same model as the dressing planner's).
 
 With ``filtered`` (default) the ends are filtered with their velocities and predicted,
 e(t) = ê + v̂ τ, τ = min(max(t − t_s, 0), τ_max) [s], v̂ the filter's velocity; a pose part's
@@ -37,7 +39,7 @@ class PersonMotion:
     gives the person predicted to a time, :meth:`velocities` the velocity of every end."""
 
     def __init__(self, max_horizon_s: float, max_speed: float, noise_std_m: float = 0.005,
-                 accel_psd: float = 0.1, filtered: bool = True):
+                 accel_psd: float = 0.1, filtered: bool = True, rigid_limb: bool = True):
         if not (max_horizon_s > 0 and math.isfinite(max_horizon_s)):
             raise ValueError(f'max_horizon_s must be finite and > 0, got {max_horizon_s}')
         if not (max_speed > 0 and math.isfinite(max_speed)):
@@ -46,7 +48,7 @@ class PersonMotion:
         self.filtered = bool(filtered)
         self.cfg = TrackConfig(noise_std_m=noise_std_m, accel_psd=accel_psd, max_speed_mps=max_speed,
                                max_horizon_s=max_horizon_s, lost_after_s=max_horizon_s,
-                               velocity_std_mps=noise_std_m)
+                               velocity_std_mps=noise_std_m, rigid_limb=rigid_limb)
         self.person = Person()
         self._tracks: dict[str, PointTrack | RawTrack] = {}
         self._twist: dict[str, np.ndarray | None] = {}      # raw view: a pose part's fresh twist
@@ -122,7 +124,7 @@ class PersonMotion:
         n = len(self.person)
         va, vb = np.zeros((n, 3)), np.zeros((n, 3))
         for i, (name, j) in enumerate(self._ends):
-            v = self._tracks[name].v
+            v = self._tracks[name].velocity
             if v is not None:
                 va[i], vb[i] = v[j], v[j + 1]
         return va, vb

@@ -38,6 +38,7 @@ class TrackerConfig:
     person_filter: bool = True           # capsule ends filtered with their velocities (person_motion)
     person_noise_std_m: float = 0.005    # σ of a measured person position [m] (the filter's R)
     person_accel_psd: float = 0.1        # the filter's process noise [m²/s³]
+    person_rigid_limb: bool = True       # a hinged part's velocities fitted as one rotation (person_state)
     refresh_period_s: float = 0.01       # the person, its prediction and clearance: at most this old
     ssm: SSMParams | None = field(default_factory=SSMParams)   # None: no speed and separation monitoring
 
@@ -52,7 +53,7 @@ def task_config(params, *, period_s: float, target_timeout_s: float = 0.5, perso
                 max_twist_angular: float = 1.0, person_monitoring: str = 'required',
                 speed_scaling_timeout_s: float = 0.5, replan_tol_m: float = 0.02) -> TrackerConfig:
     """The tracker's configuration for a task's parameters (``robot.*``, the planner's
-    ``predict_obstacles`` / ``filter_person`` / ``person_accel_psd``, the measurement's noise),
+    ``predict_obstacles`` / ``filter_person`` / ``person_accel_psd`` / ``rigid_arm``, the measurement's noise),
     as ik_node builds it; the keyword arguments are ik_node's own parameters (its defaults)."""
     r = params.robot
     planner = getattr(params, 'planner', None)
@@ -68,4 +69,5 @@ def task_config(params, *, period_s: float, target_timeout_s: float = 0.5, perso
                          replan_tol_m=replan_tol_m, predict_person=bool(getattr(planner, 'predict_obstacles', False)), ssm=ssm,
                          person_filter=bool(getattr(planner, 'filter_person', True)),
                          person_noise_std_m=float(getattr(measurement, 'noise_std_m', 0.005)),
-                         person_accel_psd=float(getattr(planner, 'person_accel_psd', 0.1)))
+                         person_accel_psd=float(getattr(planner, 'person_accel_psd', 0.1)),
+                         person_rigid_limb=bool(getattr(planner, 'rigid_arm', True)))

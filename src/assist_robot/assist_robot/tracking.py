@@ -155,7 +155,7 @@ class IKTracker(TrackerInputs):
         self._sensing = tuple(n for n in streams if n not in (TARGET, TWIST))
         self.guard = InputGuard(streams, resume_after=config.resume_after)
         self.motion = PersonMotion(config.person_timeout_s, config.person_max_speed, config.person_noise_std_m,
-                                   config.person_accel_psd, config.person_filter)
+                                   config.person_accel_psd, config.person_filter, config.person_rigid_limb)
         self.person_state: PersonState = self.motion
         self.person: Person = self.motion.person     # as measured
         self.reach = robot.reach                 # m, workspace bound (FK: computed once)

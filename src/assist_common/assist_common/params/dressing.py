@@ -54,6 +54,10 @@ class DressingPlanner(SpeedBand):
     person_speed_prior_mps: Annotated[float, Field(gt=0.0, le=10.0, allow_inf_nan=False, description=(
         'v0 [m/s], the prior std of the arm\'s tip speed when the filter starts (points nearer the '
         'shoulder in proportion)'))] = 2.0
+    rigid_arm: bool = Field(True, description=(
+        'with filter_person, the axis points\' velocities as the rotation about the shoulder that fits '
+        'them all (a bent arm held in shape), while that rotation explains them (a chi-square test); '
+        'false: each point\'s own'))
     feed_forward_arm: bool = Field(True, description='add the arm\'s velocity at T to the ring\'s velocity')
     axis_gain: Annotated[float, Field(ge=0.0, le=100.0, allow_inf_nan=False, description=(
         'k [1/s] of a linear pull k (T - X) towards the axis on top of beta; 0: beta alone'))] = 15.0

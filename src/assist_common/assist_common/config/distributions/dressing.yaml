@@ -35,6 +35,7 @@ compare:
       planner.axis_gain: 15.0
       planner.end_margin_sigma: 2.0
       planner.confidence_sigma: 1.0
+      planner.rigid_arm: true
 bins: 5
 curves: [arm.shoulder_rate, measurement.latency_s, measurement.rate_hz, arm.elbow_angle_deg]
 report_trials: 200

@@ -29,6 +29,7 @@ planner:
   filter_person: true           # axis points filtered with their velocities (assist_estimator.person_state)
   person_accel_psd: 0.1         # m^2/s^3, the filter's process noise (chosen from assist eval curves)
   person_speed_prior_mps: 2.0   # m/s, prior std of the arm tip's speed when the filter starts (chosen from assist eval curves)
+  rigid_arm: true               # the points' velocities as the rotation about the shoulder fitting them all, while it does
   feed_forward_arm: true        # the arm's own velocity at T added to u (the thesis adds none)
   axis_gain: 15.0               # 1/s, linear pull towards the axis on top of beta (0: beta alone, the thesis)
   end_margin_sigma: 2.0         # done once the ring passed the shoulder by 2 sigma of its estimate (0: s = 1)
