@@ -186,8 +186,10 @@ class PointTrack:
         w[k] = 0.0
         rr = np.einsum('ij,ij->i', r, r)
         A = float(w @ rr) * np.eye(3) - (r * w[:, None]).T @ r
-        Ai = np.linalg.pinv(A, rcond=1e-9, hermitian=True)
-        rank = int(np.linalg.matrix_rank(A, tol=1e-9 * max(float(np.abs(A).max()), 1e-300)))
+        lam, U = np.linalg.eigh(A)               # A⁺ and rank A from one decomposition
+        keep = lam > 1e-9 * max(float(lam[-1]), 1e-300)
+        Ai = (U[:, keep] / lam[keep]) @ U[:, keep].T
+        rank = int(keep.sum())
         omega = Ai @ (w @ np.cross(r, dv))
         fit = np.cross(omega, r)
         e = dv - fit

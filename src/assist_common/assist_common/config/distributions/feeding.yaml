@@ -10,7 +10,8 @@ description: >-
   Kalman filter first; a detour path around the hands and the head
   when the straight one is blocked, followed by the same field, with a floor on progress; a hold at
   a goal inside a hand's keep-out, following the hold point, and an entry at 10 cm/s into it
-  while it is free, a hand near it or blocking it less than 5 s ago, and no hand closes on the spoon; the velocity toward a nearby hand or the head capped; all of it
+  while it is free, a hand near it or blocking it less than 5 s ago, and no hand closes on the
+  spoon; the velocity toward a nearby hand or the head capped; all of it
   for the spoon holder and flange rigid with the spoon, not the spoon point alone). The field
   parameters are the thesis's in both.
 scenario: no_obstacles
