@@ -137,11 +137,28 @@ def test_goal_blocked_is_a_hand_sitting_on_b_for_the_whole_time_limit():
     b = [0.0, 0.18, 0.6]
     assert causes.goal_blocked(_feeding(**{'human.right_hand.center': b}))
     assert causes.goal_blocked(_feeding(**{'human.right_hand.center': [0.05, 0.18, 0.6]}))   # within r + 2 cm
-    assert not causes.goal_blocked(_feeding(**{'human.right_hand.center': [0.1, 0.18, 0.6]}))
+    assert not causes.goal_blocked(_feeding(**{'human.right_hand.center': [-0.12, 0.18, 0.6]}))
     swinging = {'human.right_hand.center': b, 'human.right_hand.motion.kind': 'sine_z',
                 'human.right_hand.motion.amplitude_m': 0.3, 'human.right_hand.motion.frequency': 1.0}
     assert not causes.goal_blocked(_feeding(**swinging))     # it leaves B free now and then
     assert not causes.goal_blocked(_feeding())
+
+
+def test_goal_blocked_counts_the_arm_rigid_with_the_spoon_at_b():
+    """A hand 10 cm from B on the holder's side: B itself is outside its keep-out (r + 2 cm =
+    9.5 cm), but the spoon at B runs its holder through the hand; 12 cm on the other side it is
+    free (the spoon itself a capsule of robot.tool_radius_m)."""
+    p = _feeding()
+    offsets, radii = causes.spoon_body(p)
+    np.testing.assert_allclose(offsets[0], 0.0)
+    side = offsets[1] / np.linalg.norm(offsets[1])            # tcp -> tool0
+    assert np.linalg.norm(offsets[1]) > 0.1
+    np.testing.assert_allclose(radii, [p.robot.tool_radius_m, 0.06])
+    b = np.array(p.path.goal)
+    for d, blocked in ((0.1, True), (-0.12, False)):
+        assert causes.goal_blocked(_feeding(**{'human.right_hand.center': (b + d * side).tolist()})) is blocked
+    # the body's distance: the holder's axis through the hand's centre, less its radius
+    assert causes.body_distance(offsets, radii, b, b + 0.1 * side)[0] == pytest.approx(-radii[0])
 
 
 def test_sensing_stale_stretches_follow_latency_losses_and_timeout():

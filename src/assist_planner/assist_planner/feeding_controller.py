@@ -47,9 +47,12 @@ the thesis's loop exactly):
 - the tool body (:mod:`assist_planner.tool_body`, ``planner.tool_body``): the hands are
   seen by the body rigid with the spoon (holder and flange), not by X alone: β of eq. 1.21,
   the escape direction and the approach limit use each hand shifted to the body's nearest
-  point (:meth:`~assist_planner.tool_body.ToolBody.as_seen_by_x`), and the detour plans X
-  around each hand's keep-out in X's space (the body's capsules, as spheres). The head
-  (ε, the step fraction) and the blocked goal stay of X: the holder points away from them.
+  point (:meth:`~assist_planner.tool_body.ToolBody.as_seen_by_x`), the detour plans X
+  around each hand's keep-out in X's space (the body's capsules, as spheres), and the goal
+  counts as blocked when the body at B is within the keep-out margin of a hand (a hand
+  beside B that the holder would run through, not only one on B), its hold point taken from
+  the hand so shifted. The head (ε, the step fraction) stays of X: the holder points away
+  from it.
 
 Thesis values come from config/tasks/feeding.yaml through :meth:`FeedingConfig.from_params`:
 ``planner.beta_max`` max_β = 0.2 m/s (eq. 1.14), ``planner.theta_beta`` θ_β = 44 1/m
@@ -291,13 +294,24 @@ class FeedingController:
         out.append(detour_mod.KeepOut(head.center, head.radius + c.keepout_margin_m))
         return out
 
+    def _hands_at_goal(self, hands: Sequence[Obstacle]) -> list[tuple[Vec, float]]:
+        """The hands (centre, radius) as the spoon at B sees them [m]: as measured, or with the
+        tool body each shifted to the body's nearest point with the body at B
+        (:meth:`~assist_planner.tool_body.ToolBody.as_seen_by_x`), so a hand beside B that the
+        holder would run through blocks B as one on B does."""
+        body, goal = self.cfg.body, self.cfg.goal
+        if body is None:
+            return [(h.center, h.radius) for h in hands]
+        return [body.as_seen_by_x(goal, h.center, h.radius) for h in hands]
+
     def _attractor(self, x: Vec, hands: Sequence[Obstacle], head: Obstacle, dt: float) -> tuple[Vec, float]:
         """The point the field heads for and the cap on γ (module doc: detour, blocked goal)."""
         c = self.cfg
-        self.block.update(c.goal, [(h.center, h.radius) for h in hands], dt)
+        at_goal = self._hands_at_goal(hands)
+        self.block.update(c.goal, at_goal, dt)
         if self.block.blocked:
-            h = hands[self.block.by]
-            target = self.block.hold_point(x, c.goal, h.center, h.radius)
+            center, radius = at_goal[self.block.by]
+            target = self.block.hold_point(x, c.goal, center, radius)
             cap = vec3.norm(vec3.sub(target, x)) / HOLD_SETTLE_S
         else:
             target, cap = c.goal, math.inf

@@ -5,7 +5,10 @@ B is blocked by hand j when it lies inside the hand's keep-out sphere:
     ‖B − C_j‖ < R_j + m            (m = the clearance margin, ``robot.min_clearance_m``)
 
 (the criterion that counts a feeding scene as unsolvable while it lasts: the spoon cannot be
-at B without being within m of the hand). Once blocked, B counts as free again only when
+at B without being within m of the hand). With the tool body the controller passes each hand
+as the body at B sees it (centre shifted by the body's nearest point, radius plus that
+segment's, :meth:`assist_planner.tool_body.ToolBody.as_seen_by_x`), so the same test says
+whether the spoon *and its holder* can be at B, and the hold point below keeps the body off. Once blocked, B counts as free again only when
 ‖B − C_j‖ ≥ R_j + m + h for every hand (h = ``release_m``), so measurement noise on a hand
 sitting at the border does not toggle the state each tick.
 
@@ -77,4 +80,4 @@ class GoalBlock:
     def reason(self, name: str) -> str:
         where = (f'{-self.gap * 100:.1f} cm inside the {name}' if self.gap < 0.0
                  else f'{self.gap * 100:.1f} cm from the {name}\'s surface')
-        return f'goal B blocked: B lies {where}, within its keep-out of {self.margin * 100:.1f} cm'
+        return f'goal B blocked: the tool at B lies {where}, within its keep-out of {self.margin * 100:.1f} cm'

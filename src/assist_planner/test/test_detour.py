@@ -271,15 +271,16 @@ def test_the_hold_point_is_followed_at_the_entry_speed():
 
 
 def test_spoon_gets_in_between_two_hands_swinging_through_the_goal():
-    """Two hands swinging ±27.5 cm through B at 0.29 m/s peak (the truth, no sensing error):
-    the free windows are 1-3 s. Remembering that a hand blocked B (contested for
-    ``entry_memory_s`` after), following the hold point and entering at 0.1 m/s gets the spoon
-    in; without, it is pushed back each time and ends short after 20 s."""
+    """Two hands swinging ±20 cm through B at 1.5 rad/s, 0.3 m/s peak (the truth, no sensing
+    error): B is free only in short windows between their passes. Remembering that a hand
+    blocked B (contested for ``entry_memory_s`` after), following the hold point and entering
+    at 0.1 m/s gets the spoon in; without, it is pushed back each time and ends short after
+    20 s."""
     over = {**OURS, 'planner.tool_body': True, 'dt': 0.01, 'time_limit_s': 20.0,
             'human.right_hand.center': [-0.055, 0.16, 0.42], 'human.left_hand.center': [0.097, 0.15, 0.472]}
     for side in ('right', 'left'):
-        over.update({f'human.{side}_hand.motion.kind': 'sine_z', f'human.{side}_hand.motion.amplitude_m': 0.275,
-                     f'human.{side}_hand.motion.frequency': 1.06})
+        over.update({f'human.{side}_hand.motion.kind': 'sine_z', f'human.{side}_hand.motion.amplitude_m': 0.2,
+                     f'human.{side}_hand.motion.frequency': 1.5})
     runs = {}
     for name, opts in (('without', {'planner.entry_memory_s': 0.0, 'planner.hold_follow': False}),
                        ('with', {'planner.entry_memory_s': 5.0, 'planner.hold_follow': True})):

@@ -109,3 +109,26 @@ def test_with_a_hand_at_the_holder_the_body_keeps_its_clearance_in_the_sim():
         assert (clear > 0.0) is ok, clear
         if body:
             assert res.metrics['success']
+
+
+def test_a_hand_beside_b_on_the_holders_side_blocks_the_goal_only_with_the_body():
+    """A hand resting 10 cm from B along the holder (tcp -> tool0, +x): B itself is outside its
+    keep-out (r + 2 cm = 9.5 cm), but the spoon at B would run its holder through the hand.
+    The point planner gets the spoon point there through it (a success by the spoon point,
+    the holder inside the hand); with the body the goal counts as blocked, the spoon holds
+    with its holder clear of the hand, and the sim reports the block by that hand."""
+    b = P.path.goal
+    ov = {'human.right_hand.center': [b[0] + 0.1, b[1], b[2]], 'time_limit_s': 10.0,
+          'planner.detour': True, 'planner.approach_limit': True}
+    for body in (False, True):
+        p = load_scenario('feeding', 'no_obstacles', {**ov, 'planner.tool_body': body}).params
+        res = simulate(p)
+        m = res.metrics
+        ee, hand = np.asarray(res.trace['ee']), np.asarray(res.trace['right_hand'])
+        clear = min(_surface(tuple(e), h, p.human.right_hand.radius) for e, h in zip(ee[::10], hand[::10]))
+        assert m['success'] is not body
+        if body:
+            assert m['blocked_at_end'] and 'right_hand' in m['blocked_reason']
+            assert m['blocked_s'] > 5.0 and clear > p.robot.min_clearance_m
+        else:
+            assert not m['blocked_at_end'] and clear < 0.0

@@ -24,10 +24,16 @@ first that applies is the cause):
    blind), or the sensing was stale for longer in total than the slack of the time limit,
    time_limit_s − t_nominal (t_nominal = |A − B| / γ_max feeding, arm length / γ_max dressing:
    the time the attractive field needs at its top speed).
-5. ``goal_blocked`` (feeding) — B inside a hand's keep-out sphere, |B − C_h(t)| <
-   r_hand + ``robot.min_clearance_m``, at every moment t of [t_arrive, time_limit_s], with
+5. ``goal_blocked`` (feeding) — the spoon at B cannot be clear of a hand: the spoon and the
+   part of the arm rigid with it (the holder tcp → tool0 of radius ``robot.tool_radius_m``
+   and the flange link tool0 → wrist-3 joint of the arm's link radius, at the task's fixed
+   spoon orientation, :func:`spoon_body`) placed with the tcp at B come within
+   ``robot.min_clearance_m`` of a hand's surface, d(body at B, C_h(t)) < r_hand +
+   ``robot.min_clearance_m``, at every moment t of [t_arrive, time_limit_s], with
    t_arrive = |A − B| / v_max the earliest the tool could be at B (v_max = 1 m/s, the fastest
-   tcp twist ik_node accepts), on the true hand trajectories.
+   tcp twist ik_node accepts), on the true hand trajectories. That is ik_node's own hold
+   (whole-arm clearance below ``robot.min_clearance_m``) at the goal pose; it includes a hand
+   on B itself, and a hand beside B that the holder would run through.
 6. ``arm_held`` — no contact, the planner's tcp reached the goal but the arm did not
    (ik_node held it, or it lagged more than :data:`ARM_REACH_TOL_M` at the end).
 7. ``planner`` — anything else: the scene allowed success (no reason above), the robot did
@@ -105,18 +111,48 @@ def t_nominal(task: str, params) -> float:
     return d / params.planner.gamma_max
 
 
+def spoon_body(params) -> tuple[np.ndarray, np.ndarray]:
+    """Feeding: the spoon and the part of the arm rigid with it, from the UR model at the
+    task's start configuration: (3, 3) chain points tcp, tool0, wrist-3 joint as offsets from
+    the tcp [m] (world axes; the feeding task keeps the spoon's orientation, so the body only
+    translates with the tcp) and the (2,) radii of its two segments [m] (the holder's
+    ``robot.tool_radius_m``, the arm's link radius), as ik_node's whole-arm clearance sees them."""
+    from assist_robot.kinematics import RobotModel
+    from assist_robot.placement import initial_configuration
+    robot = RobotModel.for_task('feeding', params)
+    q, _ = initial_configuration('feeding', params, robot)
+    pts = robot.capsule_points(q)
+    return pts[[-1, -2, -3]] - pts[-1], np.array([params.robot.tool_radius_m, robot.link_radius])
+
+
+def body_distance(offsets: np.ndarray, radii: np.ndarray, x: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """[m] surface distance of the body (``offsets`` (m+1, 3) from its point x (3,), segment
+    ``radii`` (m,)) to the points ``c`` (n, 3): min over segments of |P_i(c) − c| − r_i."""
+    c = np.atleast_2d(np.asarray(c, float))
+    pts = np.asarray(x, float) + np.asarray(offsets, float)
+    out = np.full(len(c), np.inf)
+    for i, r in enumerate(radii):
+        a, d = pts[i], pts[i + 1] - pts[i]
+        dd = float(d @ d)
+        s = np.clip(((c - a) @ d) / dd, 0.0, 1.0) if dd > 0.0 else np.zeros(len(c))
+        out = np.minimum(out, np.linalg.norm(a + s[:, None] * d - c, axis=1) - r)
+    return out
+
+
 def goal_blocked(params, step_s: float = BLOCK_STEP_S) -> bool:
-    """Feeding: criterion 4 of the module doc, on the true hands (human_sim's scene)."""
+    """Feeding: criterion 5 of the module doc, on the true hands (human_sim's scene)."""
     from human_sim.feeding_scene import FeedingScene
     scene = FeedingScene.from_params(params)
     a, b = np.asarray(params.path.start, float), np.asarray(params.path.goal, float)
+    offsets, radii = spoon_body(params)
     t0 = float(np.linalg.norm(b - a)) / V_MAX_TCP
     times = np.arange(t0, params.time_limit_s + 1e-9, step_s)
     keep_out = scene.hand_radius + params.robot.min_clearance_m
     for hand in (scene.right_hand, scene.left_hand):
-        if float(np.linalg.norm(hand.center - b)) - abs(hand.amplitude) >= keep_out:
+        if float(body_distance(offsets, radii, b, hand.center)[0]) - abs(hand.amplitude) >= keep_out:
             continue                 # never inside, wherever it is on its stroke
-        if all(float(np.linalg.norm(hand.position(float(t)) - b)) < keep_out for t in times):
+        stroke = np.array([hand.position(float(t)) for t in times])
+        if np.all(body_distance(offsets, radii, b, stroke) < keep_out):
             return True
     return False
 
