@@ -53,6 +53,15 @@ def test_bad_set_names_key(item, key):
     assert key in str(exc.value)
 
 
+def test_a_param_error_survives_pickling():
+    """A worker process's error reaches the parent whole (multiprocessing and dask pickle it)."""
+    import pickle
+    with pytest.raises(ParamError) as exc:
+        load_scenario('feeding', 'no_obstacles', parse_set(['planner.no_such_key=1']))
+    back = pickle.loads(pickle.dumps(exc.value))
+    assert type(back) is ParamError and str(back) == str(exc.value) and back.key == exc.value.key
+
+
 def test_transport_dropout_longer_than_path():
     with pytest.raises(ParamError, match='hand.dropout_samples'):
         load_scenario('transport', 'kf_ideal_dropout', parse_set(['hand.dropout_samples=1000']))

@@ -46,8 +46,12 @@ class ParamError(ValueError):
     """A parameter problem, with where it came from (file or --set) and the key."""
 
     def __init__(self, source: str, key: str, message: str):
-        self.source, self.key = source, key
+        self.source, self.key, self.message = source, key, message
         super().__init__(f'{source}: {key}: {message}' if key else f'{source}: {message}')
+
+    def __reduce__(self):
+        # rebuilt from its three arguments (a worker's error crosses a process boundary)
+        return (type(self), (self.source, self.key, self.message))
 
 
 @dataclass(frozen=True)
