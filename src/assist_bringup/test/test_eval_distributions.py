@@ -49,7 +49,8 @@ def test_sensing_model_keys_are_varied_where_the_task_has_them():
     assert f.set.get('human.measurement.in_sim') is True
     assert f.compare.keys == {'planner.predict_obstacles', 'planner.detour', 'planner.approach_limit',
                               'planner.hand_filter', 'planner.tool_body', 'planner.entry_memory_s',
-                              'planner.hold_follow', 'planner.entry_speed_mps'}
+                              'planner.hold_follow', 'planner.entry_speed_mps', 'planner.detour_hysteresis',
+                              'planner.block_release_m'}
     d = load_distribution('dressing')
     for k in ('rate_hz', 'latency_s', 'noise_std_m', 'dropout_prob'):
         assert f'measurement.{k}' in d.vary

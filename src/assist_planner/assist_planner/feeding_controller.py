@@ -22,12 +22,16 @@ the thesis's loop exactly):
   sphere (hand radius + ``keepout_margin_m`` + its speed × ``detour_replan_s``, the head
   radius + ``keepout_margin_m``) the field's attractor is the next waypoint W of a path
   around them, re-planned every ``detour_replan_s`` and whenever X comes within 1 cm of W:
-  v = (W − X)/‖W − X‖ in eq. 1.21, γ(s) still of s toward B. The fields' β and ε stay as in
+  v = (W − X)/‖W − X‖ in eq. 1.21, γ(s) still of s toward B. A re-plan keeps the path being
+  followed while every leg of it from X is clear and it is at most (1 + ``detour_hysteresis``)
+  times as long as the new one (a hand swinging beside the path otherwise flips the shortest
+  one from side to side, and the spoon, turning with it, stays where it is). The fields' β and ε stay as in
   eq. 1.21. A floor on progress: when the fields leave less than γ_min of u along v (the
   field's local minimum, where γ and β cancel), u gets the missing part along v, so the
   field cannot stall short of B; the approach limit and ε keep that safe;
 - blocked goal (:mod:`assist_planner.goal_block`): while B lies inside a hand's keep-out
-  (radius + ``robot.min_clearance_m``) the attractor is the hold point nearest B at
+  (radius + ``robot.min_clearance_m``; free again ``block_release_m`` beyond it) the
+  attractor is the hold point nearest B at
   ``hold_standoff_m`` beyond that keep-out, approached at
   min(γ, ‖H − X‖ / 0.5 s); :attr:`FeedingController.block` says by which hand;
 - entry into a contested goal: while B is free but contested - a hand's surface within
@@ -114,6 +118,8 @@ class FeedingConfig:
     entry_speed: float = 0.05           # [m/s] the progress floor into a contested free goal (≤ γ_min: none)
     entry_memory_s: float = 0.0         # [s] a free goal stays contested this long after it was blocked
     hold_follow: bool = False           # the hold point followed at the entry speed (not γ)
+    detour_hysteresis: float = 0.0      # the followed path is kept unless 1 + this times longer than a new one
+    block_release_m: float = 0.003      # [m] a blocked goal is free again this far beyond the keep-out
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':
@@ -125,7 +131,8 @@ class FeedingConfig:
                    pl.escape_gain * pl.gamma_max, pl.escape_max_s, pl.head_step_fraction,
                    pl.detour, pl.keepout_margin_m, pl.detour_replan_s, p.robot.min_clearance_m,
                    pl.approach_limit, pl.approach_tau_s, ToolBody.from_params(pl),
-                   pl.hold_standoff_m, pl.entry_speed_mps, pl.entry_memory_s, pl.hold_follow)
+                   pl.hold_standoff_m, pl.entry_speed_mps, pl.entry_memory_s, pl.hold_follow,
+                   pl.detour_hysteresis, pl.block_release_m)
 
     def speed_bound(self, n_hands: int) -> float:
         """Largest |u| the controller can command [m/s]: γ_max + n β_max + ε_cap + escape
@@ -163,7 +170,7 @@ class FeedingController:
         self.ab = vec3.norm(vec3.sub(cfg.start, cfg.goal))
         self.escape = EscapeLoop(cfg.escape_r * cfg.gamma_min, cfg.escape_wait_s, cfg.gamma_min,
                                  cfg.escape_speed, cfg.escape_max_s)
-        self.block = GoalBlock(cfg.clearance_m, 0.01, cfg.hold_standoff_m)
+        self.block = GoalBlock(cfg.clearance_m, cfg.block_release_m, cfg.hold_standoff_m)
         self.reset()
 
     def reset(self) -> None:
@@ -320,10 +327,30 @@ class FeedingController:
                  or vec3.norm(vec3.sub(self.path[1], x)) < WAYPOINT_REACHED_M)
         if stale:
             keep = self.keep_outs(hands, head)
-            self.path = detour_mod.plan(x, target, keep) or [x, target]
+            new = detour_mod.plan(x, target, keep) or [x, target]
+            if not self._keeps_path(x, target, new, keep):
+                self.path = new
+            else:
+                self.path = [x] + self.path[1:]
             self.since_plan = 0.0
             self.plans += 1
         return self.path[1], cap
+
+    def _keeps_path(self, x: Vec, target: Vec, new: list[Vec], keep: Sequence[detour_mod.KeepOut]) -> bool:
+        """Whether the path being followed stays instead of ``new`` (``detour_hysteresis`` h):
+        it ends at the same target, X has not reached its next waypoint, every leg from X on
+        is clear of the keep-outs, and it is at most (1 + h) times as long as ``new``. A hand
+        moving beside a detour otherwise flips the shortest path from one side to the other at
+        each re-plan, and the spoon, turning with it, makes no progress."""
+        h, old = self.cfg.detour_hysteresis, self.path
+        if h <= 0.0 or old is None or len(old) < 3:
+            return False
+        if vec3.norm(vec3.sub(old[-1], target)) > WAYPOINT_REACHED_M or vec3.norm(vec3.sub(old[1], x)) < WAYPOINT_REACHED_M:
+            return False
+        legs = [x] + old[1:]
+        if not all(detour_mod.segment_clear(a, b, keep) for a, b in zip(legs, legs[1:])):
+            return False
+        return detour_mod.path_length(legs) <= (1.0 + h) * detour_mod.path_length(new)
 
     def detour_metrics(self, hand_names: Sequence[str]) -> dict:
         """``blocked_s`` [s], ``blocked_episodes``, ``blocked_at_end``, ``blocked_reason``

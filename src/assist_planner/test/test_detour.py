@@ -288,3 +288,57 @@ def test_spoon_gets_in_between_two_hands_swinging_through_the_goal():
         runs[name] = feeding_sim.simulate(p).metrics
     assert not runs['without']['success'] and runs['without']['blocked_episodes'] >= 4
     assert runs['with']['success'] and not runs['with']['collision']
+
+
+def test_the_followed_detour_is_kept_while_a_hand_swings_beside_it():
+    """Two hands swinging ±15.5 cm at 1.9 rad/s on either side of A-B near A (the truth, no
+    sensing error). The shortest path around them flips from one side to the other as they
+    swing; re-planned each 0.1 s without hysteresis, the spoon turns with it and is still at A
+    after 40 s. Keeping the followed path while it is clear and at most 1.25 times as long as
+    the newest gets it to B, touching neither hand."""
+    over = {**OURS, 'planner.tool_body': True, 'planner.hand_filter': 'kalman', 'dt': 0.01,
+            'human.right_hand.center': [-0.0064, 0.5997, 0.4555], 'human.left_hand.center': [0.0843, 0.4493, 0.4979]}
+    for side in ('right', 'left'):
+        over.update({f'human.{side}_hand.motion.kind': 'sine_z', f'human.{side}_hand.motion.amplitude_m': 0.155,
+                     f'human.{side}_hand.motion.frequency': 1.895})
+    runs = {h: feeding_sim.simulate(load_scenario('feeding', 'no_obstacles',
+                                                  {**over, 'planner.detour_hysteresis': h}).params).metrics
+            for h in (0.0, 0.25)}
+    assert not runs[0.0]['success'] and runs[0.0]['final_distance_m'] > 0.5
+    assert runs[0.25]['success'] and not runs[0.25]['collision'] and runs[0.25]['min_clearance_hand_m'] > 0.0
+
+
+def test_a_blocked_path_or_a_much_longer_one_is_replaced():
+    """The followed path stays only while every leg from X is clear and it is at most
+    (1 + detour_hysteresis) times as long as the new plan."""
+    ctrl, _ = _ctrl(**{'planner.detour_hysteresis': 0.25})
+    x, goal = (0.0, 0.7, 0.3), B
+    side = [x, (0.2, 0.45, 0.45), goal]
+    ctrl.path = list(side)
+    straight = [x, goal]
+    length = detour.path_length(straight)
+    assert ctrl._keeps_path(x, goal, [x, (0.15, 0.45, 0.45), goal], [])          # about as long
+    assert detour.path_length(side) <= 1.25 * length and ctrl._keeps_path(x, goal, straight, [])
+    hand_on_leg = detour.KeepOut((0.1, 0.575, 0.375), 0.05)
+    assert not ctrl._keeps_path(x, goal, straight, [hand_on_leg])                 # blocked leg
+    far = [x, (0.6, 0.45, 0.45), goal]
+    ctrl.path = far
+    assert not ctrl._keeps_path(x, goal, straight, [])                            # much longer
+    ctrl.path = side
+    assert not ctrl._keeps_path(x, (0.0, 0.3, 0.6), straight, [])                 # another target
+    off, _ = _ctrl(**{'planner.detour_hysteresis': 0.0})
+    off.path = list(side)
+    assert not off._keeps_path(x, goal, straight, [])
+
+
+def test_a_blocked_goal_is_free_again_block_release_m_beyond_the_keep_out():
+    """A hand resting at the border of B's keep-out: blocked below it, free again only
+    ``block_release_m`` beyond it (3 mm: measurement noise on a filtered hand), not 1 cm."""
+    for release in (0.003, 0.01):
+        ctrl, p = _ctrl(**{'planner.block_release_m': release})
+        keep = 0.075 + p.robot.min_clearance_m
+        assert ctrl.block.release == release
+        for gap, blocked in ((-0.001, True), (0.002, True), (0.005, release > 0.005), (0.011, False)):
+            hand = (B[0], B[1], B[2] - keep - gap)
+            ctrl.block.update(B, [(hand, 0.075)], 0.01)
+            assert ctrl.block.blocked is blocked, (release, gap)
