@@ -119,7 +119,7 @@ class FeedingConfig:
     entry_memory_s: float = 0.0         # [s] a free goal stays contested this long after it was blocked
     hold_follow: bool = False           # the hold point followed at the entry speed (not γ)
     detour_hysteresis: float = 0.0      # the followed path is kept unless 1 + this times longer than a new one
-    block_release_m: float = 0.003      # [m] a blocked goal is free again this far beyond the keep-out
+    block_release_m: float = 0.006      # [m] a blocked goal is free again this far beyond the keep-out
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':

@@ -294,7 +294,7 @@ def test_the_followed_detour_is_kept_while_a_hand_swings_beside_it():
     """Two hands swinging ±15.5 cm at 1.9 rad/s on either side of A-B near A (the truth, no
     sensing error). The shortest path around them flips from one side to the other as they
     swing; re-planned each 0.1 s without hysteresis, the spoon turns with it and is still at A
-    after 40 s. Keeping the followed path while it is clear and at most 1.25 times as long as
+    after 40 s. Keeping the followed path while it is clear and at most 1.1 times as long as
     the newest gets it to B, touching neither hand."""
     over = {**OURS, 'planner.tool_body': True, 'planner.hand_filter': 'kalman', 'dt': 0.01,
             'human.right_hand.center': [-0.0064, 0.5997, 0.4555], 'human.left_hand.center': [0.0843, 0.4493, 0.4979]}
@@ -303,9 +303,9 @@ def test_the_followed_detour_is_kept_while_a_hand_swings_beside_it():
                      f'human.{side}_hand.motion.frequency': 1.895})
     runs = {h: feeding_sim.simulate(load_scenario('feeding', 'no_obstacles',
                                                   {**over, 'planner.detour_hysteresis': h}).params).metrics
-            for h in (0.0, 0.25)}
+            for h in (0.0, 0.1)}
     assert not runs[0.0]['success'] and runs[0.0]['final_distance_m'] > 0.5
-    assert runs[0.25]['success'] and not runs[0.25]['collision'] and runs[0.25]['min_clearance_hand_m'] > 0.0
+    assert runs[0.1]['success'] and not runs[0.1]['collision'] and runs[0.1]['min_clearance_hand_m'] > 0.0
 
 
 def test_a_blocked_path_or_a_much_longer_one_is_replaced():
@@ -333,12 +333,12 @@ def test_a_blocked_path_or_a_much_longer_one_is_replaced():
 
 def test_a_blocked_goal_is_free_again_block_release_m_beyond_the_keep_out():
     """A hand resting at the border of B's keep-out: blocked below it, free again only
-    ``block_release_m`` beyond it (3 mm: measurement noise on a filtered hand), not 1 cm."""
-    for release in (0.003, 0.01):
+    ``block_release_m`` beyond it (6 mm: measurement noise on a filtered hand), or 1 cm."""
+    for release in (0.006, 0.01):
         ctrl, p = _ctrl(**{'planner.block_release_m': release})
         keep = 0.075 + p.robot.min_clearance_m
         assert ctrl.block.release == release
-        for gap, blocked in ((-0.001, True), (0.002, True), (0.005, release > 0.005), (0.011, False)):
+        for gap, blocked in ((-0.001, True), (0.004, True), (0.008, release > 0.008), (0.011, False)):
             hand = (B[0], B[1], B[2] - keep - gap)
             ctrl.block.update(B, [(hand, 0.075)], 0.01)
             assert ctrl.block.blocked is blocked, (release, gap)

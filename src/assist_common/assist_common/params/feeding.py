@@ -81,10 +81,10 @@ class FeedingPlanner(SpeedBand):
         'm; the detour keeps this far beyond the hands\' and the head\'s radii'))]
     detour_replan_s: Annotated[float, Field(0.1, gt=0.0, le=5.0, allow_inf_nan=False, description=(
         's; the detour path is planned again at least this often'))]
-    detour_hysteresis: Annotated[float, Field(0.25, ge=0.0, le=10.0, allow_inf_nan=False, description=(
+    detour_hysteresis: Annotated[float, Field(0.1, ge=0.0, le=10.0, allow_inf_nan=False, description=(
         'with the detour, a re-planned path replaces the one being followed only when that one '
         'meets a keep-out or is longer than (1 + this) times the new one (0: always the newest)'))]
-    block_release_m: Annotated[float, Field(0.003, ge=0.0, le=0.2, allow_inf_nan=False, description=(
+    block_release_m: Annotated[float, Field(0.006, ge=0.0, le=0.2, allow_inf_nan=False, description=(
         'm; with the detour, a blocked goal counts as free again only this far beyond the '
         'blocking hand\'s keep-out (hysteresis against measurement noise)'))]
     hold_standoff_m: Annotated[float, Field(0.01, ge=0.0, le=0.5, allow_inf_nan=False, description=(

@@ -32,7 +32,7 @@ compare:                                  # paired: each scene runs both options
   name: prediction
   options:
     thesis: {planner.predict_obstacles: false, planner.detour: false, planner.approach_limit: false, planner.hand_filter: none}
-    ours: {planner.predict_obstacles: true, planner.detour: true, planner.approach_limit: true, planner.hand_filter: kalman, planner.tool_body: true, planner.entry_memory_s: 5.0, planner.hold_follow: true, planner.entry_speed_mps: 0.1, planner.detour_hysteresis: 0.25, planner.block_release_m: 0.003}
+    ours: {planner.predict_obstacles: true, planner.detour: true, planner.approach_limit: true, planner.hand_filter: kalman, planner.tool_body: true, planner.entry_memory_s: 5.0, planner.hold_follow: true, planner.entry_speed_mps: 0.1, planner.detour_hysteresis: 0.1, planner.block_release_m: 0.006}
 bins: 5
 curves: [hands.speed_mps, human.measurement.latency_s, human.measurement.rate_hz, hands.ab_clearance_m]
 report_trials: 600

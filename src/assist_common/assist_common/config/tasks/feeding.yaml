@@ -47,8 +47,8 @@ planner:
   detour: false            # ours: path around the hands when the straight one is blocked, progress floor, hold at a blocked goal
   keepout_margin_m: 0.05   # m: the detour keeps this far beyond the hands' and head's radii
   detour_replan_s: 0.1     # s: the detour path is planned again at least this often
-  detour_hysteresis: 0.25  # the followed path stays unless blocked or 1.25 times as long as a new one
-  block_release_m: 0.003   # m: a blocked goal is free again this far beyond the hand's keep-out
+  detour_hysteresis: 0.1   # the followed path stays unless blocked or 1.1 times as long as a new one
+  block_release_m: 0.006   # m: a blocked goal is free again this far beyond the hand's keep-out
   hold_standoff_m: 0.01    # m: at a blocked goal the spoon waits this far beyond the hand's keep-out
   entry_speed_mps: 0.1     # m/s: floor on progress into a contested free goal (<= gamma_min: none)
   entry_memory_s: 5.0      # s: a free goal stays contested this long after a hand blocked it
