@@ -25,8 +25,8 @@ the thesis's loop exactly):
   v = (W − X)/‖W − X‖ in eq. 1.21, γ(s) still of s toward B. A re-plan keeps the path being
   followed while every leg of it from X is clear and it is at most (1 + ``detour_hysteresis``)
   times as long as the new one (a hand swinging beside the path otherwise flips the shortest
-  one from side to side, and the spoon, turning with it, stays where it is). The fields' β and ε stay as in
-  eq. 1.21. A floor on progress: when the fields leave less than γ_min of u along v (the
+  one from side to side, and the spoon, turning with it, stays where it is). The fields' β
+  and ε stay as in eq. 1.21. A floor on progress: when the fields leave less than γ_min of u along v (the
   field's local minimum, where γ and β cancel), u gets the missing part along v, so the
   field cannot stall short of B; the approach limit and ε keep that safe;
 - blocked goal (:mod:`assist_planner.goal_block`): while B lies inside a hand's keep-out
@@ -119,7 +119,7 @@ class FeedingConfig:
     entry_memory_s: float = 0.0         # [s] a free goal stays contested this long after it was blocked
     hold_follow: bool = False           # the hold point followed at the entry speed (not γ)
     detour_hysteresis: float = 0.0      # the followed path is kept unless 1 + this times longer than a new one
-    block_release_m: float = 0.006      # [m] a blocked goal is free again this far beyond the keep-out
+    block_release_m: float = 0.01       # [m] a blocked goal is free again this far beyond the keep-out
 
     @classmethod
     def from_params(cls, p) -> 'FeedingConfig':

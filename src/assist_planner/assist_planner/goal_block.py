@@ -8,9 +8,10 @@ B is blocked by hand j when it lies inside the hand's keep-out sphere:
 at B without being within m of the hand). With the tool body the controller passes each hand
 as the body at B sees it (centre shifted by the body's nearest point, radius plus that
 segment's, :meth:`assist_planner.tool_body.ToolBody.as_seen_by_x`), so the same test says
-whether the spoon *and its holder* can be at B, and the hold point below keeps the body off. Once blocked, B counts as free again only when
-‖B − C_j‖ ≥ R_j + m + h for every hand (h = ``release_m``), so measurement noise on a hand
-sitting at the border does not toggle the state each tick.
+whether the spoon *and its holder* can be at B, and the hold point below keeps the body off.
+Once blocked, B counts as free again only when ‖B − C_j‖ ≥ R_j + m + h for every hand
+(h = ``release_m``), so measurement noise on a hand sitting at the border does not toggle
+the state each tick.
 
 While blocked the planner does not head for B: it waits at the hold point
 

@@ -127,16 +127,12 @@ def spoon_body(params) -> tuple[np.ndarray, np.ndarray]:
 
 def body_distance(offsets: np.ndarray, radii: np.ndarray, x: np.ndarray, c: np.ndarray) -> np.ndarray:
     """[m] surface distance of the body (``offsets`` (m+1, 3) from its point x (3,), segment
-    ``radii`` (m,)) to the points ``c`` (n, 3): min over segments of |P_i(c) − c| − r_i."""
+    ``radii`` (m,)) to the points ``c`` (n, 3): min over segments of |P_i(c) − c| − r_i, by
+    ik_node's own segment distances (the points as segments of length 0)."""
+    from assist_robot.clearance import segment_distances
     c = np.atleast_2d(np.asarray(c, float))
     pts = np.asarray(x, float) + np.asarray(offsets, float)
-    out = np.full(len(c), np.inf)
-    for i, r in enumerate(radii):
-        a, d = pts[i], pts[i + 1] - pts[i]
-        dd = float(d @ d)
-        s = np.clip(((c - a) @ d) / dd, 0.0, 1.0) if dd > 0.0 else np.zeros(len(c))
-        out = np.minimum(out, np.linalg.norm(a + s[:, None] * d - c, axis=1) - r)
-    return out
+    return (segment_distances(pts[:-1], pts[1:], c, c) - np.asarray(radii, float)[:, None]).min(axis=0)
 
 
 def goal_blocked(params, step_s: float = BLOCK_STEP_S) -> bool:
